@@ -1,0 +1,24 @@
+# rrs3bench: `make report` (the main job) and `make test` each do their own set-up first.
+VENV   ?= .venv
+PY     := $(VENV)/bin/python
+CASE   ?= default
+
+.PHONY: setup test report bench lint clean
+
+setup:
+	@VENV=$(VENV) bash tools/setup.sh
+
+test: setup
+	$(PY) -m pytest -q
+
+report: setup
+	$(PY) -m rrs3bench solve $(CASE) --json reports/$(CASE).json
+
+bench: setup
+	$(PY) -m rrs3bench bench
+
+lint: setup
+	$(PY) -m ruff check rrs3bench solvers tests
+
+clean:
+	rm -rf $(VENV) .pytest_cache .ruff_cache build *.egg-info

@@ -1,0 +1,120 @@
+"""Writers derived from the SymPy expressions: PHCpack and Bertini input, LaTeX, SymPy text.
+
+PHCpack's parser reads `e`/`E` as an exponent marker and `i`/`I` as the imaginary unit, and
+Bertini reserves `I` and `Pi`: variables whose names could be misread are renamed on export
+(`export_names`), and the mapping goes with the text so solutions can be mapped back.
+"""
+
+from __future__ import annotations
+
+import re
+
+import sympy as sp
+from sympy.printing.str import StrPrinter
+
+from .problem import PolynomialSystem
+
+_PHC_SAFE = re.compile(r"^[a-df-hj-zA-DF-HJ-Z][a-df-hj-zA-DF-HJ-Z0-9_]*$")
+_BERTINI_RESERVED = {"i", "I", "e", "E", "pi", "Pi"}
+_BERTINI_SAFE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+
+
+class _NumPrinter(StrPrinter):
+    """Floats with all 17 significant digits, in plain exponent form; rationals as floats
+    (neither PHCpack nor Bertini needs to divide)."""
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return repr(float(expr))
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        if expr.q == 1:
+            return str(expr.p)
+        return repr(float(expr))
+
+    def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
+        base, exp = expr.as_base_exp()
+        if exp.is_Integer and int(exp) > 0:
+            return f"{self.parenthesize(base, 1000)}^{int(exp)}"
+        return super()._print_Pow(expr, rational)
+
+
+def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol]) -> str:
+    return _NumPrinter().doprint(sp.expand(expr).xreplace(names))
+
+
+def export_names(names: tuple[str, ...], safe: re.Pattern, reserved: set[str] = frozenset(),
+                 prefix: str = "v") -> dict[str, str]:
+    """Map each variable to a name the target parser reads as intended (identity when safe)."""
+    taken = {n for n in names if safe.match(n) and n not in reserved}
+    out: dict[str, str] = {}
+    k = 0
+    for n in names:
+        if n in taken:
+            out[n] = n
+            continue
+        while True:
+            k += 1
+            cand = f"{prefix}{k}"
+            if cand not in taken and cand not in names:
+                break
+        taken.add(cand)
+        out[n] = cand
+    return out
+
+
+def _renaming(system: PolynomialSystem, mapping: dict[str, str]) -> dict[sp.Symbol, sp.Symbol]:
+    return {s: sp.Symbol(mapping[s.name]) for s in system.symbols}
+
+
+def phc_polynomials(system: PolynomialSystem) -> tuple[list[str], dict[str, str]]:
+    """Each equation as a PHCpack polynomial string ending in ';', and the variable mapping."""
+    mapping = export_names(system.variables, _PHC_SAFE, prefix="z")
+    ren = _renaming(system, mapping)
+    return [_text(e, ren) + ";" for e in system.equations], mapping
+
+
+def to_phc(system: PolynomialSystem) -> str:
+    """PHCpack input file: the number of equations, then one polynomial per line."""
+    pols, _ = phc_polynomials(system)
+    return f"{len(pols)}\n" + "\n".join(pols) + "\n"
+
+
+def to_bertini(system: PolynomialSystem, with_config: bool = True) -> str:
+    """Bertini input: optional CONFIG block, variable_group, function, one line per equation."""
+    mapping = bertini_names(system)
+    ren = _renaming(system, mapping)
+    fnames = [f"f{k + 1}" for k in range(len(system.equations))]
+    body = [f"variable_group {', '.join(mapping[n] for n in system.variables)};",
+            f"function {', '.join(fnames)};"]
+    body += [f"{fn} = {_text(e, ren)};" for fn, e in zip(fnames, system.equations, strict=True)]
+    text = "\n".join(body) + "\n"
+    if with_config:
+        text = "CONFIG\nEND;\nINPUT\n" + text + "END;\n"
+    return text
+
+
+def bertini_names(system: PolynomialSystem) -> dict[str, str]:
+    return export_names(system.variables, _BERTINI_SAFE, _BERTINI_RESERVED, prefix="v")
+
+
+def renamed(mapping: dict[str, str]) -> str | None:
+    """A note on renamed variables ("z1 = e, ..."), or None when none was renamed."""
+    pairs = [f"{new} = {old}" for old, new in mapping.items() if old != new]
+    return ", ".join(pairs) if pairs else None
+
+
+def to_latex(system: PolynomialSystem) -> str:
+    """The equations as a LaTeX `aligned` block (for GitHub's math rendering)."""
+    rows = [f"f_{{{k + 1}}} &= {sp.latex(e)} = 0" for k, e in enumerate(system.equations)]
+    return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}\n"
+
+
+def to_sympy(system: PolynomialSystem) -> str:
+    """Python text that rebuilds the system in SymPy."""
+    names = ", ".join(system.variables)
+    lines = ["from sympy import symbols, Float, Rational",
+             f"{names}{',' if system.n == 1 else ''} = symbols({' '.join(system.variables)!r})",
+             "equations = ["]
+    lines += [f"    {e}," for e in system.equations]
+    lines.append("]")
+    return "\n".join(lines) + "\n"

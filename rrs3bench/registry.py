@@ -1,0 +1,59 @@
+"""Solvers are found through the entry-point group `rrs3bench.solvers` (name = "module:Class"), so
+a third party adds one from its own package without touching the core. Loading a solver class
+imports its module only: backends import their heavy libraries inside `solve`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib.metadata import entry_points
+
+from .solver import Solver
+
+GROUP = "rrs3bench.solvers"
+
+
+@dataclass(frozen=True)
+class Entry:
+    name: str
+    cls: type[Solver] | None
+    error: str | None          # why the class could not be loaded
+
+    @property
+    def default(self) -> bool:
+        return self.cls is not None and self.cls.default
+
+    def availability(self) -> str | None:
+        """None when usable, else the reason."""
+        if self.cls is None:
+            return self.error
+        try:
+            return self.cls().availability()
+        except Exception as exc:   # a broken backend must not take the toolkit down
+            return f"availability check failed: {type(exc).__name__}: {exc}"
+
+
+def entries() -> dict[str, Entry]:
+    """Every registered solver by name, loaded or with the reason it could not be."""
+    out: dict[str, Entry] = {}
+    for ep in sorted(entry_points(group=GROUP), key=lambda e: e.name):
+        if ep.name in out:
+            continue
+        try:
+            cls = ep.load()
+            if not (isinstance(cls, type) and issubclass(cls, Solver)):
+                raise TypeError(f"{ep.value} is not a rrs3bench Solver class")
+            out[ep.name] = Entry(ep.name, cls, None)
+        except Exception as exc:
+            out[ep.name] = Entry(ep.name, None, f"cannot load {ep.value}: "
+                                               f"{type(exc).__name__}: {exc}")
+    return out
+
+
+def get(name: str) -> Entry | None:
+    return entries().get(name)
+
+
+def default_names() -> list[str]:
+    """The solvers `solve` runs when none is named: the default ones that are available."""
+    return [e.name for e in entries().values() if e.default and e.availability() is None]

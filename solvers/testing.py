@@ -1,0 +1,36 @@
+"""Misbehaving solvers for the isolation tests: they register, but never join the default set."""
+
+from __future__ import annotations
+
+import os
+import time
+
+from rrs3bench.solver import SolveOutput, Solver
+
+
+class HangSolver(Solver):
+    name = "test-hang"
+    summary = "test only: never returns"
+    default = False
+
+    def solve(self, system, case, options, seed) -> SolveOutput:
+        while True:
+            time.sleep(3600)
+
+
+class RaiseSolver(Solver):
+    name = "test-raise"
+    summary = "test only: raises an exception"
+    default = False
+
+    def solve(self, system, case, options, seed) -> SolveOutput:
+        raise RuntimeError("test-raise was asked to fail")
+
+
+class AbortSolver(Solver):
+    name = "test-abort"
+    summary = "test only: aborts its process, as a C library may"
+    default = False
+
+    def solve(self, system, case, options, seed) -> SolveOutput:
+        os.abort()
