@@ -8,14 +8,16 @@ fd 1) never reach the toolkit's stdout; the tail of what they printed goes into 
 
 from __future__ import annotations
 
-import multiprocessing as mp
 import os
 import signal
+import socket
+import subprocess
+import sys
 import tempfile
 import time
-import traceback
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
+from multiprocessing.connection import Connection
 from pathlib import Path
 from typing import Any
 
@@ -45,65 +47,6 @@ class Job:
         return cls(case.data, case.file, case.sha256, label, dict(options or {}), seed, timeout)
 
 
-# ----------------------------------------------------------------------------- the worker side
-
-def _worker(conn: Any, solver_name: str, out_path: str, err_path: str) -> None:
-    """Worker process main: load the solver, then solve jobs until told to stop."""
-    for fd, path in ((1, out_path), (2, err_path)):
-        f = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_APPEND)
-        os.dup2(f, fd)
-        os.close(f)
-    from .registry import get
-
-    entry = get(solver_name)
-    solver = entry.cls()
-    try:
-        version = solver.version()
-    except Exception as exc:
-        version = f"unknown ({type(exc).__name__})"
-    conn.send(("ready", version))
-    while True:
-        job = conn.recv()
-        if job is None:
-            return
-        conn.send(("done", _solve_one(solver, solver_name, version, job, out_path)))
-
-
-def _solve_one(solver: Any, name: str, version: str | None, job: Job, out_path: str
-               ) -> dict[str, Any]:
-    from .case import case_from_data
-    from .finalize import finalize
-    from .problem import build_system
-    from .solver import NotApplicable
-
-    base = dict(solver=name, label=job.label, seed=job.seed, options=job.options, version=version)
-    out_mark = os.path.getsize(out_path)
-    try:
-        case = case_from_data(job.case_data, job.case_file, job.sha256)
-        t_setup = time.perf_counter()
-        system = build_system(case)
-        setup_s = time.perf_counter() - t_setup
-        t0 = time.perf_counter()
-        out = solver.solve(system, case, dict(job.options), job.seed)
-        time_s = time.perf_counter() - t0
-        sols, dups, removed = finalize(system, case, out.solutions)
-        info = dict(out.info)
-        info["setup_s"] = setup_s
-        run = Run(status="ok", message=out.message, time_s=time_s,
-                  paths=out.paths.to_json() if out.paths else None, solutions=sols,
-                  seed_note=out.seed_note, duplicates=dups, removed=out.removed + removed,
-                  info=info, **base)
-        if out.seed is None:
-            run.seed = None
-    except NotApplicable as exc:
-        run = Run(status="not_applicable", message=str(exc), **base)
-    except Exception as exc:
-        tb = traceback.format_exc(limit=8)
-        run = Run(status="error", message=f"{type(exc).__name__}: {exc}",
-                  info={"traceback": tb, "output": _tail(out_path, out_mark)}, **base)
-    return run.to_json()
-
-
 # ----------------------------------------------------------------------------- the parent side
 
 def _tail(path: str, start: int = 0) -> str:
@@ -127,16 +70,31 @@ def _death(code: int | None) -> str:
 
 
 class _Worker:
+    """A worker process (`python -m rrs3bench.worker`) and a socket to it.
+
+    A plain subprocess rather than multiprocessing's spawn, which would re-run the caller's main
+    script in the worker."""
+
     def __init__(self, solver_name: str, tmpdir: str, index: int) -> None:
-        ctx = mp.get_context("spawn")
         self.out = str(Path(tmpdir) / f"out{index}.txt")
         self.err = str(Path(tmpdir) / f"err{index}.txt")
-        self.conn, child = ctx.Pipe()
-        self.proc = ctx.Process(target=_worker, args=(child, solver_name, self.out, self.err),
-                                daemon=True)
-        self.proc.start()
-        child.close()
+        mine, theirs = socket.socketpair()
+        env = dict(os.environ)
+        # the worker imports the same rrs3bench as this process, wherever that comes from
+        root = str(Path(__file__).resolve().parent.parent)
+        env["PYTHONPATH"] = os.pathsep.join(
+            [root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
+        with open(self.out, "wb") as out, open(self.err, "wb") as err:
+            self.proc = subprocess.Popen(
+                [sys.executable, "-m", "rrs3bench.worker", solver_name, str(theirs.fileno())],
+                stdin=subprocess.DEVNULL, stdout=out, stderr=err, pass_fds=(theirs.fileno(),),
+                env=env, start_new_session=True)
+        theirs.close()
+        self.conn = Connection(mine.detach())
         self.version: str | None = None
+
+    def is_alive(self) -> bool:
+        return self.proc.poll() is None
 
     def wait(self, deadline: float) -> tuple[str, Any]:
         """('msg', payload) | ('died', why) | ('timeout', None)."""
@@ -145,15 +103,14 @@ class _Worker:
                 if self.conn.poll(0.02):
                     return "msg", self.conn.recv()
             except (EOFError, OSError):
-                self.proc.join(5)
-                return "died", _death(self.proc.exitcode)
-            if not self.proc.is_alive():
+                return "died", _death(self.proc.wait(5))
+            if not self.is_alive():
                 try:
                     if self.conn.poll(0):
                         return "msg", self.conn.recv()
                 except (EOFError, OSError):
                     pass
-                return "died", _death(self.proc.exitcode)
+                return "died", _death(self.proc.returncode)
             if time.monotonic() > deadline:
                 return "timeout", None
 
@@ -161,16 +118,22 @@ class _Worker:
         return _tail(self.err).strip()
 
     def kill(self) -> None:
-        if self.proc.is_alive():
-            self.proc.kill()
-        self.proc.join(5)
+        if self.is_alive():
+            try:
+                os.killpg(self.proc.pid, signal.SIGKILL)   # the worker and anything it started
+            except ProcessLookupError:
+                pass
+        try:
+            self.proc.wait(5)
+        except subprocess.TimeoutExpired:
+            pass
         self.conn.close()
 
     def stop(self) -> None:
         try:
             self.conn.send(None)
-            self.proc.join(5)
-        except (OSError, BrokenPipeError):
+            self.proc.wait(5)
+        except (OSError, subprocess.TimeoutExpired):
             pass
         self.kill()
 
@@ -212,7 +175,7 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                         worker = None
                         continue
                     worker.version = payload[1]
-                worker.conn.send(job)
+                worker.conn.send(asdict(job))
                 kind, payload = worker.wait(time.monotonic() + job.timeout)
                 wall = time.monotonic() - t0
                 if kind == "msg":

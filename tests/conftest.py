@@ -1,0 +1,53 @@
+"""Shared fixtures. Expensive solver runs are session-scoped and batched through one worker per
+solver, so that every test file that needs them pays once."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rrs3bench.case import Case, load_case
+from rrs3bench.randomcase import random_cases
+from rrs3bench.result import ResultFile
+from rrs3bench.runner import SolverSpec, solve_cases
+
+RANDOM_SEED = 2026
+N_RANDOM = 200
+
+
+@pytest.fixture(scope="session")
+def shipped() -> dict[str, Case]:
+    return {n: load_case(n) for n in ("default", "t2", "t3")}
+
+
+@pytest.fixture(scope="session")
+def phcpy_shipped(shipped) -> dict[str, ResultFile]:
+    """phcpy on default, T2 and T3, in one worker."""
+    names = list(shipped)
+    res = solve_cases([shipped[n] for n in names], [SolverSpec("phcpy", "phcpy")], seed=1)
+    return dict(zip(names, res, strict=True))
+
+
+@pytest.fixture(scope="session")
+def random_cases_200() -> list[Case]:
+    """200 seeded random geometries (100 symmetric, 100 explicit with tilted axes)."""
+    return random_cases(N_RANDOM, seed=RANDOM_SEED)
+
+
+@pytest.fixture(scope="session")
+def phcpy_random(random_cases_200) -> list[ResultFile]:
+    """phcpy's answers on the 200 random geometries (one worker, about 200 s)."""
+    return solve_cases(random_cases_200, [SolverSpec("phcpy", "phcpy")], seed=1)
+
+
+def same_solution_set(a: list[np.ndarray], b: list[np.ndarray], tol: float) -> tuple[bool, str]:
+    """Whether two lists of complex points match one to one within tol (max-norm)."""
+    if len(a) != len(b):
+        return False, f"{len(a)} vs {len(b)} solutions"
+    left = list(b)
+    for x in a:
+        d = [float(np.max(np.abs(x - y))) for y in left]
+        if not d or min(d) > tol:
+            return False, f"no match for {x} (nearest {min(d) if d else None})"
+        left.pop(int(np.argmin(d)))
+    return True, ""
