@@ -115,6 +115,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         sys.stdout.write("\n")
     elif args.json:
         result.write(args.json)
+        sys.stdout.flush()
         print(f"wrote {args.json}", file=sys.stderr)
     bad = [r for r in result.runs if r.status in ("error", "timeout")]
     return 1 if bad else 0

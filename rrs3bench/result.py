@@ -178,7 +178,7 @@ def validate(data: Any, file: str) -> None:
     import jsonschema
 
     v = jsonschema.Draft202012Validator(schema())
-    err = next(iter(sorted(v.iter_errors(data), key=lambda e: list(e.absolute_path))), None)
+    err = jsonschema.exceptions.best_match(v.iter_errors(data))
     if err is not None:
         where = ".".join(str(x) for x in err.absolute_path) or "(top level)"
         raise InputError(file, where, f"does not match the result schema: {err.message[:200]}")

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 
 from rrs3bench.formats import phc_polynomials
-from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+from rrs3bench.problem import reduced_system
+from rrs3bench.solver import NotApplicable, Option, PathStats, RawSolution, SolveOutput, Solver
 
 INSTALL = ("install Debian's phcpy: `apt-get install python3-phcpy phcpack`, then `make setup` "
            "links it into the virtual environment")
@@ -67,6 +68,9 @@ class PhcpySolver(Solver):
         "precision": Option("d", "d (double), dd (double double) or qd (quad double)",
                             ("d", "dd", "qd")),
         "tasks": Option(0, "threads for path tracking (0: none)"),
+        "system": Option("full", "full: the nine closure equations; reduced: the six quadratics "
+                         "left after solving the linear ones (mechanism cases)",
+                         ("full", "reduced")),
     }
 
     def availability(self) -> str | None:
@@ -83,7 +87,12 @@ class PhcpySolver(Solver):
         from phcpy.phcpy2c3 import py2c_set_seed
         from phcpy.solver import solve
 
-        pols, mapping = phc_polynomials(system)
+        target = system
+        if options["system"] == "reduced":
+            if not case.is_mechanism:
+                raise NotApplicable("system=reduced applies to mechanism cases only")
+            target = reduced_system(case)
+        pols, mapping = phc_polynomials(target)
         py2c_set_seed(int(seed))
         printout = io.StringIO()
         # verbose=True: with verbose=False this build returns no solutions; the root counts
@@ -93,7 +102,10 @@ class PhcpySolver(Solver):
                          precision=options["precision"])
         if sols is None:
             raise RuntimeError(f"phcpy refused the system: {printout.getvalue().strip()[:300]}")
-        raw = [parse_solution(s, mapping, system.variables) for s in sols]
+        raw = [parse_solution(s, mapping, target.variables) for s in sols]
+        if target is not system:     # back to w1..w9 through the solved linear equations
+            for r in raw:
+                r.w = target.lift(r.w)
         counts = parse_root_counts(printout.getvalue())
         info: dict[str, Any] = {"root_counts": counts, "renamed": {
             k: v for k, v in mapping.items() if k != v}}

@@ -34,3 +34,21 @@ class AbortSolver(Solver):
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         os.abort()
+
+
+class MissingDependencySolver(Solver):
+    """Stands for a backend whose library is not installed (the module name does not exist)."""
+
+    name = "test-missing"
+    summary = "test only: its dependency is never installed"
+    default = False
+
+    def availability(self) -> str | None:
+        import importlib.util
+
+        if importlib.util.find_spec("rrs3bench_no_such_backend") is None:
+            return "rrs3bench_no_such_backend is not installed; pip install rrs3bench-no-such"
+        return None
+
+    def solve(self, system, case, options, seed) -> SolveOutput:
+        raise AssertionError("never called: the solver is unavailable")

@@ -1,0 +1,45 @@
+"""A solver that hangs, raises or aborts its process becomes a run with a status and a message;
+the other runs of the same invocation still complete."""
+
+from __future__ import annotations
+
+import json
+
+from helpers import cli
+from rrs3bench.case import load_case
+from rrs3bench.runner import SolverSpec, solve_cases
+
+
+def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
+    out = tmp_path / "r.json"
+    p = cli("solve", "default", "--solver", "test-hang", "--solver", "test-raise",
+            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "5", "--json", str(out))
+    assert p.returncode == 1, p.stderr      # error and timeout runs: exit 1
+    runs = {r["label"]: r for r in json.loads(out.read_text())["runs"]}
+    assert runs["test-hang"]["status"] == "timeout"
+    assert "timed out after 5 s" in runs["test-hang"]["message"]
+    assert runs["test-raise"]["status"] == "error"
+    assert "RuntimeError: test-raise was asked to fail" in runs["test-raise"]["message"]
+    assert runs["test-abort"]["status"] == "error"
+    assert "SIGABRT" in runs["test-abort"]["message"]
+    assert runs["phcpy"]["status"] == "ok" and len(runs["phcpy"]["solutions"]) == 16
+
+
+def test_batch_goes_on_after_crashes_and_timeouts():
+    cases = [load_case("default"), load_case("t2")]
+    res = solve_cases(cases, [SolverSpec("test-abort", "test-abort"),
+                              SolverSpec("test-hang", "test-hang")], timeout=2)
+    for rf in res:
+        abort, hang = rf.runs
+        assert abort.status == "error" and "SIGABRT" in abort.message
+        assert hang.status == "timeout" and hang.wall_s < 60
+    assert [rf.case["name"] for rf in res] == ["default", "t2"]
+
+
+def test_test_solvers_stay_out_of_the_default_set():
+    from rrs3bench.registry import default_names, entries
+
+    names = default_names()
+    assert "phcpy" in names
+    assert not any(n.startswith("test-") for n in names)
+    assert {"test-hang", "test-raise", "test-abort"} <= set(entries())
