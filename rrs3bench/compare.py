@@ -1,0 +1,298 @@
+"""Cross-validation of the runs of one case, and regression diffs between two result files.
+
+Distances are max-norms of the complex difference divided by the case's length scale. Solutions
+of two runs are paired by an optimal one-to-one assignment (scipy's linear_sum_assignment on the
+distance matrix); a pair farther apart than the tolerance is no match.
+
+The merged list: runs are taken in order; each run's solutions are assigned to the distinct
+solutions found so far (one member per run at most), the unmatched ones become new distinct
+solutions. Every distinct solution is then certified (rrs3bench.certify) at its best-residual
+member.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from .case import Case, case_from_data
+from .errors import InputError
+from .finalize import REAL_TOL
+from .geometry import pose_of
+from .result import ResultFile, Run
+
+MATCH_TOL = 1e-6        # default: two solutions of two runs match within 1e-6·scale
+RESIDUAL_TOL = 1e-8     # a solution "satisfies the closure equations" below 1e-8 (residual/scale²)
+DIGITS_FLOOR = 1e-3     # significant digits are counted relative to max(|a|, |b|, 1e-3·scale)
+MAX_DIGITS = 16.0
+MOVE_WINDOW = 1e-2      # regression diff: farther than 1e-2·scale is lost + new, not moved
+
+
+def distance(a: np.ndarray, b: np.ndarray, scale: float) -> float:
+    """Max-norm of a − b relative to the length scale."""
+    return float(np.max(np.abs(np.asarray(a) - np.asarray(b)))) / scale
+
+
+def distance_matrix(xs: list[np.ndarray], ys: list[np.ndarray], scale: float) -> np.ndarray:
+    if not xs or not ys:
+        return np.zeros((len(xs), len(ys)))
+    a = np.stack(xs)[:, None, :]
+    b = np.stack(ys)[None, :, :]
+    return np.max(np.abs(a - b), axis=-1) / scale
+
+
+def assign(xs: list[np.ndarray], ys: list[np.ndarray], scale: float, tol: float
+           ) -> list[tuple[int, int, float]]:
+    """Optimal one-to-one pairs (i, j, distance) with distance ≤ tol."""
+    d = distance_matrix(xs, ys, scale)
+    if d.size == 0:
+        return []
+    big = 1e300
+    cost = np.where(d <= tol, d, big)
+    rows, cols = linear_sum_assignment(cost)
+    return [(int(i), int(j), float(d[i, j])) for i, j in zip(rows, cols, strict=True)
+            if d[i, j] <= tol]
+
+
+def digits(a: complex | float, b: complex | float, floor: float) -> float:
+    """Agreement of two numbers in significant digits: −log10(|a − b| / max(|a|, |b|, floor)),
+    between 0 and MAX_DIGITS."""
+    diff = abs(complex(a) - complex(b))
+    if diff == 0:
+        return MAX_DIGITS
+    m = max(abs(complex(a)), abs(complex(b)), floor)
+    return float(min(MAX_DIGITS, max(0.0, -math.log10(diff / m))))
+
+
+# ----------------------------------------------------------------------------- cross-validation
+
+@dataclass
+class Distinct:
+    """One distinct solution of the merged list."""
+
+    w: np.ndarray                      # the best-residual member's point
+    members: dict[str, int]            # run label -> index in that run's solutions
+    residual: float | None
+    real: bool                         # within REAL_TOL·scale of the real space
+    pose: dict[str, Any] | None = None
+    coord_digits: np.ndarray | None = None   # per coordinate: worst pairwise agreement
+    worst_digits: float | None = None
+    certificate: Any = None            # rrs3bench.certify.Certificate, or None if not checked
+    distinct_certified: bool = False   # certified and its box meets no other certified box
+
+    @property
+    def certified(self) -> bool:
+        return bool(self.certificate is not None and self.certificate.certified)
+
+    @property
+    def certified_real(self) -> bool:
+        return bool(self.certified and self.certificate.real)
+
+    def genuine(self) -> bool:
+        """Found by two runs or more, or satisfying the equations and certified."""
+        return len(self.members) >= 2 or (self.residual_ok() and self.certified)
+
+    def residual_ok(self) -> bool:
+        return self.residual is not None and self.residual <= RESIDUAL_TOL
+
+
+@dataclass
+class RunSummary:
+    label: str
+    solver: str
+    status: str
+    found: int | None = None
+    real: int | None = None
+    missed: list[int] = field(default_factory=list)     # indices into CrossValidation.distinct
+    spurious: list[int] = field(default_factory=list)
+    duplicates: int = 0
+
+
+@dataclass
+class PairMatch:
+    """Two ok runs: how many solutions matched, and the largest matched distance."""
+
+    a: str
+    b: str
+    matched: int
+    only_a: int
+    only_b: int
+    max_distance: float | None
+
+
+@dataclass
+class CrossValidation:
+    case: Case
+    tol: float
+    distinct: list[Distinct]
+    runs: dict[str, RunSummary]
+    pairs: list[PairMatch]
+    certified_checked: bool
+
+    @property
+    def real(self) -> list[Distinct]:
+        return [d for d in self.distinct if d.real]
+
+    @property
+    def scale(self) -> float:
+        return self.case.scale
+
+
+def case_of(result: ResultFile) -> Case:
+    """The Case of a result file, rebuilt from its `case.data` block."""
+    c = result.case
+    return case_from_data(c["data"], file=c.get("file") or "<results>", sha256=c.get("sha256"))
+
+
+def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = True
+                   ) -> CrossValidation:
+    """Match every ok run of the result file, merge, certify, and count per run."""
+    case = case_of(result)
+    scale = case.scale
+    n = len(case.variables)
+    ok = [r for r in result.runs if r.status == "ok"]
+    for r in ok:
+        for s in r.solutions:
+            if s.w.shape[0] != n:
+                raise InputError("results", f"runs.{r.label}", f"a solution has {s.w.shape[0]} "
+                                 f"coordinates; the case has {n} variables")
+    clusters: list[dict[str, int]] = []
+    reps: list[np.ndarray] = []
+    for r in ok:
+        pts = [s.w for s in r.solutions]
+        pairs = assign(pts, reps, scale, tol)
+        taken = set()
+        for i, j, _ in pairs:
+            clusters[j][r.label] = i
+            taken.add(i)
+        for i in range(len(pts)):
+            if i not in taken:
+                clusters.append({r.label: i})
+                reps.append(pts[i])
+    by_label = {r.label: r for r in ok}
+    distinct = [_distinct(members, by_label, case) for members in clusters]
+    distinct.sort(key=lambda d: (not d.real, round(float(d.w[-1].real), 12),
+                                 round(float(d.w[-1].imag), 12)))
+    if certify and distinct:
+        _certify(distinct, case)
+    summaries = {r.label: _summary(r, distinct, ok) for r in result.runs}
+    pairs = []
+    for a in range(len(ok)):
+        for b in range(a + 1, len(ok)):
+            ra, rb = ok[a], ok[b]
+            m = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], scale, tol)
+            pairs.append(PairMatch(ra.label, rb.label, len(m), len(ra.solutions) - len(m),
+                                   len(rb.solutions) - len(m),
+                                   max((d for _, _, d in m), default=None)))
+    return CrossValidation(case, tol, distinct, summaries, pairs, certify)
+
+
+def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case) -> Distinct:
+    sols = {lab: runs[lab].solutions[i] for lab, i in members.items()}
+
+    def res_key(lab: str) -> float:
+        r = sols[lab].residual
+        return r if r is not None else math.inf
+
+    best = min(sols, key=res_key)
+    w = sols[best].w
+    real = bool(np.max(np.abs(w.imag)) <= REAL_TOL * case.scale)
+    pose = pose_of(w.real).to_json() if (real and case.is_mechanism) else None
+    coord = worst = None
+    if len(sols) >= 2:
+        labs = list(sols)
+        floor = DIGITS_FLOOR * case.scale
+        coord = np.full(w.shape[0], MAX_DIGITS)
+        for a in range(len(labs)):
+            for b in range(a + 1, len(labs)):
+                wa, wb = sols[labs[a]].w, sols[labs[b]].w
+                for k in range(w.shape[0]):
+                    coord[k] = min(coord[k], digits(wa[k], wb[k], floor))
+        worst = float(np.min(coord))
+    return Distinct(w, dict(members), sols[best].residual, real, pose, coord, worst)
+
+
+def _certify(distinct: list[Distinct], case: Case) -> None:
+    from .certify import IntervalSystem, certify_point, overlapping_pairs
+    from .problem import build_system
+
+    isys = IntervalSystem(build_system(case, exact=True))
+    certs = [certify_point(isys, d.w, case.scale) for d in distinct]
+    clash = {k for pair in overlapping_pairs(certs) for k in pair}
+    for k, (d, c) in enumerate(zip(distinct, certs, strict=True)):
+        d.certificate = c
+        d.distinct_certified = c.certified and k not in clash
+
+
+def _summary(run: Run, distinct: list[Distinct], ok: list[Run]) -> RunSummary:
+    s = RunSummary(run.label, run.solver, run.status, duplicates=run.duplicates)
+    if run.status != "ok":
+        return s
+    s.found = len(run.solutions)
+    s.real = len(run.real)
+    for k, d in enumerate(distinct):
+        if run.label in d.members:
+            if len(d.members) == 1 and not (d.residual_ok() and
+                                            (d.certified or d.certificate is None)):
+                s.spurious.append(k)
+        elif d.genuine():
+            s.missed.append(k)
+    return s
+
+
+# ----------------------------------------------------------------------------- regression diff
+
+@dataclass
+class RunDiff:
+    """One run label in two result files."""
+
+    label: str
+    old_status: str | None
+    new_status: str | None
+    same: int = 0
+    moved: list[tuple[int, int, float]] = field(default_factory=list)   # (old i, new j, dist)
+    lost: list[int] = field(default_factory=list)                       # old indices
+    new: list[int] = field(default_factory=list)                        # new indices
+
+    @property
+    def regressed(self) -> bool:
+        return bool(self.lost or self.moved)
+
+
+def check_same_case(old: ResultFile, new: ResultFile, old_name: str, new_name: str) -> None:
+    """InputError unless both files are about the same case (name and parsed data)."""
+    if old.case.get("name") != new.case.get("name"):
+        raise InputError(new_name, "case.name", f"different cases: {old.case.get('name')!r} "
+                         f"in {old_name}, {new.case.get('name')!r} here")
+    if old.case.get("data") != new.case.get("data"):
+        raise InputError(new_name, "case.data", f"case {new.case.get('name')!r} has different "
+                         f"data than in {old_name} (geometry, inputs or equations changed)")
+
+
+def diff_results(old: ResultFile, new: ResultFile, tol: float = MATCH_TOL,
+                 window: float = MOVE_WINDOW) -> list[RunDiff]:
+    """Per run label: solutions the same (≤ tol), moved (tol < d ≤ window), lost and new."""
+    scale = case_of(old).scale
+    window = max(window, tol)
+    labels = [r.label for r in old.runs] + [r.label for r in new.runs
+                                           if old.run(r.label) is None]
+    out = []
+    for lab in labels:
+        ro, rn = old.run(lab), new.run(lab)
+        d = RunDiff(lab, ro.status if ro else None, rn.status if rn else None)
+        xs = [s.w for s in ro.solutions] if ro else []
+        ys = [s.w for s in rn.solutions] if rn else []
+        pairs = assign(xs, ys, scale, window)
+        for i, j, dist in pairs:
+            if dist <= tol:
+                d.same += 1
+            else:
+                d.moved.append((i, j, dist))
+        d.lost = sorted(set(range(len(xs))) - {i for i, _, _ in pairs})
+        d.new = sorted(set(range(len(ys))) - {j for _, j, _ in pairs})
+        out.append(d)
+    return out
