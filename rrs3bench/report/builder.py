@@ -1,0 +1,457 @@
+"""Assemble one case's report: cross-validate the runs of a result file, draw the figures, and
+write the Markdown (Tables 1–4 like the source paper's, per-solver statistics, the merged list of
+distinct solutions with certificates, published values, provenance)."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import sympy as sp
+
+from .. import formats
+from ..compare import (
+    DIGITS_FLOOR,
+    MATCH_TOL,
+    RESIDUAL_TOL,
+    CrossValidation,
+    Distinct,
+    cross_validate,
+)
+from ..finalize import REAL_TOL
+from ..problem import PolynomialSystem, build_system
+from ..result import ResultFile
+from . import figures
+from .markdown import cnum, count, dig, num, sci, table, yes
+from .published import ACCEPT_ULPS, match_column, match_vectors
+
+SIG = 10          # significant digits of the values in the tables
+
+
+@dataclass
+class Written:
+    markdown: Path
+    json: Path | None
+    figures: list[Path]
+
+
+def _display_system(system: PolynomialSystem, sig: int = 8) -> PolynomialSystem:
+    """The equations with float coefficients rounded for display and round-off terms (below
+    1e-12·scale²) dropped."""
+    tiny = 1e-12 * system.scale ** 2
+    eqs = []
+    for e in system.equations:
+        terms = [t for t in sp.Add.make_args(sp.expand(e))
+                 if not (t.is_Number and abs(float(t)) < tiny)
+                 and not (t.as_coeff_Mul()[0].is_Float and abs(float(t.as_coeff_Mul()[0])) < tiny)]
+        e2 = sp.Add(*terms)
+        eqs.append(e2.xreplace({f: sp.Float(f, sig) for f in e2.atoms(sp.Float)}))
+    return PolynomialSystem(system.name, system.symbols, tuple(eqs), system.scale, system.kind)
+
+
+# ----------------------------------------------------------------------------- sections
+
+def _parameters(cv: CrossValidation) -> str:
+    case = cv.case
+    u = case.length_unit
+    if not case.is_mechanism:
+        sysm = build_system(case)
+        rows = [["variables", ", ".join(case.variables)], ["equations", str(sysm.n)],
+                ["degrees", ", ".join(map(str, sysm.degrees))],
+                ["total degree (Bézout number)", str(sysm.total_degree)]]
+        return "**Table 1 — the system.**\n\n" + table(["", "value"], rows, ["l", "l"])
+    m = case.mechanism
+
+    def vec(v: np.ndarray) -> str:
+        return "(" + ", ".join(num(x, 8) for x in v) + ")"
+
+    rows = [
+        ["base joint A_i", "A_i", *[vec(p) for p in m.base_points], u],
+        ["joint axis u_i (unit)", "u_i", *[vec(p) for p in m.joint_axes], "–"],
+        ["lower link |A_iB_i|", "l1_i", *[num(x, 10) for x in m.lower_links], u],
+        ["upper link |B_iC_i|", "l2_i", *[num(x, 10) for x in m.upper_links], u],
+        ["platform sides s12, s23, s31", "s_ij", *[num(x, 10) for x in m.platform_sides], u],
+        ["input angle q_i", "q_i", *[num(float(np.degrees(x)), 10) for x in m.q_rad], "deg"],
+        ["input angle q_i", "q_i", *[num(float(x), 12) for x in m.q_rad], "rad"],
+    ]
+    head = ["parameter", "symbol", "limb 1", "limb 2", "limb 3", "unit"]
+    return ("**Table 1 — parameters** (explicit form; q_i is measured from e_i = unit(u_i × k) "
+            f"towards f_i = e_i × u_i; length scale {num(case.scale, 8)} {u}).\n\n"
+            + table(head, rows, ["l", "l", "r", "r", "r", "l"]))
+
+
+def _equations(cv: CrossValidation) -> str:
+    case = cv.case
+    sysm = build_system(case)
+    out = []
+    if case.is_mechanism:
+        out.append("Closure equations (C_1 = (w_1, w_2, w_3), C_2 = (w_4, w_5, w_6), "
+                   "C_3 = (w_7, w_8, w_9)):\n\n```math\n\\begin{aligned}\n"
+                   "(C_i - A_i)\\cdot u_i &= 0, & i &= 1, 2, 3\\\\\n"
+                   "\\lVert C_i - B_i\\rVert^2 &= l_{2,i}^2, & "
+                   "B_i &= A_i + l_{1,i}(\\cos q_i\\, e_i + \\sin q_i\\, f_i)\\\\\n"
+                   "\\lVert C_i - C_j\\rVert^2 &= s_{ij}^2, & (i, j) &= (1,2), (2,3), (3,1)\n"
+                   "\\end{aligned}\n```\n")
+        out.append("With this case's numbers (coefficients rounded to 8 significant digits "
+                   "for display, round-off terms below 1e-12 dropped; the solvers and the "
+                   "certificates use the full values):\n")
+    else:
+        out.append("The equations:\n")
+    out.append("```math\n" + formats.to_latex(_display_system(sysm)).rstrip() + "\n```\n")
+    out.append(f"Total degree {sysm.total_degree}. "
+               + ("The six quadratics of the source paper (the three linear equations solved): "
+                  f"`rrs3bench system {case.name} --format latex --reduced`.\n"
+                  if case.is_mechanism else "\n"))
+    return "\n".join(out)
+
+
+def _ref(d: Distinct, k: int) -> str:
+    return f"S{k + 1}"
+
+
+def _one_solution(cv: CrossValidation, result: ResultFile) -> str:
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    if real:
+        k, d = real[0]
+        title = f"**Table 2 — one real solution in full** ({_ref(d, k)})"
+    elif cv.distinct:
+        k, d = 0, cv.distinct[0]
+        title = f"**Table 2 — no real solution; one complex solution in full** ({_ref(d, k)})"
+    else:
+        return "**Table 2** — no solution was found by any run.\n"
+    labels = list(d.members)
+    runs = {r.label: r for r in result.runs}
+    head = ["variable", *labels, "agreement (digits)"]
+    rows = []
+    for i, var in enumerate(cv.case.variables):
+        vals = [cnum(runs[lab].solutions[d.members[lab]].w[i], 16, REAL_TOL * cv.scale)
+                for lab in labels]
+        rows.append([var, *vals,
+                     dig(d.coord_digits[i]) if d.coord_digits is not None else "–"])
+    unit = f" (in {cv.case.length_unit})" if cv.case.is_mechanism else ""
+    return f"{title}{unit}, as each run found it:\n\n" + table(head, rows)
+
+
+def _poses(cv: CrossValidation) -> str:
+    if not cv.case.is_mechanism:
+        return ""
+    u = cv.case.length_unit
+    rows = []
+    for k, d in enumerate(cv.distinct):
+        if not d.real or d.pose is None:
+            continue
+        c = d.pose["centre"]
+        rows.append([_ref(d, k), num(c[0], SIG), num(c[1], SIG), num(c[2], SIG),
+                     num(d.pose["roll"], 8), num(d.pose["pitch"], 8), num(d.pose["yaw"], 8),
+                     len(d.members), yes(d.certified_real) if cv.certified_checked else "–"])
+    if not rows:
+        return "**Table 3 — real poses**: none.\n"
+    head = ["solution", f"C_x ({u})", f"C_y ({u})", f"C_z ({u})", "roll (deg)", "pitch (deg)",
+            "yaw (deg)", "runs", "certified real"]
+    return ("**Table 3 — every real pose**: centre C = (C1 + C2 + C3)/3 and the angles of "
+            "Rot = [x_p y_p z_p] = Rz(yaw)·Ry(pitch)·Rx(roll), with y_p = unit(C1 − C), "
+            "z_p = unit((C2 − C1) × (C3 − C1)), x_p = y_p × z_p.\n\n" + table(head, rows))
+
+
+def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
+    """The last variable of every real solution from each run side by side; published columns.
+
+    Returns the Markdown and the warnings (flagged or ambiguous published values)."""
+    case = cv.case
+    var = case.variables[-1]
+    idx = len(case.variables) - 1
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    labels = [r.label for r in result.runs if r.status == "ok"]
+    runs = {r.label: r for r in result.runs}
+    pub_cols = (case.published or {}).get(var, {}) if case.published else {}
+    computed = [float(d.w[idx].real) for _, d in real]
+    matches = {tool: match_column(vals, computed, cv.scale) for tool, vals in pub_cols.items()}
+    warnings: list[str] = []
+    head = ["solution", *[f"{var}: {lab}" for lab in labels], "agreement (digits)"]
+    for tool in pub_cols:
+        head += [f"published {tool}", "digits"]
+    rows = []
+    for row, (k, d) in enumerate(real):
+        cells = [_ref(d, k)]
+        for lab in labels:
+            i = d.members.get(lab)
+            cells.append(num(runs[lab].solutions[i].w[idx].real, 16) if i is not None
+                         else "*missed*")
+        cells.append(dig(d.coord_digits[idx]) if d.coord_digits is not None else "–")
+        for tool in pub_cols:
+            hit = [m for m in matches[tool] if m.match == row]
+            if hit:
+                m = hit[0]
+                cells += [num(m.value, 12) + (" (ambiguous)" if m.ambiguous else ""),
+                          dig(m.digits)]
+            else:
+                cells += ["–", "–"]
+        rows.append(cells)
+    for tool, ms in matches.items():
+        for m in ms:
+            if m.match is None:
+                near = (f"nearest computed {_ref(real[m.nearest][1], real[m.nearest][0])} = "
+                        f"{num(computed[m.nearest], 12)}, {dig(m.digits)} digits"
+                        if m.nearest is not None else "no computed real solution")
+                warnings.append(f"published {tool} {var}[{m.index}] = {num(m.value, 12)} "
+                                f"matches no computed real solution ({near})")
+            elif m.ambiguous:
+                warnings.append(f"published {tool} {var}[{m.index}] = {num(m.value, 12)}: "
+                                "ambiguous match (more than one computed value within its "
+                                "printed precision)")
+        if len(pub_cols[tool]) != len(real):
+            warnings.append(f"published {tool} lists {len(pub_cols[tool])} values of {var}; "
+                            f"{len(real)} real solutions were computed")
+    text = (f"**Table 4 — {var} of every real solution, from each run side by side**; "
+            "agreement = the worst pairwise agreement between the runs, in significant digits "
+            f"(−log10(|a − b| / max(|a|, |b|, {DIGITS_FLOOR:g}·scale))).")
+    if pub_cols:
+        text += (f" Published values are matched to computed ones by an optimal one-to-one "
+                 f"assignment on the distance, accepted within {ACCEPT_ULPS:g} units of their "
+                 "last printed digit; digits = agreement with the matched computed value.")
+    text += "\n\n"
+    if rows:
+        text += table(head, rows)
+    else:
+        text += "No real solution.\n"
+    for tool, ms in matches.items():
+        unmatched = [m for m in ms if m.match is None]
+        if unmatched:
+            text += "\n" + table(
+                [f"published {tool} ({var})", "status", "nearest computed", "digits"],
+                [[num(m.value, 12), "**matches no computed solution**",
+                  num(computed[m.nearest], 12) if m.nearest is not None else "–",
+                  dig(m.digits)] for m in unmatched])
+    if warnings:
+        text += "\n" + "".join(f"- ⚠ {w}\n" for w in warnings)
+    if case.published and case.published.get("source"):
+        text += f"\nPublished values: {case.published['source']}.\n"
+    return text, warnings
+
+
+def _published_solutions(cv: CrossValidation) -> tuple[str, list[str]]:
+    pub = (cv.case.published or {}).get("solutions")
+    if not pub:
+        return "", []
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    ms = match_vectors(pub, [d.w.real for _, d in real], cv.scale)
+    rows, warns = [], []
+    for m in ms:
+        if m.match is not None:
+            k, d = real[m.match]
+            rows.append([m.index + 1, _ref(d, k), dig(m.digits),
+                         "ambiguous" if m.ambiguous else "matched"])
+        else:
+            rows.append([m.index + 1, "–", dig(m.digits), "**matches no computed solution**"])
+            warns.append(f"published solution {m.index + 1} matches no computed real solution")
+    return ("**Published solutions** (full vectors, matched by max-norm distance; digits = "
+            "worst coordinate):\n\n" + table(["published", "computed", "digits", "status"],
+                                             rows), warns)
+
+
+def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
+    head = ["run", "solver", "status", "paths tracked", "finite", "at infinity", "failed",
+            "solutions", "real", "missed", "spurious", "duplicates", "time (s)", "degree"]
+    rows = []
+    notes = []
+    for r in result.runs:
+        s = cv.runs[r.label]
+        p = r.paths or {}
+        deg = None
+        for key in ("degree", "univariate_degree", "poly_degree", "polynomial_degree"):
+            if isinstance(r.info.get(key), int | float):
+                deg = int(r.info[key])
+                break
+        okr = r.status == "ok"
+        rows.append([r.label, r.solver, r.status, count(p.get("tracked")),
+                     count(p.get("success")), count(p.get("at_infinity")),
+                     count(p.get("failed")),
+                     count(s.found), count(s.real),
+                     str(len(s.missed)) if okr else "–", str(len(s.spurious)) if okr else "–",
+                     str(s.duplicates), num(r.time_s, 3), count(deg)])
+        if r.message:
+            notes.append(f"- `{r.label}` ({r.status}): {r.message.strip().splitlines()[0][:300]}")
+        if okr and s.missed:
+            notes.append(f"- `{r.label}` missed " + ", ".join(
+                _ref(cv.distinct[k], k) for k in s.missed))
+        if okr and s.spurious:
+            notes.append(f"- `{r.label}` spurious: " + ", ".join(
+                _ref(cv.distinct[k], k) for k in s.spurious))
+    text = ("**Per solver.** finite = paths ending at a finite solution; missed = distinct "
+            "solutions found by other runs (or certified) but not by this one; spurious = found "
+            "only by this run and failing the closure equations (residual above "
+            f"{RESIDUAL_TOL:g}·scale²) or the certificate; duplicates = the run's own repeated "
+            "solutions; time = the solve itself in the worker.\n\n")
+    text += table(head, rows)
+    if notes:
+        text += "\n" + "\n".join(notes) + "\n"
+    if cv.pairs:
+        text += ("\nPairs of runs (optimal one-to-one matching, tolerance "
+                 f"{cv.tol:g}·scale):\n\n")
+        text += table(["run A", "run B", "matched", "only A", "only B", "max distance / scale"],
+                      [[p.a, p.b, p.matched, p.only_a, p.only_b, sci(p.max_distance)]
+                       for p in cv.pairs])
+    return text
+
+
+def _distinct_table(cv: CrossValidation) -> str:
+    var = cv.case.variables[-1]
+    idx = len(cv.case.variables) - 1
+    head = ["solution", "kind", var, "found by", "agreement (digits)", "residual",
+            "certified", "certified real", "certified distinct", "box radius / scale"]
+    rows = []
+    for k, d in enumerate(cv.distinct):
+        c = d.certificate
+        rows.append([_ref(d, k), "real" if d.real else "complex",
+                     cnum(d.w[idx], SIG, REAL_TOL * cv.scale),
+                     ", ".join(d.members), dig(d.worst_digits), sci(d.residual),
+                     yes(d.certified) if c is not None else "not checked",
+                     yes(d.certified_real) if (c is not None and d.real) else
+                     ("non-real" if (c is not None and c.nonreal) else "–"),
+                     yes(d.distinct_certified) if c is not None else "–",
+                     sci(c.radius / cv.scale) if (c is not None and c.radius) else "–"])
+    n_cert = sum(d.certified for d in cv.distinct)
+    text = (f"**All distinct solutions** ({len(cv.distinct)}, of which {len(cv.real)} real; "
+            f"{n_cert} certified). Merged over the runs with an optimal one-to-one matching "
+            f"within {cv.tol:g}·scale (max-norm); real = every imaginary part below "
+            f"{REAL_TOL:g}·scale; residual = max-norm of the closure equations / scale². "
+            "Certified: the Krawczyk test in interval arithmetic (python-flint acb, "
+            "exact rational coefficients) proves a unique root in a box around the point; "
+            "certified real: the box is symmetric under conjugation, so that root is real; "
+            "certified distinct: its box meets no other certified box. An uncertified "
+            "solution is listed all the same.\n\n")
+    return text + table(head, rows)
+
+
+def _expected(cv: CrossValidation) -> str:
+    e = cv.case.expected
+    if not e:
+        return ""
+    parts = []
+    genuine = [d for d in cv.distinct if d.genuine()]
+    if "solutions" in e:
+        ok = len(genuine) == e["solutions"]
+        parts.append(f"{e['solutions']} solutions expected, {len(genuine)} found"
+                     + ("" if ok else " — **differs**"))
+    if "real" in e:
+        nr = sum(d.real for d in genuine)
+        parts.append(f"{e['real']} real expected, {nr} found" + ("" if nr == e["real"]
+                                                                   else " — **differs**"))
+    src = f" (expected counts: {e['source']})" if e.get("source") else ""
+    return "Expected: " + "; ".join(parts) + src + ".\n"
+
+
+def _provenance(result: ResultFile, case_sha: str | None) -> str:
+    meta = result.meta or {}
+    c = result.case
+    rows = [["created", meta.get("created", "–")],
+            ["case file", f"`{c.get('file')}`"], ["case sha256", f"`{case_sha or '–'}`"],
+            ["rrs3bench", meta.get("rrs3bench", "–")], ["Python", meta.get("python", "–")],
+            ["platform", meta.get("platform", "–")], ["seed", str(meta.get("seed", "–"))]]
+    if meta.get("argv"):
+        rows.append(["command", "`rrs3bench " + " ".join(meta["argv"]) + "`"])
+    text = table(["", ""], rows, ["l", "l"])
+    runs = [[r.label, r.solver, r.version or "–", f"`{json.dumps(r.options, sort_keys=True)}`",
+             str(r.seed) if r.seed is not None else "none", r.seed_note or "",
+             num(r.wall_s, 3)] for r in result.runs]
+    text += "\n" + table(["run", "solver", "version", "options", "seed", "seed note",
+                          "wall (s)"], runs, ["l"] * 7)
+    return text
+
+
+# ----------------------------------------------------------------------------- assembly
+
+def render(result: ResultFile, figure_names: dict[str, str] | None = None,
+           tol: float = MATCH_TOL, cv: CrossValidation | None = None) -> tuple[str, list[str]]:
+    """The report's Markdown, and its warnings (published values flagged)."""
+    cv = cv or cross_validate(result, tol)
+    case = cv.case
+    ok = [r for r in result.runs if r.status == "ok"]
+    summary = (f"{len(cv.distinct)} distinct solutions ({len(cv.real)} real) from "
+               f"{len(ok)} successful run(s) of {len(result.runs)}: "
+               + ", ".join(f"`{r.label}`" for r in result.runs) + ".")
+    parts = [f"# {case.name}\n", (case.description + "\n") if case.description else "",
+             (f"Source: {case.source}.\n" if case.source else ""), summary + "\n",
+             _expected(cv), "## Parameters\n", _parameters(cv), "## Closure equations\n"
+             if case.is_mechanism else "## Equations\n", _equations(cv), "## Solutions\n",
+             _one_solution(cv, result), _poses(cv)]
+    t4, warnings = _table4(cv, result)
+    ps, w2 = _published_solutions(cv)
+    warnings += w2
+    parts += [t4, ps, _distinct_table(cv), "## Solvers\n", _solver_table(cv, result)]
+    if figure_names:
+        parts.append("## Figures\n")
+        if "poses" in figure_names:
+            parts.append(f"![real poses]({figure_names['poses']})\n")
+        if "plane" in figure_names:
+            parts.append(f"![{case.variables[-1]} in the complex plane]"
+                         f"({figure_names['plane']})\n")
+    parts += ["## Provenance\n", _provenance(result, result.case.get("sha256"))]
+    return "\n".join(p for p in parts if p), warnings
+
+
+def _tmp_in(folder: Path, suffix: str) -> Path:
+    fd, name = tempfile.mkstemp(prefix=".report-", suffix=suffix, dir=folder)
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(name, 0o666 & ~umask)     # mkstemp makes 0600; a report is an ordinary file
+    return Path(name)
+
+
+def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL,
+                 write_json: bool = True) -> tuple[Written, list[str]]:
+    """Write FILE.md, its figures (FILE-poses.png, FILE-<var>.png) and FILE.json beside it.
+
+    Everything goes to temporary files in the target folder first and is renamed at the end,
+    so a failure leaves no partial report."""
+    md = Path(md_path)
+    folder = md.parent
+    folder.mkdir(parents=True, exist_ok=True)
+    cv = cross_validate(result, tol)
+    case = cv.case
+    var = case.variables[-1]
+    names: dict[str, str] = {}
+    targets: dict[str, Path] = {}
+    if case.is_mechanism:
+        names["poses"] = f"{md.stem}-poses.png"
+    names["plane"] = f"{md.stem}-{var}.png"
+    temps: list[tuple[Path, Path]] = []
+    try:
+        for key, nm in names.items():
+            targets[key] = folder / nm
+            tmp = _tmp_in(folder, ".png")
+            temps.append((tmp, targets[key]))
+            if key == "poses":
+                poses = [(f"{_ref(d, k)}: C = ({num(d.pose['centre'][0], 4)}, "
+                          f"{num(d.pose['centre'][1], 4)}, {num(d.pose['centre'][2], 4)})",
+                          d.w.real) for k, d in enumerate(cv.distinct) if d.real]
+                figures.draw_poses(case, poses, tmp)
+            else:
+                series = [(r.label, np.array([s.w[-1] for s in r.solutions]))
+                          for r in result.runs if r.status == "ok"]
+                pub = (case.published or {}).get(var) if case.published else None
+                figures.draw_complex_plane(case, var, series, tmp, pub)
+        text, warnings = render(result, names, tol, cv)
+        tmp_md = _tmp_in(folder, ".md")
+        tmp_md.write_text(text, encoding="utf-8")
+        temps.append((tmp_md, md))
+        json_path = md.with_suffix(".json") if write_json else None
+        if json_path is not None:
+            tmp_json = _tmp_in(folder, ".json")
+            result.write(tmp_json)
+            temps.append((tmp_json, json_path))
+        for tmp, final in temps:
+            os.replace(tmp, final)
+        temps = []
+    finally:
+        for tmp, _ in temps:
+            tmp.unlink(missing_ok=True)
+    return Written(md, json_path, list(targets.values())), warnings
+
+
+__all__ = ["render", "write_report", "Written"]

@@ -1,0 +1,109 @@
+"""`rrs3bench report CASE... [--solver [LABEL=]NAME]... [--option ...] [--seed N] [--timeout S]
+[--from RESULTS.json]... [--tol X] [-o FILE.md | -o DIR]`.
+
+Runs the solvers on the cases (one worker per solver for all cases, rrs3bench.runner) or reads
+result files, and writes one Markdown report per case with its figures and its result JSON
+beside it (FILE.json), so that `--from FILE.json` regenerates it. Exit 0 when every report was
+written (failed runs are shown in it), 2 for bad input.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import InputError
+
+DEFAULT_DIR = Path("reports")
+
+
+def add_command(subparsers) -> None:
+    r = subparsers.add_parser("report", help="run the solvers (or read results) and write a "
+                              "Markdown report with tables, certificates and figures")
+    r.add_argument("case", nargs="*", help="case files or names of files in cases/ "
+                   "(optional with --from)")
+    r.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME",
+                   help="a solver to run (repeatable; default: every available one)")
+    r.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
+    r.add_argument("--seed", type=int, default=1)
+    r.add_argument("--timeout", type=float, default=300.0, metavar="S")
+    r.add_argument("--from", dest="from_", action="append", default=[], metavar="RESULTS.json",
+                   help="report on a result file instead of running solvers (repeatable)")
+    r.add_argument("--tol", type=float, default=None, metavar="X",
+                   help="matching tolerance relative to the length scale (default 1e-6)")
+    r.add_argument("-o", "--output", metavar="FILE.md|DIR",
+                   help="the report file (one case) or folder (default: reports/CASE.md)")
+    r.set_defaults(func=cmd_report)
+
+
+def _targets(names: list[str], output: str | None) -> list[Path]:
+    if output is None:
+        return [DEFAULT_DIR / f"{n}.md" for n in names]
+    out = Path(output)
+    if len(names) == 1 and out.suffix.lower() == ".md":
+        return [out]
+    if out.suffix.lower() == ".md":
+        raise InputError("command line", "-o", f"{len(names)} cases need a folder, not "
+                         f"the file {output!r}")
+    if out.exists() and not out.is_dir():
+        raise InputError("command line", "-o", f"{output!r} exists and is not a folder")
+    return [out / f"{n}.md" for n in names]
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    from ..compare import MATCH_TOL
+    from ..result import ResultFile
+    from .builder import write_report
+
+    tol = MATCH_TOL if args.tol is None else args.tol
+    if not (tol > 0):
+        raise InputError("command line", "--tol", "must be positive")
+    if args.from_:
+        if args.solver or args.option:
+            raise InputError("command line", "--from", "takes no --solver or --option "
+                             "(the runs are in the file)")
+        results = [ResultFile.read(p) for p in args.from_]
+        if args.case:
+            if len(args.case) != len(results):
+                raise InputError("command line", "case", f"{len(args.case)} case(s) for "
+                                 f"{len(results)} --from file(s)")
+            from ..case import load_case
+            for arg, res, path in zip(args.case, results, args.from_, strict=True):
+                name = load_case(arg).name
+                if name != res.case.get("name"):
+                    raise InputError(path, "case.name", f"is {res.case.get('name')!r}, "
+                                     f"not the case {name!r} given on the command line")
+        sources = [Path(p).resolve() for p in args.from_]
+    else:
+        if not args.case:
+            raise InputError("command line", "case", "give a case (or --from RESULTS.json)")
+        if args.timeout <= 0:
+            raise InputError("command line", "--timeout", "must be positive")
+        from ..case import load_case
+        from ..runner import parse_specs, solve_cases
+
+        cases = [load_case(c) for c in args.case]
+        specs = parse_specs(args.solver, args.option)
+        if not specs:
+            raise InputError("command line", "--solver", "no solver is available "
+                             "(see `rrs3bench solvers`)")
+
+        def done(case, run) -> None:
+            t = f"{run.time_s:.2f} s" if run.time_s is not None else run.status
+            n = len(run.solutions) if run.status == "ok" else run.status
+            print(f"report: {case.name}: {run.label}: {n} solutions ({t})", file=sys.stderr)
+
+        results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=done)
+        sources = [None] * len(results)
+    names = [str(r.case.get("name")) for r in results]
+    if len(set(names)) != len(names):
+        raise InputError("command line", "case", "the same case twice: " + ", ".join(names))
+    for res, target, src in zip(results, _targets(names, args.output), sources, strict=True):
+        same = src is not None and target.with_suffix(".json").resolve() == src
+        written, warnings = write_report(res, target, tol, write_json=not same)
+        for w in warnings:
+            print(f"report: {res.case.get('name')}: warning: {w}", file=sys.stderr)
+        extra = [str(p) for p in written.figures] + ([str(written.json)] if written.json else [])
+        print(f"wrote {written.markdown} ({', '.join(extra)})", file=sys.stderr)
+    return 0

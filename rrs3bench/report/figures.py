@@ -1,0 +1,102 @@
+"""Figures for a report (matplotlib, Agg backend): the real poses in 3-D and the complex plane of
+the last variable (w9 for a mechanism). Each is saved to the path given; the builder saves to
+temporary names and renames them when everything has been written."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..case import Case
+from ..geometry import elbow_points, points_of
+
+MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")
+LIMB_COLOURS = ("tab:red", "tab:green", "tab:blue")
+
+
+def _plt():
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path) -> None:
+    """One 3-D panel per real solution: base triangle, limbs A_i–B_i–C_i, platform C1C2C3."""
+    plt = _plt()
+    mech = case.mechanism
+    a = mech.base_points
+    b = elbow_points(mech)
+    n = max(1, len(poses))
+    ncols = min(4, n)
+    nrows = math.ceil(n / ncols)
+    fig = plt.figure(figsize=(3.6 * ncols, 3.4 * nrows), dpi=90)
+    unit = case.length_unit
+    allpts = [a, b] + [points_of(w) for _, w in poses]
+    cloud = np.concatenate(allpts)
+    lo, hi = cloud.min(axis=0), cloud.max(axis=0)
+    mid = (lo + hi) / 2
+    half = float(np.max(hi - lo)) / 2 * 1.05 or 1.0
+    for k, (title, w) in enumerate(poses):
+        ax = fig.add_subplot(nrows, ncols, k + 1, projection="3d")
+        c = points_of(w)
+        tri = np.vstack([a, a[:1]])
+        ax.plot(tri[:, 0], tri[:, 1], tri[:, 2], color="0.4", lw=1.5)
+        for i in range(3):
+            leg = np.stack([a[i], b[i], c[i]])
+            ax.plot(leg[:, 0], leg[:, 1], leg[:, 2], color=LIMB_COLOURS[i], lw=1.6,
+                    marker="o", ms=2.5)
+        plat = np.vstack([c, c[:1]])
+        ax.plot(plat[:, 0], plat[:, 1], plat[:, 2], color="k", lw=2.0)
+        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
+
+        ax.add_collection3d(Poly3DCollection([c], alpha=0.25, facecolor="tab:orange"))
+        ax.set_xlim(mid[0] - half, mid[0] + half)
+        ax.set_ylim(mid[1] - half, mid[1] + half)
+        ax.set_zlim(mid[2] - half, mid[2] + half)
+        ax.set_box_aspect((1, 1, 1))
+        ax.set_title(title, fontsize=9)
+        ax.tick_params(labelsize=6)
+        ax.set_xlabel(f"x ({unit})", fontsize=7)
+        ax.set_ylabel(f"y ({unit})", fontsize=7)
+        ax.set_zlabel(f"z ({unit})", fontsize=7)
+    if not poses:
+        ax = fig.add_subplot(1, 1, 1)
+        ax.text(0.5, 0.5, "no real solution", ha="center", va="center")
+        ax.set_axis_off()
+    fig.suptitle(f"{case.name}: real poses (grey: base, colours: limbs A–B–C, black: platform)",
+                 fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, format="png")
+    plt.close(fig)
+
+
+def draw_complex_plane(case: Case, variable: str, series: list[tuple[str, np.ndarray]],
+                       path: str | Path, published: dict[str, list[float]] | None = None) -> None:
+    """Every solution's value of one variable in the complex plane, one marker per run (hollow,
+    decreasing sizes, so coinciding points stay visible); published values on the real axis."""
+    plt = _plt()
+    fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=100)
+    for k, (label, z) in enumerate(series):
+        z = np.asarray(z, dtype=complex)
+        size = max(20, 110 - 22 * k)
+        ax.scatter(z.real, z.imag, s=size, marker=MARKERS[k % len(MARKERS)],
+                   facecolors="none", edgecolors=f"C{k % 10}", linewidths=1.2,
+                   label=f"{label} ({len(z)})")
+    for k, (tool, vals) in enumerate((published or {}).items()):
+        ax.scatter(vals, np.zeros(len(vals)), s=60, marker="|", color=f"C{(k + 5) % 10}",
+                   label=f"published: {tool}")
+    ax.axhline(0.0, color="0.7", lw=0.8, zorder=0)
+    unit = f" ({case.length_unit})" if case.is_mechanism else ""
+    ax.set_xlabel(f"Re {variable}{unit}")
+    ax.set_ylabel(f"Im {variable}{unit}")
+    ax.set_title(f"{case.name}: {variable} of every solution")
+    if series or published:
+        ax.legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    fig.savefig(path, format="png")
+    plt.close(fig)
