@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 CASE   ?= default
 
-.PHONY: setup test report bench lint clean
+.PHONY: setup test report golden bench lint clean
 
 setup:
 	@VENV=$(VENV) bash tools/setup.sh
@@ -12,7 +12,12 @@ test: setup
 	$(PY) -m pytest -q
 
 report: setup
-	$(PY) -m rrs3bench solve $(CASE) --json reports/$(CASE).json
+	$(PY) -m rrs3bench report $(CASE) -o reports/$(CASE).md
+
+# Golden results for the regression test: refused unless two distinct solvers agree, all certified.
+GOLDEN_CASES ?= default t2 t3
+golden: setup
+	$(PY) -m rrs3bench golden $(GOLDEN_CASES) -o tests/golden
 
 bench: setup
 	$(PY) -m rrs3bench bench

@@ -1,0 +1,108 @@
+"""`rrs3bench compare OLD.json NEW.json [--tol X]` (regressions between two result files of one
+case) and `rrs3bench golden CASE... [-o DIR]` (golden results, rrs3bench.golden).
+
+compare lists, per run label, the solutions lost, new and moved; exit 0 when nothing was lost or
+moved beyond X (relative to the length scale), 1 otherwise, 2 for bad input (unreadable or
+invalid files, different cases).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from .errors import InputError
+
+
+def add_command(subparsers) -> None:
+    c = subparsers.add_parser("compare", help="regressions between two result files: lost, "
+                              "new and moved solutions per run label")
+    c.add_argument("old", metavar="OLD.json")
+    c.add_argument("new", metavar="NEW.json")
+    c.add_argument("--tol", type=float, default=None, metavar="X",
+                   help="a solution moved when it is farther than X·scale (default 1e-6)")
+    c.set_defaults(func=cmd_compare)
+
+    g = subparsers.add_parser("golden", help="write golden results (tests/golden/CASE.json) "
+                              "from runs that two independent solvers agree on, all certified")
+    g.add_argument("case", nargs="+")
+    g.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME")
+    g.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
+    g.add_argument("--seed", type=int, default=1)
+    g.add_argument("--timeout", type=float, default=300.0, metavar="S")
+    g.add_argument("--tol", type=float, default=None, metavar="X")
+    g.add_argument("-o", "--output", default="tests/golden", metavar="DIR")
+    g.set_defaults(func=cmd_golden)
+
+
+def _fmt_w(w) -> str:
+    z = complex(w[-1])
+    return f"{z.real:.12g}" + (f"{z.imag:+.3g}i" if abs(z.imag) > 0 else "")
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import MATCH_TOL, case_of, check_same_case, diff_results
+    from .result import ResultFile
+
+    tol = MATCH_TOL if args.tol is None else args.tol
+    if not (tol > 0):
+        raise InputError("command line", "--tol", "must be positive")
+    old, new = ResultFile.read(args.old), ResultFile.read(args.new)
+    check_same_case(old, new, args.old, args.new)
+    case = case_of(old)
+    var = case.variables[-1]
+    diffs = diff_results(old, new, tol)
+    print(f"case {case.name}: {args.old} -> {args.new} (tolerance {tol:g}·scale, "
+          f"scale {case.scale:g} {case.length_unit if case.is_mechanism else ''})".rstrip())
+    bad = False
+    for d in diffs:
+        ro, rn = old.run(d.label), new.run(d.label)
+        status = (d.old_status or "absent") if d.old_status == d.new_status else \
+            f"{d.old_status or 'absent'} -> {d.new_status or 'absent'}"
+        print(f"{d.label}: {status}: {d.same} same, {len(d.moved)} moved, {len(d.lost)} lost, "
+              f"{len(d.new)} new")
+        for i, j, dist in d.moved:
+            print(f"  moved: old #{i + 1} -> new #{j + 1} by {dist:.3g}·scale "
+                  f"({var} {_fmt_w(ro.solutions[i].w)} -> {_fmt_w(rn.solutions[j].w)})")
+        for i in d.lost:
+            print(f"  lost:  old #{i + 1} ({var} = {_fmt_w(ro.solutions[i].w)})")
+        for j in d.new:
+            print(f"  new:   new #{j + 1} ({var} = {_fmt_w(rn.solutions[j].w)})")
+        bad = bad or d.regressed
+    print("regression: solutions lost or moved" if bad else "same (within the tolerance)")
+    return 1 if bad else 0
+
+
+def cmd_golden(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .case import load_case
+    from .compare import MATCH_TOL
+    from .golden import GoldenRefused, check_solvers, make_golden
+    from .runner import parse_specs, solve_cases
+
+    tol = MATCH_TOL if args.tol is None else args.tol
+    if not (tol > 0):
+        raise InputError("command line", "--tol", "must be positive")
+    cases = [load_case(c) for c in args.case]
+    specs = parse_specs(args.solver, args.option)
+    try:
+        check_solvers(specs)
+    except GoldenRefused as exc:
+        print(f"golden: refused: {exc}", file=sys.stderr)
+        return 1
+    results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout)
+    out = Path(args.output)
+    refused = 0
+    for res in results:
+        name = res.case["name"]
+        try:
+            golden, note = make_golden(res, tol)
+        except GoldenRefused as exc:
+            print(f"golden: {name}: refused: {exc}", file=sys.stderr)
+            refused += 1
+            continue
+        path = out / f"{name}.json"
+        golden.write(path)
+        print(f"golden: {name}: wrote {path} ({note})", file=sys.stderr)
+    return 1 if refused else 0
