@@ -212,3 +212,39 @@ def test_bad_input_exit_2(phcpy_shipped, tmp_path, capsys):
     assert main(["report", "--from", str(src), "--tol", "-1"]) == 2
     assert not (tmp_path / "x.md").exists()
     capsys.readouterr()
+
+
+def test_last_digit_unit():
+    from rrs3bench.report.published import last_digit_unit
+
+    assert last_digit_unit(0.2346) == pytest.approx(1e-4)
+    assert last_digit_unit(-12.5) == pytest.approx(0.1)
+    assert last_digit_unit(1200.0) == pytest.approx(100.0)
+    assert last_digit_unit(1.5e-05) == pytest.approx(1e-6)
+
+
+def test_published_other_coordinate_poses_and_solutions(phcpy_shipped):
+    """Published w3 column, poses (matched by centre) and full solutions, all built from the
+    real phcpy run, plus a pose that matches nothing."""
+    from rrs3bench.case import case_from_data
+    from rrs3bench.report.builder import render
+
+    base = phcpy_shipped["default"]
+    real = [s for s in base.runs[0].solutions if s.real]
+    data = copy.deepcopy(base.case["data"])
+    data["published"] = {
+        "w3": {"tool": [float(f"{float(s.w[2].real):.5g}") for s in real[:3]]},
+        "poses": [[float(f"{x:.5g}") for x in real[0].pose["centre"]] + [1.0, 2.0],
+                  [5.0, 5.0, 5.0, 0.0, 0.0]],
+        "solutions": [[float(f"{float(x.real):.6g}") for x in real[1].w]]}
+    case = case_from_data(data, "<published>")
+    text, warnings = render(ResultFile(case_block(case), base.runs, base.meta))
+    check_wellformed(text)
+    w3 = table_after(text, "**Published w3 (tool)**")
+    assert [r[-1] for r in w3[1:]] == ["matched"] * 3
+    assert all(float(r[3]) >= 4 for r in w3[1:])
+    poses = table_after(text, "**Published poses**")
+    assert poses[1][3] == "S1" and poses[2][3] == "**no match**"
+    sols = table_after(text, "**Published solutions**")
+    assert sols[1][1] == "S2" and float(sols[1][2]) >= 5
+    assert warnings == ["published pose 2 (centre [5.0, 5.0, 5.0]) matches no computed real pose"]

@@ -27,7 +27,7 @@ from ..problem import PolynomialSystem, build_system
 from ..result import ResultFile
 from . import figures
 from .markdown import cnum, count, dig, num, sci, table, yes
-from .published import ACCEPT_ULPS, match_column, match_vectors
+from .published import ACCEPT_ULPS, MIN_DIGITS, match_column, match_vectors
 
 SIG = 10          # significant digits of the values in the tables
 
@@ -212,7 +212,8 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
     if pub_cols:
         text += (f" Published values are matched to computed ones by an optimal one-to-one "
                  f"assignment on the distance, accepted within {ACCEPT_ULPS:g} units of their "
-                 "last printed digit; digits = agreement with the matched computed value.")
+                 f"last printed digit and to at least {MIN_DIGITS:g} digits; digits = "
+                 "agreement with the matched computed value.")
     text += "\n\n"
     if rows:
         text += table(head, rows)
@@ -251,6 +252,54 @@ def _published_solutions(cv: CrossValidation) -> tuple[str, list[str]]:
     return ("**Published solutions** (full vectors, matched by max-norm distance; digits = "
             "worst coordinate):\n\n" + table(["published", "computed", "digits", "status"],
                                              rows), warns)
+
+
+def _published_other(cv: CrossValidation) -> tuple[str, list[str]]:
+    """Published columns of coordinates other than the last one, and published poses."""
+    pub = cv.case.published or {}
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    out, warns = [], []
+    for var in cv.case.variables[:-1]:
+        for tool, vals in pub.get(var, {}).items():
+            i = cv.case.variables.index(var)
+            computed = [float(d.w[i].real) for _, d in real]
+            rows = []
+            for m in match_column(vals, computed, cv.scale):
+                j = m.match if m.match is not None else m.nearest
+                ref = _ref(real[j][1], real[j][0]) if j is not None else "–"
+                status = ("**matches no computed solution**" if m.match is None else
+                          "ambiguous" if m.ambiguous else "matched")
+                if m.match is None:
+                    warns.append(f"published {tool} {var}[{m.index}] = {num(m.value, 12)} "
+                                 "matches no computed real solution")
+                rows.append([num(m.value, 12), ref if m.match is not None else f"(nearest {ref})",
+                             num(computed[j], 16) if j is not None else "–", dig(m.digits),
+                             status])
+            out.append(f"**Published {var} ({tool})**:\n\n" + table(
+                ["published", "computed solution", "computed", "digits", "status"], rows))
+    poses = pub.get("poses")
+    if poses and cv.case.is_mechanism:
+        cents = [np.asarray(d.pose["centre"]) for _, d in real if d.pose is not None]
+        ms = match_vectors([p[:3] for p in poses], cents, cv.scale)
+        rows = []
+        for m, p in zip(ms, poses, strict=True):
+            j = m.match
+            if j is None:
+                warns.append(f"published pose {m.index + 1} (centre {p[:3]}) matches no "
+                             "computed real pose")
+            d = real[j][1] if j is not None else None
+            rows.append([m.index + 1, ", ".join(num(x, 8) for x in p[:3]),
+                         ", ".join(num(x, 6) for x in p[3:]),
+                         _ref(d, real[j][0]) if d is not None else "**no match**",
+                         dig(m.digits),
+                         ", ".join(num(d.pose[a], 6) for a in ("roll", "pitch", "yaw"))
+                         if d is not None else "–"])
+        out.append("**Published poses** (matched by the centre; the published angles' "
+                   "convention is the paper's, shown beside our roll, pitch, yaw without "
+                   "comparison):\n\n" + table(
+                       ["published", "centre", "angles", "computed", "digits (centre)",
+                        "roll, pitch, yaw (deg)"], rows))
+    return "\n".join(out), warns
 
 
 def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
@@ -318,7 +367,7 @@ def _distinct_table(cv: CrossValidation) -> str:
     text = (f"**All distinct solutions** ({len(cv.distinct)}, of which {len(cv.real)} real; "
             f"{n_cert} certified). Merged over the runs with an optimal one-to-one matching "
             f"within {cv.tol:g}·scale (max-norm); real = every imaginary part below "
-            f"{REAL_TOL:g}·scale; residual = max-norm of the closure equations / scale². "
+            f"{REAL_TOL:g}·scale; residual = max-norm of the equations / scale². "
             "Certified: the Krawczyk test in interval arithmetic (python-flint acb, "
             "exact rational coefficients) proves a unique root in a box around the point; "
             "certified real: the box is symmetric under conjugation, so that root is real; "
@@ -381,8 +430,9 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
              _one_solution(cv, result), _poses(cv)]
     t4, warnings = _table4(cv, result)
     ps, w2 = _published_solutions(cv)
-    warnings += w2
-    parts += [t4, ps, _distinct_table(cv), "## Solvers\n", _solver_table(cv, result)]
+    po, w3 = _published_other(cv)
+    warnings += w2 + w3
+    parts += [t4, ps, po, _distinct_table(cv), "## Solvers\n", _solver_table(cv, result)]
     if figure_names:
         parts.append("## Figures\n")
         if "poses" in figure_names:

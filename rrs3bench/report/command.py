@@ -90,9 +90,12 @@ def cmd_report(args: argparse.Namespace) -> int:
                              "(see `rrs3bench solvers`)")
 
         def done(case, run) -> None:
-            t = f"{run.time_s:.2f} s" if run.time_s is not None else run.status
-            n = len(run.solutions) if run.status == "ok" else run.status
-            print(f"report: {case.name}: {run.label}: {n} solutions ({t})", file=sys.stderr)
+            if run.status == "ok":
+                t = f", {run.time_s:.2f} s" if run.time_s is not None else ""
+                what = f"{len(run.solutions)} solutions{t}"
+            else:
+                what = f"{run.status}: {(run.message or '').strip()[:120]}"
+            print(f"report: {case.name}: {run.label}: {what}", file=sys.stderr)
 
         results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=done)
         sources = [None] * len(results)

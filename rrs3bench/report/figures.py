@@ -60,7 +60,8 @@ def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path
         ax.set_zlim(mid[2] - half, mid[2] + half)
         ax.set_box_aspect((1, 1, 1))
         ax.set_title(title, fontsize=9)
-        ax.tick_params(labelsize=6)
+        ax.tick_params(labelsize=6, pad=0)
+        ax.locator_params(nbins=4)
         ax.set_xlabel(f"x ({unit})", fontsize=7)
         ax.set_ylabel(f"y ({unit})", fontsize=7)
         ax.set_zlabel(f"z ({unit})", fontsize=7)
@@ -70,7 +71,9 @@ def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path
         ax.set_axis_off()
     fig.suptitle(f"{case.name}: real poses (grey: base, colours: limbs A–B–C, black: platform)",
                  fontsize=10)
-    fig.tight_layout()
+    # (no tight_layout: on 3-D axes it costs a full draw per panel)
+    fig.subplots_adjust(left=0.02, right=0.95, bottom=0.03, top=1 - 0.3 / nrows, wspace=0.15,
+                        hspace=0.2)
     fig.savefig(path, format="png")
     plt.close(fig)
 

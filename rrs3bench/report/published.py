@@ -3,8 +3,9 @@
 A column of one coordinate (e.g. `w9 = {maple16 = [...]}`) is matched to the real distinct
 solutions by an optimal one-to-one assignment on |published − computed|. A published value is
 accepted when it lies within ACCEPT_ULPS units of its own last printed digit of the computed value
-(a value printed as 0.2346 has unit 1e-4); otherwise it is flagged as matching no computed
-solution. A match is ambiguous when another computed value is also within that window.
+(a value printed as 0.2346 has unit 1e-4) and agrees to at least MIN_DIGITS significant digits;
+otherwise it is flagged as matching no computed solution. A match is ambiguous when another
+computed value is also within that window.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from scipy.optimize import linear_sum_assignment
 from ..compare import DIGITS_FLOOR, digits
 
 ACCEPT_ULPS = 5.0
+MIN_DIGITS = 2.0
 
 
 def last_digit_unit(x: float) -> float:
@@ -67,7 +69,7 @@ def match_column(published: list[float], computed: list[float], scale: float) ->
         window = ACCEPT_ULPS * max(last_digit_unit(v), 1e-15 * scale)
         j = assigned.get(i)
         near = int(np.argmin(np.abs(c - v)))
-        if j is None or abs(c[j] - v) > window:
+        if j is None or abs(c[j] - v) > window or digits(v, c[j], floor) < MIN_DIGITS:
             out.append(PubMatch(i, v, None, near, digits(v, c[near], floor)))
             continue
         within = int(np.sum(np.abs(c - v) <= window))
@@ -93,7 +95,8 @@ def match_vectors(published: list[list[float]], computed: list[np.ndarray], scal
         near = int(np.argmin(d[i]))
         j = assigned.get(i)
         worst = min(digits(a, b, floor) for a, b in zip(p[i], c[near], strict=True))
-        if j is None or d[i, j] > window:
+        if j is None or d[i, j] > window or min(
+                digits(a, b, floor) for a, b in zip(p[i], c[j], strict=True)) < MIN_DIGITS:
             out.append(PubMatch(i, math.nan, None, near, worst))
             continue
         worst = min(digits(a, b, floor) for a, b in zip(p[i], c[j], strict=True))
