@@ -154,6 +154,10 @@ def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = T
     case = case_of(result)
     scale = case.scale
     n = len(case.variables)
+    labels = [r.label for r in result.runs]
+    if len(set(labels)) != len(labels):
+        dup = next(lab for lab in labels if labels.count(lab) > 1)
+        raise InputError("results", "runs", f"run label {dup!r} appears twice")
     ok = [r for r in result.runs if r.status == "ok"]
     for r in ok:
         for s in r.solutions:

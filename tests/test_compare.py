@@ -21,6 +21,7 @@ from rrs3bench.compare import (
     diff_results,
     digits,
 )
+from rrs3bench.errors import InputError
 from rrs3bench.finalize import measure
 from rrs3bench.golden import GoldenRefused, check_solvers, make_golden
 from rrs3bench.problem import build_system
@@ -106,6 +107,9 @@ def test_duplicates_counted_from_the_run(default3):
     res = copy.deepcopy(default3)
     res.runs[1].duplicates = 2
     assert cross_validate(res, certify=False).runs["phcpy-s7"].duplicates == 2
+    res.runs.append(copy.deepcopy(res.runs[0]))
+    with pytest.raises(InputError, match="appears twice"):
+        cross_validate(res)
 
 
 def test_generic_system_runs_agree(phcpy_shipped):
@@ -185,22 +189,54 @@ def test_golden_command_refuses_without_two_solvers(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("name", ["default", "t2", "t3"])
+@pytest.mark.parametrize("name", ["default", "t2", "t3", "noon-3"])
 def test_fresh_phcpy_matches_golden(name, phcpy_shipped):
     path = GOLDEN / f"{name}.json"
     if not path.is_file():
         pytest.skip(f"{path} is absent: golden results need two independent solvers; "
                     "generate them with `make golden` once a second solver is merged")
     golden = ResultFile.read(path)
-    fresh = phcpy_shipped[name]
-    assert golden.case["data"] == fresh.case["data"]
-    assert len(golden.meta["golden"]["solvers"]) >= 2
+    if name in phcpy_shipped:
+        fresh = phcpy_shipped[name]
+    else:
+        res = independent_runs()[name]
+        fresh = ResultFile(res.case, [relabelled(res.runs[0], "phcpy")], res.meta)
+    problems = golden_problems(golden, fresh)
+    assert problems == [], problems
+
+
+def golden_problems(golden: ResultFile, fresh: ResultFile) -> list[str]:
+    """Why a fresh phcpy run disagrees with a golden file (empty when it agrees)."""
+    out = []
+    if golden.case["data"] != fresh.case["data"]:
+        return ["different case data"]
+    if len(golden.meta.get("golden", {}).get("solvers", [])) < 2:
+        out.append("the golden file was not made by two distinct solvers")
     scale = case_of(golden).scale
     new = [s.w for s in fresh.runs[0].solutions]
     for run in golden.runs:
         ref = [s.w for s in run.solutions]
         pairs = assign(ref, new, scale, MATCH_TOL)
-        assert len(ref) == len(new) == len(pairs), (run.label, len(ref), len(new), len(pairs))
+        if not len(ref) == len(new) == len(pairs):
+            out.append(f"{run.label}: {len(ref)} golden, {len(new)} fresh, {len(pairs)} matched")
     if golden.run("phcpy") is not None:
         d = [x for x in diff_results(golden, fresh) if x.label == "phcpy"][0]
-        assert not d.regressed, d
+        if d.regressed:
+            out.append(f"phcpy: {len(d.lost)} lost, {len(d.moved)} moved")
+    return out
+
+
+def test_golden_check_itself(phcpy_shipped):
+    """The golden comparison on a stand-in golden file built from the real T2 run (only to
+    exercise the check): it passes on the run itself and fails on a moved or shortened run."""
+    base = phcpy_shipped["t2"]
+    stand_in = ResultFile(base.case, base.runs, dict(base.meta, golden={"solvers": ["a", "b"]}))
+    assert golden_problems(stand_in, base) == []
+    moved = copy.deepcopy(base)
+    moved.runs[0].solutions[3].w = moved.runs[0].solutions[3].w + 1e-4
+    assert any("moved" in p or "matched" in p for p in golden_problems(stand_in, moved))
+    short = copy.deepcopy(base)
+    del short.runs[0].solutions[0]
+    assert golden_problems(stand_in, short) != []
+    one = ResultFile(base.case, base.runs, dict(base.meta, golden={"solvers": ["phcpy"]}))
+    assert golden_problems(one, base) == ["the golden file was not made by two distinct solvers"]
