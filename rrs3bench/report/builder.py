@@ -423,6 +423,9 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     summary = (f"{len(cv.distinct)} distinct solutions ({len(cv.real)} real) from "
                f"{len(ok)} successful run(s) of {len(result.runs)}: "
                + ", ".join(f"`{r.label}`" for r in result.runs) + ".")
+    if len(ok) == 1:
+        summary += (" Only one successful run: nothing to cross-validate it against (the "
+                    "agreement columns are empty); the certificates still check every solution.")
     parts = [f"# {case.name}\n", (case.description + "\n") if case.description else "",
              (f"Source: {case.source}.\n" if case.source else ""), summary + "\n",
              _expected(cv), "## Parameters\n", _parameters(cv), "## Closure equations\n"
@@ -447,10 +450,15 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
 def _tmp_in(folder: Path, suffix: str) -> Path:
     fd, name = tempfile.mkstemp(prefix=".report-", suffix=suffix, dir=folder)
     os.close(fd)
+    _ordinary_mode(Path(name))
+    return Path(name)
+
+
+def _ordinary_mode(path: Path) -> None:
+    """mkstemp makes files 0600; a report is an ordinary file (0666 less the umask)."""
     umask = os.umask(0)
     os.umask(umask)
-    os.chmod(name, 0o666 & ~umask)     # mkstemp makes 0600; a report is an ordinary file
-    return Path(name)
+    os.chmod(path, 0o666 & ~umask)
 
 
 def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL,
@@ -494,6 +502,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
         if json_path is not None:
             tmp_json = _tmp_in(folder, ".json")
             result.write(tmp_json)
+            _ordinary_mode(tmp_json)
             temps.append((tmp_json, json_path))
         for tmp, final in temps:
             os.replace(tmp, final)
