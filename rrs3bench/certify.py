@@ -52,6 +52,16 @@ class IntervalSystem:
     """A polynomial system with its Jacobian, evaluable on acb vectors (exact coefficients)."""
 
     def __init__(self, system: PolynomialSystem) -> None:
+        from flint import ctx
+
+        old = ctx.prec
+        ctx.prec = PREC            # coefficient enclosures at the working precision
+        try:
+            self._build(system)
+        finally:
+            ctx.prec = old
+
+    def _build(self, system: PolynomialSystem) -> None:
         from flint import acb, fmpq
 
         self.system = system

@@ -394,11 +394,24 @@ def _expected(cv: CrossValidation) -> str:
     return "Expected: " + "; ".join(parts) + src + ".\n"
 
 
+def _shown_path(file: str | None) -> str:
+    """A shipped case file relative to the repository (the report is committed), else as is."""
+    from ..case import CASES_DIR
+
+    if not file:
+        return "–"
+    try:
+        return str(Path(file).resolve().relative_to(CASES_DIR.parent))
+    except ValueError:
+        return file
+
+
 def _provenance(result: ResultFile, case_sha: str | None) -> str:
     meta = result.meta or {}
     c = result.case
     rows = [["created", meta.get("created", "–")],
-            ["case file", f"`{c.get('file')}`"], ["case sha256", f"`{case_sha or '–'}`"],
+            ["case file", f"`{_shown_path(c.get('file'))}`"],
+            ["case sha256", f"`{case_sha or '–'}`"],
             ["rrs3bench", meta.get("rrs3bench", "–")], ["Python", meta.get("python", "–")],
             ["platform", meta.get("platform", "–")], ["seed", str(meta.get("seed", "–"))]]
     if meta.get("argv"):
