@@ -248,3 +248,16 @@ def test_published_other_coordinate_poses_and_solutions(phcpy_shipped):
     sols = table_after(text, "**Published solutions**")
     assert sols[1][1] == "S2" and float(sols[1][2]) >= 5
     assert warnings == ["published pose 2 (centre [5.0, 5.0, 5.0]) matches no computed real pose"]
+
+
+def test_written_whole_or_not_at_all(phcpy_shipped, tmp_path, monkeypatch):
+    """A failure while drawing leaves no report, no figure and no temporary file behind."""
+    from rrs3bench.report import figures
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("drawing failed")
+
+    monkeypatch.setattr(figures, "draw_complex_plane", broken)
+    with pytest.raises(RuntimeError, match="drawing failed"):
+        write_report(phcpy_shipped["t2"], tmp_path / "t2.md")
+    assert list(tmp_path.iterdir()) == []
