@@ -26,7 +26,7 @@ from ..finalize import REAL_TOL
 from ..problem import PolynomialSystem, build_system
 from ..result import ResultFile
 from . import figures
-from .markdown import cnum, count, dig, num, sci, table, yes
+from .markdown import cnum, count, dig, num, sci, secs, table, yes
 from .published import ACCEPT_ULPS, MIN_DIGITS, match_column, match_vectors
 
 SIG = 10          # significant digits of the values in the tables
@@ -321,7 +321,7 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
                      count(p.get("failed")),
                      count(s.found), count(s.real),
                      str(len(s.missed)) if okr else "–", str(len(s.spurious)) if okr else "–",
-                     str(s.duplicates), num(r.time_s, 3), count(deg)])
+                     str(s.duplicates), secs(r.time_s), count(deg)])
         if r.message:
             notes.append(f"- `{r.label}` ({r.status}): {r.message.strip().splitlines()[0][:300]}")
         if okr and s.missed:
@@ -419,7 +419,7 @@ def _provenance(result: ResultFile, case_sha: str | None) -> str:
     text = table(["", ""], rows, ["l", "l"])
     runs = [[r.label, r.solver, r.version or "–", f"`{json.dumps(r.options, sort_keys=True)}`",
              str(r.seed) if r.seed is not None else "none", r.seed_note or "",
-             num(r.wall_s, 3)] for r in result.runs]
+             secs(r.wall_s)] for r in result.runs]
     text += "\n" + table(["run", "solver", "version", "options", "seed", "seed note",
                           "wall (s)"], runs, ["l"] * 7)
     return text

@@ -67,3 +67,8 @@ def yes(b: bool | None) -> str:
 
 def count(x: int | None) -> str:
     return "–" if x is None else str(int(x))
+
+
+def secs(x: float | None) -> str:
+    """A duration in seconds with two decimals."""
+    return "–" if x is None or not math.isfinite(float(x)) else f"{float(x):.2f}"
