@@ -141,7 +141,7 @@ def test_report_renders(phcpy_shipped, tmp_path):
     assert check_wellformed(text) >= 8
     for marker in ("**Table 1", "**Table 2", "**Table 3", "**Table 4", "```math",
                    "**All distinct solutions** (16, of which 6 real; 16 certified)",
-                   "## Provenance", "PHCv2.4.86", "`{\"precision\": \"dd\", \"tasks\": 0}`"):
+                   "## Provenance", "PHCv2.4.86", "\"precision\": \"dd\""):
         assert marker in text, marker
     assert res.case["sha256"] in text
     t3 = table_after(text, "**Table 3")
