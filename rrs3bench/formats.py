@@ -38,8 +38,33 @@ class _NumPrinter(StrPrinter):
         return super()._print_Pow(expr, rational)
 
 
-def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol]) -> str:
-    return _NumPrinter().doprint(sp.expand(expr).xreplace(names))
+def bertini_number(x: float) -> str:
+    """A float as Bertini 2's parser reads it: the mantissa needs a decimal point ("1e-05" is
+    refused as an invalid integer) and the exponent no plus sign ("2.0e+10" stops the parser)."""
+    r = repr(float(x))
+    if "e" not in r:
+        return r
+    mant, exp = r.split("e")
+    if "." not in mant:
+        mant += ".0"
+    return f"{mant}e{int(exp)}"
+
+
+class _BertiniPrinter(_NumPrinter):
+    """Numbers in the form Bertini 2's parser accepts (see `bertini_number`)."""
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return bertini_number(float(expr))
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        if expr.q == 1:
+            return str(expr.p)
+        return bertini_number(float(expr))
+
+
+def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol],
+          printer: type[StrPrinter] = _NumPrinter) -> str:
+    return printer().doprint(sp.expand(expr).xreplace(names))
 
 
 def export_names(names: tuple[str, ...], safe: re.Pattern, reserved: set[str] = frozenset(),
@@ -80,17 +105,29 @@ def to_phc(system: PolynomialSystem) -> str:
 
 
 def to_bertini(system: PolynomialSystem, with_config: bool = True) -> str:
-    """Bertini input: optional CONFIG block, variable_group, function, one line per equation."""
+    """Bertini input: optional CONFIG block, variable_group, function, one line per equation.
+
+    with_config=True gives a Bertini input file (CONFIG ... END; INPUT ... END;);
+    with_config=False only the system, the form `bertini.parse.system` reads."""
     mapping = bertini_names(system)
     ren = _renaming(system, mapping)
     fnames = [f"f{k + 1}" for k in range(len(system.equations))]
     body = [f"variable_group {', '.join(mapping[n] for n in system.variables)};",
             f"function {', '.join(fnames)};"]
-    body += [f"{fn} = {_text(e, ren)};" for fn, e in zip(fnames, system.equations, strict=True)]
+    body += [f"{fn} = {_text(e, ren, _BertiniPrinter)};"
+             for fn, e in zip(fnames, system.equations, strict=True)]
     text = "\n".join(body) + "\n"
     if with_config:
         text = "CONFIG\nEND;\nINPUT\n" + text + "END;\n"
     return text
+
+
+def bertini_input_section(text: str) -> str:
+    """The system part of a Bertini input file (between INPUT and its END;), which is what
+    `bertini.parse.system` reads: it does not take the CONFIG block. Text without an INPUT
+    section is returned as it is."""
+    m = re.search(r"^\s*INPUT\s*$(.*?)^\s*END\s*;\s*$", text, re.M | re.S)
+    return m.group(1).lstrip("\n") if m else text
 
 
 def bertini_names(system: PolynomialSystem) -> dict[str, str]:

@@ -1,0 +1,92 @@
+"""Bertini 2 (PyPI `bertini` 2.0.0) as a backend: its zero-dimensional total-degree algorithms.
+
+The system goes over as Bertini text written from SymPy (rrs3bench.formats), checked after
+parsing (parsing.py); the projective endpoints are dehomogenised and classified (endpoints.py).
+Bertini 2 cannot be seeded from Python (bertini._pybertini.seed changes nothing; repeated solves
+in one process differ, fresh processes agree): every solve runs in a fresh worker, and the run
+records seed null. The core computes residual and condition (the solution metadata cannot be
+converted to Python objects).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from importlib.metadata import PackageNotFoundError
+from importlib.metadata import version as dist_version
+from typing import Any
+
+from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+
+INSTALL = "install it with `make setup` (extra [bertini]) or `pip install bertini==2.0.0`"
+#: (precision, endgame) -> class of bertini.nag_algorithm
+ALGORITHMS = {
+    ("double", "cauchy"): "ZeroDimCauchyDoublePrecisionTotalDegree",
+    ("adaptive", "cauchy"): "ZeroDimCauchyAdaptivePrecisionTotalDegree",
+    ("double", "powerseries"): "ZeroDimPowerSeriesDoublePrecisionTotalDegree",
+    ("adaptive", "powerseries"): "ZeroDimPowerSeriesAdaptivePrecisionTotalDegree",
+}
+SEED_NOTE = ("Bertini 2 cannot be seeded from Python: each solve ran in a fresh worker process "
+             "(fresh processes give the same paths); the run's seed only picked the point at "
+             "which the parsed system was checked against SymPy")
+
+
+class BertiniSolver(Solver):
+    name = "bertini"
+    summary = "Bertini 2 zero-dimensional total-degree homotopy (Python bindings)"
+    fresh_worker_per_solve = True
+    options = {
+        "precision": Option("double", "double or adaptive precision path tracking",
+                            ("double", "adaptive")),
+        "endgame": Option("cauchy", "endgame: cauchy or powerseries", ("cauchy", "powerseries")),
+        "infinity_tol": Option(1e-4, "an endpoint with 1/sqrt(1+|x/L|^2) below this is at "
+                                     "infinity (L: the case's length scale)"),
+        "residual_tol": Option(1e-8, "a finite endpoint whose normalised residual exceeds this "
+                                     "is a failed path"),
+    }
+
+    def availability(self) -> str | None:
+        if importlib.util.find_spec("bertini") is None:
+            return f"the Python package bertini (Bertini 2) is not installed; {INSTALL}"
+        return None
+
+    def version(self) -> str | None:
+        try:
+            return dist_version("bertini")
+        except PackageNotFoundError:
+            return None
+
+    def solve(self, system, case, options, seed) -> SolveOutput:
+        import bertini
+
+        from .capture import captured_fds
+        from .endpoints import classify
+        from .parsing import parse_checked, system_text
+
+        algo = ALGORITHMS[(options["precision"], options["endgame"])]
+        text, mapping = system_text(system)
+        parsed, check = parse_checked(text, system, seed)
+        solver = getattr(bertini.nag_algorithm, algo)(parsed)
+        with captured_fds() as out:
+            solver.solve()
+            points = list(solver.solutions())
+        ends = classify(points, system, float(options["infinity_tol"]),
+                        float(options["residual_tol"]))
+        raw = [RawSolution(e.x, 1, {"bertini_path": e.index, "bertini_eta": e.eta})
+               for e in ends if e.kind == "finite"]
+        count = {k: sum(e.kind == k for e in ends) for k in ("finite", "infinity", "failed")}
+        removed = [{"index": e.index, "reason": "path failed: endpoint neither at infinity nor "
+                    f"a solution (normalised residual {e.eta:.2g})" if e.eta is not None
+                    else "path failed: non-finite endpoint"}
+                   for e in ends if e.kind == "failed"]
+        info: dict[str, Any] = {
+            "algorithm": algo, "total_degree": system.total_degree, **check,
+            "renamed": {k: v for k, v in mapping.items() if k != v},
+            "solver_output": out.text.strip()[-300:] or None,
+        }
+        msg = None
+        if len(points) != system.total_degree:
+            msg = f"Bertini returned {len(points)} endpoints for total degree {system.total_degree}"
+        paths = PathStats(tracked=len(points), success=count["finite"],
+                          at_infinity=count["infinity"], failed=count["failed"])
+        return SolveOutput(raw, paths, seed=None, seed_note=SEED_NOTE, info=info,
+                           removed=removed, message=msg)
