@@ -4,6 +4,7 @@ system, as one `PolynomialSystem` with a compiled, vectorised residual and Jacob
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -11,6 +12,7 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 from sympy.parsing.sympy_parser import (
+    NAME,
     convert_xor,
     implicit_multiplication,
     parse_expr,
@@ -149,23 +151,56 @@ def reduced_system(case: Case, exact: bool = False) -> PolynomialSystem:
 
 # ----------------------------------------------------------------------------- generic
 
-_TRANSFORMS = standard_transformations + (convert_xor, implicit_multiplication)
+_BASE_TRANSFORMS = standard_transformations + (convert_xor, implicit_multiplication)
+_UNDEFINED = re.compile(r"name '([^']+)' is not defined")
+_CALL = re.compile(r"([A-Za-z_][A-Za-z0-9_]*)\s*\(")
+
+
+def _placeholders(names: Sequence[str]) -> dict[str, str]:
+    """Internal names the parser cannot confuse with anything: a variable may be called
+    `lambda`, `Integer` or `Symbol` (names in the code parse_expr generates)."""
+    prefix = "_rrs3v"
+    while any(n.startswith(prefix) for n in names):
+        prefix += "_"
+    return {n: f"{prefix}{k}" for k, n in enumerate(names)}
+
+
+def _renamer(table: dict[str, str]):
+    """A parse_expr transformation, run first, that turns each variable's name token into its
+    placeholder (before keywords or SymPy's own names can take it)."""
+    def rename(tokens, local_dict, global_dict):
+        return [(NAME, table[v]) if t == NAME and v in table else (t, v) for t, v in tokens]
+    return rename
 
 
 def parse_equations(names: Sequence[str], equations: Sequence[str],
                     file: str) -> tuple[tuple[sp.Symbol, ...], list[sp.Expr]]:
     """Parse equations (SymPy syntax, ^ as power) in the named variables; any name is allowed.
 
-    Errors name the equation: a syntax error, an unknown symbol, or a non-polynomial expression.
+    Errors name the equation: a syntax error, an unknown symbol or function, a non-polynomial
+    expression, an equation that is identically zero or a non-zero constant.
     """
     syms = tuple(sp.Symbol(n) for n in names)
-    local = {n: s for n, s in zip(names, syms, strict=True)}
+    table = _placeholders(names)
+    local = {table[n]: s for n, s in zip(names, syms, strict=True)}
+    transforms = (_renamer(table),) + _BASE_TRANSFORMS
     out: list[sp.Expr] = []
     for k, text in enumerate(equations):
         fld = f"system.equations[{k}]"
+        if not text.strip():
+            raise InputError(file, fld, "empty equation")
         try:
             expr = parse_expr(text, local_dict=dict(local), global_dict=_globals(),
-                              transformations=_TRANSFORMS, evaluate=True)
+                              transformations=transforms, evaluate=True)
+        except NameError as exc:
+            m = _UNDEFINED.search(str(exc))
+            what = repr(m.group(1)) if m else "a name"
+            if m and m.group(1) == "Function":     # auto_symbol's stand-in for a call
+                calls = [c for c in _CALL.findall(text) if c not in table]
+                what = repr(calls[0]) if calls else "a function"
+            raise InputError(file, fld, f"cannot parse {text!r}: unknown function or name {what} "
+                                        f"(equations are polynomials: numbers, variables, "
+                                        f"+ - * / ^ and parentheses)") from None
         except Exception as exc:     # SymPy raises many kinds for bad syntax
             raise InputError(file, fld, f"cannot parse {text!r}: {type(exc).__name__}") from None
         if not isinstance(expr, sp.Expr):
@@ -178,6 +213,9 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
             raise InputError(file, fld, f"{text!r} is not a polynomial in the variables")
         if expr == 0:
             raise InputError(file, fld, "the equation is identically zero")
+        if not expr.free_symbols:
+            raise InputError(file, fld, f"the equation is the non-zero constant {expr}: "
+                                        f"the system has no solutions")
         out.append(expr)
     return syms, out
 

@@ -11,13 +11,34 @@ and failed when not: a path that stopped short of both.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from rrs3bench.problem import PolynomialSystem
 
 from .parsing import abs_values
+
+
+_PAIR = re.compile(r"^\(\s*([^,\s]+)\s*,\s*([^)\s]+)\s*\)$")
+
+
+def as_complex(point: Any) -> np.ndarray:
+    """A Bertini solution vector as complex128. Double-precision algorithms give numpy complex
+    arrays; adaptive precision gives arrays of bertini.multiprec.Complex, which numpy cannot cast
+    and whose str() keeps six digits, but whose repr() is "(re, im)" at full precision."""
+    try:
+        return np.asarray(point, dtype=complex).reshape(-1)
+    except (TypeError, ValueError):
+        out = []
+        for z in point:
+            m = _PAIR.match(repr(z).strip())
+            if m is None:
+                raise ValueError(f"cannot read Bertini number {z!r}") from None
+            out.append(complex(float(m.group(1)), float(m.group(2))))
+        return np.array(out, dtype=complex)
 
 
 @dataclass
@@ -33,7 +54,7 @@ def classify(points: list[np.ndarray], system: PolynomialSystem, infinity_tol: f
              residual_tol: float) -> list[Endpoint]:
     out: list[Endpoint] = []
     for k, s in enumerate(points):
-        s = np.asarray(s, dtype=complex).reshape(-1)
+        s = as_complex(s)
         if s.shape[0] != system.n + 1 or not np.all(np.isfinite(s)):
             out.append(Endpoint(k, "failed", None, float("nan"), None))
             continue
