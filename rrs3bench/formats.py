@@ -1,8 +1,9 @@
 """Writers derived from the SymPy expressions: PHCpack and Bertini input, LaTeX, SymPy text.
 
 PHCpack's parser reads `e`/`E` as an exponent marker and `i`/`I` as the imaginary unit, and
-Bertini reserves `I` and `Pi`: variables whose names could be misread are renamed on export
-(`export_names`), and the mapping goes with the text so solutions can be mapped back.
+Bertini 2 refuses names that start with e, E, i, I, pi or Pi: variables whose names could be
+misread are renamed on export (`export_names`), and the mapping goes with the text so solutions
+can be mapped back.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from .problem import PolynomialSystem
 
 _PHC_SAFE = re.compile(r"^[a-df-hj-zA-DF-HJ-Z][a-df-hj-zA-DF-HJ-Z0-9_]*$")
 _BERTINI_RESERVED = {"i", "I", "e", "E", "pi", "Pi"}
-_BERTINI_SAFE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+# Bertini 2's parser refuses a variable whose name starts with e, E, i, I, pi or Pi (checked:
+# E1, ex, i1, Pi1, e_1 all stop the parser); PI1, pI1, x_i, xe are fine.
+_BERTINI_SAFE = re.compile(r"^(?![eEiI]|[pP]i)[A-Za-z][A-Za-z0-9_]*$")
 
 
 class _NumPrinter(StrPrinter):
@@ -114,11 +117,20 @@ def to_bertini(system: PolynomialSystem, with_config: bool = True) -> str:
     fnames = [f"f{k + 1}" for k in range(len(system.equations))]
     body = [f"variable_group {', '.join(mapping[n] for n in system.variables)};",
             f"function {', '.join(fnames)};"]
-    body += [f"{fn} = {_text(e, ren, _BertiniPrinter)};"
+    body += [f"{fn} = {bertini_expression(_text(e, ren, _BertiniPrinter))};"
              for fn, e in zip(fnames, system.equations, strict=True)]
     text = "\n".join(body) + "\n"
     if with_config:
         text = "CONFIG\nEND;\nINPUT\n" + text + "END;\n"
+    return text
+
+
+def bertini_expression(text: str) -> str:
+    """Work around Bertini 2.0.0's parser, which reads a leading unary minus before a variable as
+    negating the whole expression ("-a*b + c" as -(a*b + c), "-a + c" as -(a + c)); a minus before
+    a number is read correctly ("-2.5*a*b + c"), so a leading "-x" is written "-1*x"."""
+    if text.startswith("-") and not re.match(r"-\s*[0-9.]", text):
+        return "-1*" + text[1:].lstrip()
     return text
 
 

@@ -21,7 +21,6 @@ from rrs3bench.problem import PolynomialSystem
 
 from .parsing import abs_values
 
-
 _PAIR = re.compile(r"^\(\s*([^,\s]+)\s*,\s*([^)\s]+)\s*\)$")
 
 

@@ -20,7 +20,7 @@ from .capture import captured_fds
 #: Relative agreement required between Bertini's and SymPy's values at the check point,
 #: relative to the sum of the absolute values of each polynomial's terms there.
 CHECK_TOL = 1e-10
-_PARSER_COMPLAINTS = ("could not complete parsing", "parser error", "error")
+_PARSER_COMPLAINTS = ("could not complete parsing", "parser error", "error", "could not be")
 
 
 class BertiniInputError(RuntimeError):
@@ -53,11 +53,19 @@ def parse_checked(text: str, system: PolynomialSystem, seed: int) -> tuple[Any, 
     import bertini
 
     with captured_fds() as out:
-        parsed = bertini.parse.system(text)
-    printed = out.text.strip()
-    if any(c in printed.lower() for c in _PARSER_COMPLAINTS):
-        first = " ".join(printed.split())[:300]
-        raise BertiniInputError(f"Bertini 2's parser did not read the system: {first}")
+        try:
+            parsed = bertini.parse.system(text)
+        except RuntimeError as exc:        # e.g. a number such as 1e-05 ("not a valid integer")
+            parsed, raised = None, str(exc)
+        else:
+            raised = ""
+    printed = " ".join((out.text + " " + raised).split())
+    if parsed is None or any(c in printed.lower() for c in _PARSER_COMPLAINTS):
+        raise BertiniInputError(f"Bertini 2's parser did not read the system: {printed[:300]}")
+    try:
+        str(parsed)     # raises on a declared but undefined function, where eval would crash
+    except RuntimeError as exc:
+        raise BertiniInputError(f"Bertini 2 parsed an incomplete system: {exc}") from None
     nv, nf = parsed.num_variables(), parsed.num_functions()
     if (nv, nf) != (system.n, len(system.equations)):
         raise BertiniInputError(f"Bertini 2 read {nf} functions in {nv} variables; the system "
@@ -77,8 +85,7 @@ def parse_checked(text: str, system: PolynomialSystem, seed: int) -> tuple[Any, 
             f"Bertini 2 read equation {worst + 1} differently from SymPy: at the check point "
             f"it gives {got[worst]:.6g}, SymPy {want[worst]:.6g} (relative difference "
             f"{err[worst]:.2g} > {CHECK_TOL:g})")
-    return parsed, {"check_max_rel_diff": float(np.max(err)),
-                    "parser_output": printed[:300] or None}
+    return parsed, {"check_max_rel_diff": float(np.max(err))}
 
 
 def system_text(system: PolynomialSystem) -> tuple[str, dict[str, str]]:
