@@ -16,6 +16,7 @@ from conftest import same_solution_set
 from rrs3bench.case import case_from_data, load_case
 from rrs3bench.formats import bertini_input_section, to_bertini
 from rrs3bench.problem import PolynomialSystem, build_system
+from rrs3bench.result import validate
 from rrs3bench.runner import SolverSpec, solve_cases
 from solvers.bertini import BertiniSolver
 from solvers.bertini.parsing import BertiniInputError, parse_checked
@@ -50,6 +51,7 @@ def test_same_16_solutions_as_phcpy(bertini_shipped, phcpy_shipped, shipped, k, 
 
 def test_run_records_paths_seed_and_check(bertini_shipped):
     for res in bertini_shipped:
+        validate(res.to_json(), res.case["name"])       # the shipped JSON Schema
         run = res.runs[0]
         p = run.paths
         assert p["tracked"] == 64                      # total degree 2^6
@@ -202,3 +204,17 @@ def test_leading_minus_before_a_variable():
     with pytest.raises(BertiniInputError, match="differently"):
         parse_checked(raw, system, seed=1)
     parse_checked(to_bertini(system, with_config=False), system, seed=1)
+
+
+def test_multiprecision_endpoints_are_read_at_full_precision():
+    """Adaptive precision returns bertini.multiprec.Complex entries, which numpy cannot cast."""
+    import bertini
+
+    from solvers.bertini.endpoints import as_complex
+    v = bertini.multiprec.Vector(2)
+    v[0] = bertini.multiprec.Complex("0.1234567890123456789", "-2.5")
+    v[1] = bertini.multiprec.Complex("3", "1e-30")
+    got = as_complex(v)
+    assert got.dtype == complex
+    assert abs(got[0] - complex(0.1234567890123456789, -2.5)) < 1e-16
+    assert got[1] == complex(3, 1e-30)
