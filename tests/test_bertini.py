@@ -21,8 +21,6 @@ from rrs3bench.runner import SolverSpec, solve_cases
 from solvers.bertini import BertiniSolver
 from solvers.bertini.parsing import BertiniInputError, parse_checked
 
-pytest.importorskip("bertini", reason="Bertini 2 is installed by `make setup` ([bertini] extra)")
-
 BERTINI = SolverSpec("bertini", "bertini")
 
 
