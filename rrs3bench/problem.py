@@ -178,7 +178,8 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
     """Parse equations (SymPy syntax, ^ as power) in the named variables; any name is allowed.
 
     Errors name the equation: a syntax error, an unknown symbol or function, a non-polynomial
-    expression, an equation that is identically zero or a non-zero constant.
+    expression, an equation that is identically zero or a non-zero constant; or the variable
+    that appears in no equation.
     """
     syms = tuple(sp.Symbol(n) for n in names)
     table = _placeholders(names)
@@ -217,6 +218,12 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
             raise InputError(file, fld, f"the equation is the non-zero constant {expr}: "
                                         f"the system has no solutions")
         out.append(expr)
+    used = set().union(*(e.free_symbols for e in out)) if out else set()
+    for k, s in enumerate(syms):
+        if s not in used:
+            raise InputError(file, f"system.variables[{k}]",
+                             f"variable {s.name!r} appears in no equation (its solutions would "
+                             f"not be isolated)")
     return syms, out
 
 

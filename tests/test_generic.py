@@ -136,6 +136,8 @@ BAD = [
     ("empty", {"equations": ["x + y", " "]}, "system.equations[1]", "empty equation"),
     ("zero", {"equations": ["x - x", "y - 1"]}, "system.equations[0]", "identically zero"),
     ("constant", {"equations": ["x + y", "3"]}, "system.equations[1]", "non-zero constant"),
+    ("unused variable", {"equations": ["x^2 - 1", "x + 2"]}, "system.variables[1]",
+     "appears in no equation"),
     ("not a string", {"equations": ["x + y", 3]}, "system.equations[1]", "must be a string"),
     ("bad name", {"variables": ["x", "2y"], "equations": ["x", "x - 1"]},
      "system.variables[1]", "not a valid variable name"),
