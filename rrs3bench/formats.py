@@ -1,8 +1,9 @@
 """Writers derived from the SymPy expressions: PHCpack and Bertini input, LaTeX, SymPy text.
 
 PHCpack's parser reads `e`/`E` as an exponent marker and `i`/`I` as the imaginary unit, and
-Bertini reserves `I` and `Pi`: variables whose names could be misread are renamed on export
-(`export_names`), and the mapping goes with the text so solutions can be mapped back.
+Bertini 2 refuses names that start with e, E, i, I, pi or Pi: variables whose names could be
+misread are renamed on export (`export_names`), and the mapping goes with the text so solutions
+can be mapped back.
 """
 
 from __future__ import annotations
@@ -16,7 +17,9 @@ from .problem import PolynomialSystem
 
 _PHC_SAFE = re.compile(r"^[a-df-hj-zA-DF-HJ-Z][a-df-hj-zA-DF-HJ-Z0-9_]*$")
 _BERTINI_RESERVED = {"i", "I", "e", "E", "pi", "Pi"}
-_BERTINI_SAFE = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+# Bertini 2's parser refuses a variable whose name starts with e, E, i, I, pi or Pi (checked:
+# E1, ex, i1, Pi1, e_1 all stop the parser); PI1, pI1, x_i, xe are fine.
+_BERTINI_SAFE = re.compile(r"^(?![eEiI]|[pP]i)[A-Za-z][A-Za-z0-9_]*$")
 
 
 class _NumPrinter(StrPrinter):
@@ -38,8 +41,33 @@ class _NumPrinter(StrPrinter):
         return super()._print_Pow(expr, rational)
 
 
-def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol]) -> str:
-    return _NumPrinter().doprint(sp.expand(expr).xreplace(names))
+def bertini_number(x: float) -> str:
+    """A float as Bertini 2's parser reads it: the mantissa needs a decimal point ("1e-05" is
+    refused as an invalid integer) and the exponent no plus sign ("2.0e+10" stops the parser)."""
+    r = repr(float(x))
+    if "e" not in r:
+        return r
+    mant, exp = r.split("e")
+    if "." not in mant:
+        mant += ".0"
+    return f"{mant}e{int(exp)}"
+
+
+class _BertiniPrinter(_NumPrinter):
+    """Numbers in the form Bertini 2's parser accepts (see `bertini_number`)."""
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return bertini_number(float(expr))
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        if expr.q == 1:
+            return str(expr.p)
+        return bertini_number(float(expr))
+
+
+def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol],
+          printer: type[StrPrinter] = _NumPrinter) -> str:
+    return printer().doprint(sp.expand(expr).xreplace(names))
 
 
 def export_names(names: tuple[str, ...], safe: re.Pattern, reserved: set[str] = frozenset(),
@@ -80,17 +108,38 @@ def to_phc(system: PolynomialSystem) -> str:
 
 
 def to_bertini(system: PolynomialSystem, with_config: bool = True) -> str:
-    """Bertini input: optional CONFIG block, variable_group, function, one line per equation."""
+    """Bertini input: optional CONFIG block, variable_group, function, one line per equation.
+
+    with_config=True gives a Bertini input file (CONFIG ... END; INPUT ... END;);
+    with_config=False only the system, the form `bertini.parse.system` reads."""
     mapping = bertini_names(system)
     ren = _renaming(system, mapping)
     fnames = [f"f{k + 1}" for k in range(len(system.equations))]
     body = [f"variable_group {', '.join(mapping[n] for n in system.variables)};",
             f"function {', '.join(fnames)};"]
-    body += [f"{fn} = {_text(e, ren)};" for fn, e in zip(fnames, system.equations, strict=True)]
+    body += [f"{fn} = {bertini_expression(_text(e, ren, _BertiniPrinter))};"
+             for fn, e in zip(fnames, system.equations, strict=True)]
     text = "\n".join(body) + "\n"
     if with_config:
         text = "CONFIG\nEND;\nINPUT\n" + text + "END;\n"
     return text
+
+
+def bertini_expression(text: str) -> str:
+    """Work around Bertini 2.0.0's parser, which reads a leading unary minus before a variable as
+    negating the whole expression ("-a*b + c" as -(a*b + c), "-a + c" as -(a + c)); a minus before
+    a number is read correctly ("-2.5*a*b + c"), so a leading "-x" is written "-1*x"."""
+    if text.startswith("-") and not re.match(r"-\s*[0-9.]", text):
+        return "-1*" + text[1:].lstrip()
+    return text
+
+
+def bertini_input_section(text: str) -> str:
+    """The system part of a Bertini input file (between INPUT and its END;), which is what
+    `bertini.parse.system` reads: it does not take the CONFIG block. Text without an INPUT
+    section is returned as it is."""
+    m = re.search(r"^\s*INPUT\s*$(.*?)^\s*END\s*;\s*$", text, re.M | re.S)
+    return m.group(1).lstrip("\n") if m else text
 
 
 def bertini_names(system: PolynomialSystem) -> dict[str, str]:
