@@ -1,0 +1,71 @@
+"""Homotopies H(x, t), t complex, evaluated for all paths at once: H (P, N), ∂H/∂x (P, N, N),
+∂H/∂t (P, N). t = 0 is the start system, t = 1 the target.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Protocol
+
+import numpy as np
+
+from .evaluator import MonomialSystem, biquadratic
+
+
+class Homotopy(Protocol):
+    n: int
+
+    def evaluate(self, x: np.ndarray, t: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
+
+
+def linear(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return t, np.ones_like(t)
+
+
+def gamma_arc(gamma: complex) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """τ(t) = γt / (1 + (γ − 1)t): a circular arc from 0 to 1 through the complex plane, so that
+    a parameter homotopy between two real systems avoids the (real codimension 2) discriminant."""
+    def phi(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        den = 1.0 + (gamma - 1.0) * t
+        return gamma * t / den, gamma / (den * den)
+    return phi
+
+
+class CoefficientHomotopy:
+    """Three half-angle biquadratics whose coefficients move on a line: M(t) = M0 + φ(t)·dM."""
+
+    n = 3
+
+    def __init__(self, m0: np.ndarray, dm: np.ndarray,
+                 phi: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] = linear) -> None:
+        self.mats = np.stack([m0, dm]).astype(complex)
+        self.phi = phi
+
+    def evaluate(self, x, t):
+        val, jac = biquadratic(x, self.mats)
+        p, dp = self.phi(t)
+        h = val[:, 0] + p[:, None] * val[:, 1]
+        hx = jac[:, 0] + p[:, None, None] * jac[:, 1]
+        return h, hx, dp[:, None] * val[:, 1]
+
+
+class ProjectiveLinearHomotopy:
+    """γ(1 − t)G(X) + tF(X) on homogeneous X = (X0, x), with the affine chart a·X = 1 as the
+    last equation: paths that go to infinity in x stay finite here (X0 → 0)."""
+
+    def __init__(self, target: MonomialSystem, start: MonomialSystem, gamma: complex,
+                 chart: np.ndarray) -> None:
+        self.f, self.g, self.gamma, self.chart = target, start, gamma, chart
+        self.n = target.nvars
+
+    def evaluate(self, x, t):
+        f, jf = self.f.evaluate(x)
+        g, jg = self.g.evaluate(x)
+        tt = t[:, None]
+        s = self.gamma * (1.0 - tt)
+        h = np.concatenate([s * g + tt * f, (x @ self.chart - 1.0)[:, None]], axis=1)
+        hx = np.concatenate([s[..., None] * jg + tt[..., None] * jf,
+                             np.broadcast_to(self.chart, (x.shape[0], 1, self.n))], axis=1)
+        ht = np.concatenate([f - self.gamma * g, np.zeros((x.shape[0], 1), complex)], axis=1)
+        return h, hx, ht
