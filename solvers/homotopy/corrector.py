@@ -23,7 +23,7 @@ def newton(hom: Homotopy, x: np.ndarray, t: np.ndarray, iters: int, tol: float) 
     first = last = None
     ok = np.zeros(x.shape[0], bool)
     for k in range(iters):
-        h, hx, _ = hom.evaluate(x, t)
+        h, hx = hom.evaluate_h(x, t)
         dx = linsolve(hx, h)
         x = x - dx
         nrm = np.max(np.abs(dx), axis=1)

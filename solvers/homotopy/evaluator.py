@@ -17,23 +17,25 @@ from .formulation import PAIRS_I, PAIRS_J
 _EQ = np.arange(3)
 
 
-def biquadratic(x: np.ndarray, mats: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Values (P, K, 3) and Jacobians (P, K, 3, 3) of K coefficient sets `mats` (K, 3, 3, 3)
-    at points x (P, 3)."""
-    p = x.shape[0]
-    one = np.ones_like(x)
-    v = np.stack([one, x, x * x], axis=-1)                      # (P, 3 vars, 3 powers)
-    dv = np.stack([np.zeros_like(x), one, 2.0 * x], axis=-1)
-    vi, vj, dvi, dvj = v[:, PAIRS_I], v[:, PAIRS_J], dv[:, PAIRS_I], dv[:, PAIRS_J]
-    # w[p, k, e, b] = sum_a vi[p, e, a] mats[k, e, a, b]
-    w = np.einsum("pea,keab->pkeb", vi, mats)
-    wd = np.einsum("pea,keab->pkeb", dvi, mats)
-    val = np.einsum("pkeb,peb->pke", w, vj)
-    d_i = np.einsum("pkeb,peb->pke", wd, vj)
-    d_j = np.einsum("pkeb,peb->pke", w, dvj)
-    jac = np.zeros((p, mats.shape[0], 3, 3), dtype=val.dtype)
-    jac[:, :, _EQ, PAIRS_I] = d_i
-    jac[:, :, _EQ, PAIRS_J] = d_j
+def biquadratic(x: np.ndarray, c: np.ndarray, jacobian: bool = True
+                ) -> tuple[np.ndarray, np.ndarray | None]:
+    """Values (P, 3) and Jacobians (P, 3, 3) at points x (P, 3) of the three equations
+    Σ_ab c[k, a, b] t_i^a t_j^b, coefficients c (3, 3, 3) shared or (P, 3, 3, 3) per path.
+    Written out by hand (Horner in t_i, then t_j): a few elementwise numpy operations."""
+    xi, xj = x[:, PAIRS_I], x[:, PAIRS_J]
+    xi_ = xi[..., None]
+    if c.ndim == 3:
+        c = c[None]
+    r = c[:, :, 0, :] + (c[:, :, 1, :] + c[:, :, 2, :] * xi_) * xi_        # (P, 3, 3b)
+    val = r[..., 0] + (r[..., 1] + r[..., 2] * xj) * xj
+    if not jacobian:
+        return val, None
+    dr = c[:, :, 1, :] + 2.0 * c[:, :, 2, :] * xi_
+    d_i = dr[..., 0] + (dr[..., 1] + dr[..., 2] * xj) * xj
+    d_j = r[..., 1] + 2.0 * r[..., 2] * xj
+    jac = np.zeros((x.shape[0], 3, 3), dtype=val.dtype)
+    jac[:, _EQ, PAIRS_I] = d_i
+    jac[:, _EQ, PAIRS_J] = d_j
     return val, jac
 
 

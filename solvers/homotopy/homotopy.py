@@ -18,6 +18,8 @@ class Homotopy(Protocol):
     def evaluate(self, x: np.ndarray, t: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 
+    def evaluate_h(self, x: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]: ...
+
 
 def linear(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return t, np.ones_like(t)
@@ -39,15 +41,19 @@ class CoefficientHomotopy:
 
     def __init__(self, m0: np.ndarray, dm: np.ndarray,
                  phi: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] = linear) -> None:
-        self.mats = np.stack([m0, dm]).astype(complex)
+        self.m0 = np.asarray(m0, dtype=complex)
+        self.dm = np.asarray(dm, dtype=complex)
         self.phi = phi
 
+    def evaluate_h(self, x, t):
+        p, _ = self.phi(t)
+        return biquadratic(x, self.m0[None] + p[:, None, None, None] * self.dm[None])
+
     def evaluate(self, x, t):
-        val, jac = biquadratic(x, self.mats)
         p, dp = self.phi(t)
-        h = val[:, 0] + p[:, None] * val[:, 1]
-        hx = jac[:, 0] + p[:, None, None] * jac[:, 1]
-        return h, hx, dp[:, None] * val[:, 1]
+        h, hx = biquadratic(x, self.m0[None] + p[:, None, None, None] * self.dm[None])
+        d, _ = biquadratic(x, self.dm, jacobian=False)
+        return h, hx, dp[:, None] * d
 
 
 class ProjectiveLinearHomotopy:
@@ -58,6 +64,10 @@ class ProjectiveLinearHomotopy:
                  chart: np.ndarray) -> None:
         self.f, self.g, self.gamma, self.chart = target, start, gamma, chart
         self.n = target.nvars
+
+    def evaluate_h(self, x, t):
+        h, hx, _ = self.evaluate(x, t)
+        return h, hx
 
     def evaluate(self, x, t):
         f, jf = self.f.evaluate(x)

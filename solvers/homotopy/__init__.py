@@ -1,0 +1,134 @@
+"""`homotopy`: a complete homotopy continuation solver written here in numpy.
+
+Mechanism cases (default start `structured`): the FKP as three biquadratic half-angle equations
+(formulation.py), 16 paths by a coefficient-parameter homotopy from a generic complex instance
+(parameter.py; that instance is solved once per process by the 16-path linear-product start).
+`linear-product` tracks from that start directly; `total-degree` tracks the nine closure
+equations (64 paths) in projective coordinates. Generic systems: total degree, projective.
+All paths advance together (tracker.py); endgame.py handles singular and infinite endpoints.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+
+START_CHOICES = ("auto", "structured", "linear-product", "total-degree")
+
+
+class HomotopySolver(Solver):
+    name = "homotopy"
+    summary = ("hand-written homotopy continuation (numpy): 16-path structured start for the "
+               "FKP, total degree for any system; gamma trick, RK4, Newton, Cauchy endgame")
+    options = {
+        "start": Option("auto", "start system: auto (structured for mechanisms, total-degree "
+                                "otherwise), structured, linear-product, total-degree",
+                        START_CHOICES),
+        "step_target": Option(0.0, "wanted relative predictor error per step (0: the start's "
+                                   "default, 1e-3 structured, 1e-5 total degree)"),
+        "corrector_tol": Option(1e-9, "relative size of the last Newton update"),
+        "h_max": Option(0.0, "largest step in t (0: the start's default)"),
+        "max_steps": Option(2000, "steps per path segment before giving up"),
+        "endgame_radius": Option(0.05, "the endgame starts at t = 1 − radius"),
+    }
+
+    def version(self) -> str | None:
+        return "0.1"
+
+    def solve(self, system, case, options, seed) -> SolveOutput:
+        from .tracker import TrackOptions
+
+        start = options.get("start", "auto")
+        if start == "auto":
+            start = "structured" if case.is_mechanism else "total-degree"
+        if start != "total-degree" and not case.is_mechanism:
+            raise ValueError(f"start {start!r} needs a mechanism case")
+        fast = start != "total-degree"
+        opts = TrackOptions(
+            step_target=options.get("step_target") or (1e-3 if fast else 1e-5),
+            step_max_error=1e-2 if fast else 1e-3,
+            corrector_tol=options.get("corrector_tol", 1e-9),
+            h_max=options.get("h_max") or (1.0 if fast else 0.1),
+            h_init=0.1 if fast else 0.02,
+            max_steps=int(options.get("max_steps", 2000)),
+            max_norm=1e8 if fast else np.inf)
+        radius = float(options.get("endgame_radius", 0.05))
+        rng = np.random.default_rng(int(seed))
+        if start == "total-degree":
+            return _total_degree(system, rng, opts, radius, seed)
+        return _mechanism(case, start, rng, opts, radius, seed)
+
+
+def _stats(res) -> PathStats:
+    return PathStats(tracked=len(res.code), success=res.count("success"),
+                     at_infinity=res.count("at_infinity"), singular=res.count("singular"),
+                     failed=res.count("failed"))
+
+
+def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
+    from .formulation import HalfAngle, random_turns
+    from .parameter import CAREFUL, GENERIC_SEED, distinct, generic_instance, normalised
+    from .run import run_paths
+    from .start_systems import random_gamma, structured
+    from .homotopy import CoefficientHomotopy, gamma_arc
+
+    alpha = random_turns(rng)
+    frame = HalfAngle.of(case.mechanism, alpha)
+    m = normalised(frame.coefficients())
+    gamma = random_gamma(rng)
+
+    def attempt(o):
+        if start == "structured":
+            m_g, x_g = generic_instance()
+            return run_paths(CoefficientHomotopy(m_g, m - m_g, gamma_arc(gamma)), x_g, o,
+                             endgame_radius=radius)
+        hom, x0, _ = structured(m, np.random.default_rng(rng.integers(2**63)))
+        return run_paths(hom, x0, o, endgame_radius=radius)
+
+    res = attempt(opts)
+    retried = False
+    fin = res.finite()
+    if res.count("success") < 16 or not distinct(res.x[fin]):
+        res, retried = attempt(CAREFUL), True
+        fin = res.finite()
+    w = frame.lift(res.x[fin])
+    sols = [RawSolution(w[j], 1, {"path": int(k), "t": _pairs(res.x[k])}
+                        | ({"singular": True} if res.code[k] == 1 else {}))
+            for j, k in enumerate(fin)]
+    info: dict[str, Any] = {
+        "start": start, "seed": int(seed), "gamma": [gamma.real, gamma.imag],
+        "turns_rad": alpha.tolist(), "retried_careful": retried,
+        "formulation": "half-angle biquadratics (3 variables)", **res.summary()}
+    if start == "structured":
+        info["generic_instance_seed"] = GENERIC_SEED
+    return SolveOutput(sols, _stats(res), seed=int(seed), info=info)
+
+
+def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
+    from .evaluator import MonomialSystem
+    from .run import run_paths
+    from .start_systems import total_degree
+
+    target = MonomialSystem.from_polys(system.polys)
+    hom, x0, gamma = total_degree(target, rng)
+
+    def to_affine(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        with np.errstate(all="ignore"):
+            return x[:, 1:] / x[:, :1], np.abs(x[:, 0]) / np.max(np.abs(x), axis=1)
+
+    res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=to_affine)
+    fin = res.finite()
+    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if res.code[k] == 1 else 1,
+                        {"path": int(k)} | ({"singular": True} if res.code[k] == 1 else {}))
+            for k in fin]
+    info = {"start": "total-degree", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
+            "total_degree": int(len(x0)), "coordinates": "projective, random affine chart",
+            **res.summary()}
+    return SolveOutput(sols, _stats(res), seed=int(seed), info=info)
+
+
+def _pairs(x: np.ndarray) -> list[list[float]]:
+    return [[float(v.real), float(v.imag)] for v in x]

@@ -1,0 +1,99 @@
+"""Parameter homotopy for the 3-RRS FKP: carry the 16 solutions of one case to another case with
+the same structure (neighbouring inputs, another geometry), along the gamma arc in the space of
+half-angle coefficients. Also the generic complex instance that the structured start tracks
+from (solved once per process by the linear-product start, then cached).
+
+Python API for sweeps::
+
+    ph = ParameterHomotopy(case.mechanism, seed=1)     # solves the first case
+    for q in qs:
+        w = ph.move_to(case.mechanism.with_inputs(q))  # (16, 9) complex, w1..w9
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+
+from rrs3bench.case import Mechanism
+
+from .formulation import HalfAngle, random_turns
+from .homotopy import CoefficientHomotopy, gamma_arc
+from .path_result import PathResults
+from .run import run_paths
+from .start_systems import random_gamma, structured
+from .tracker import TrackOptions
+
+#: Seed of the generic complex instance (fixed: same instance in every process).
+GENERIC_SEED = 20261212
+FAST = TrackOptions(step_target=1e-3, step_max_error=1e-2, h_max=1.0, h_init=0.1,
+                    max_norm=1e8)
+CAREFUL = TrackOptions(step_target=1e-6, step_max_error=1e-4, h_max=0.1, h_init=0.01,
+                       max_norm=1e8)
+
+
+def normalised(m: np.ndarray) -> np.ndarray:
+    """Each equation divided by its largest coefficient (same solutions, O(1) coefficients)."""
+    return m / np.abs(m).max(axis=(1, 2), keepdims=True)
+
+
+@lru_cache(maxsize=1)
+def generic_instance() -> tuple[np.ndarray, np.ndarray]:
+    """(coefficients (3, 3, 3) complex, its 16 solutions (16, 3)): a random complex instance
+    solved by the 16-path linear-product homotopy with careful settings, checked distinct."""
+    rng = np.random.default_rng(GENERIC_SEED)
+    m = rng.normal(size=(3, 3, 3)) + 1j * rng.normal(size=(3, 3, 3))
+    hom, x0, _ = structured(m, rng)
+    res = run_paths(hom, x0, CAREFUL)
+    x = res.x[res.code == 0]
+    d = np.abs(x[:, None] - x[None]).max(-1) + np.eye(len(x))
+    if len(x) != 16 or d.min() < 1e-6:
+        raise RuntimeError("the generic instance did not give 16 distinct solutions")
+    return m, x
+
+
+def track_parameter(m_a: np.ndarray, m_b: np.ndarray, x_a: np.ndarray, gamma: complex,
+                    opts: TrackOptions = FAST) -> PathResults:
+    """Solutions x_a (P, 3) of coefficients m_a to those of m_b (half-angle coordinates)."""
+    hom = CoefficientHomotopy(m_a, m_b - m_a, gamma_arc(gamma))
+    return run_paths(hom, x_a, opts)
+
+
+def distinct(x: np.ndarray, tol: float = 1e-7) -> bool:
+    """No two rows within tol (relative, max-norm)."""
+    if len(x) < 2:
+        return True
+    d = np.abs(x[:, None] - x[None]).max(-1) / (1 + np.abs(x).max())
+    return bool((d + np.eye(len(x))).min() > tol)
+
+
+class ParameterHomotopy:
+    """The solutions of one mechanism, moved to others one call at a time."""
+
+    def __init__(self, mech: Mechanism, seed: int = 1, opts: TrackOptions = FAST) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.alpha = random_turns(self.rng)
+        self.opts = opts
+        m_g, x_g = generic_instance()
+        self.mech = mech
+        self.frame = HalfAngle.of(mech, self.alpha)
+        self.m = normalised(self.frame.coefficients())
+        self.last = track_parameter(m_g, self.m, x_g, random_gamma(self.rng), opts)
+        self.x = self.last.x[self.last.code == 0]
+
+    def move_to(self, mech: Mechanism) -> np.ndarray:
+        """Track the current finite solutions to `mech`; returns them as w1..w9 (P, 9)."""
+        frame = HalfAngle.of(mech, self.alpha)
+        m = normalised(frame.coefficients())
+        res = track_parameter(self.m, m, self.x, random_gamma(self.rng), self.opts)
+        ok = res.code == 0
+        if not ok.all() or not distinct(res.x[ok]):
+            res = track_parameter(self.m, m, self.x, random_gamma(self.rng), CAREFUL)
+            ok = res.code == 0
+        self.mech, self.frame, self.m, self.last = mech, frame, m, res
+        self.x = res.x[ok]
+        return frame.lift(self.x)
+
+    def w(self) -> np.ndarray:
+        return self.frame.lift(self.x)

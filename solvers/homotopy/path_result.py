@@ -1,0 +1,51 @@
+"""Per-path outcome of a run, as arrays over paths (HomotopyContinuation.jl's PathResult, batched).
+
+return codes: success (finite, regular), singular (finite, winding > 1 or ill-conditioned),
+at_infinity, failed (with the reason)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+CODES = ("success", "singular", "at_infinity", "failed")
+
+
+@dataclass
+class PathResults:
+    x: np.ndarray                  # end points (P, N) (affine solution coordinates)
+    code: np.ndarray               # (P,) index into CODES
+    reason: list[str | None]
+    accepted: np.ndarray
+    rejected: np.ndarray
+    accuracy: np.ndarray           # last Newton update at t = 1 (relative)
+    residual: np.ndarray           # max |H(x, 1)|
+    condition: np.ndarray          # κ₂ of ∂H/∂x at t = 1
+    winding: np.ndarray            # 1 when no endgame was needed, 0 unknown
+    endgame: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
+
+    def count(self, code: str) -> int:
+        return int(np.sum(self.code == CODES.index(code)))
+
+    def finite(self) -> np.ndarray:
+        return np.flatnonzero(self.code <= 1)
+
+    def summary(self) -> dict[str, Any]:
+        """Compact JSON: one short record per path."""
+        out = []
+        for p in range(len(self.code)):
+            rec: dict[str, Any] = {"code": CODES[int(self.code[p])],
+                                   "steps": [int(self.accepted[p]), int(self.rejected[p])]}
+            for key, arr in (("acc", self.accuracy), ("res", self.residual),
+                             ("cond", self.condition)):
+                v = float(arr[p])
+                rec[key] = float(f"{v:.2e}") if np.isfinite(v) else None
+            if self.winding[p] != 1:
+                rec["winding"] = int(self.winding[p])
+            if self.reason[p]:
+                rec["reason"] = self.reason[p]
+            out.append(rec)
+        return {"fields": "code, steps=[accepted, rejected], acc, res, cond, winding (if not 1)",
+                "paths": out}

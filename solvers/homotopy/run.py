@@ -1,0 +1,101 @@
+"""All paths of one homotopy from t = 0 to t = 1: track to the endgame zone, try to finish
+directly, send the paths that cannot (failed, ill-conditioned, or heading to infinity) through
+the Cauchy endgame, classify every path."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from .corrector import newton
+from .endgame import cauchy
+from .homotopy import Homotopy
+from .path_result import CODES, PathResults
+from .tracker import TrackOptions, track
+
+SUCCESS, SINGULAR, AT_INFINITY, FAILED = range(4)
+
+
+def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
+              endgame_radius: float = 0.05, cond_max: float = 1e10,
+              to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
+              infinity_tol: float = 1e-8, endgame: bool = True) -> PathResults:
+    """to_affine(X) → (affine points, relative size of the homogenising coordinate) for
+    projective tracking; None for affine tracking (divergence: |x| > opts.max_norm)."""
+    p = starts.shape[0]
+    one = np.ones(p, complex)
+    code = np.full(p, FAILED)
+    reason: list[str | None] = [None] * p
+    a = track(hom, starts, 0 * one, (1 - endgame_radius) * one, opts)
+    acc, rej = a.accepted.copy(), a.rejected.copy()
+    for k in range(p):
+        reason[k] = a.reason[k]
+    code[a.diverged] = AT_INFINITY
+    live = np.flatnonzero(a.ok & ~a.diverged)
+    b = track(hom, a.x[live], (1 - endgame_radius) * one[live], one[live], opts)
+    acc[live] += b.accepted
+    rej[live] += b.rejected
+    xend = a.x.copy()
+    xend[live] = b.x
+    fin = newton(hom, xend[live], one[live], 3, 1e-12)
+    xend[live] = fin.x
+    _, hx = hom.evaluate_h(xend[live], one[live])
+    with np.errstate(all="ignore"):
+        cond = np.linalg.cond(hx) if live.size else np.zeros(0)
+    cond = np.where(np.isfinite(cond), cond, np.inf)
+    direct = b.ok & fin.converged & (cond < cond_max)
+    winding = np.zeros(p, int)
+    used_eg = np.zeros(p, bool)
+    near_inf = np.zeros(live.size, bool)
+    if to_affine is not None and live.size:
+        _, h0 = to_affine(xend[live])
+        near_inf = h0 < 1e-6
+    direct &= ~near_inf
+    code[live[direct]] = SUCCESS
+    winding[live[direct]] = 1
+    eg = live[~direct]
+    if b.diverged.any():
+        code[live[b.diverged]] = AT_INFINITY
+        eg = np.setdiff1d(eg, live[b.diverged])
+    if endgame and eg.size:
+        used_eg[eg] = True
+        r = cauchy(hom, a.x[eg], endgame_radius, opts)
+        xend[eg] = np.where(np.isfinite(r.x), r.x, xend[eg])
+        winding[eg] = r.winding
+        for j, k in enumerate(eg):
+            if r.failed[j] or not np.all(np.isfinite(r.x[j])):
+                reason[k] = reason[k] or "endgame: tracking around t = 1 failed"
+    elif eg.size:
+        for k in eg:
+            reason[k] = reason[k] or "ill-conditioned or unfinished at t = 1 (no endgame)"
+    # final measures at t = 1
+    h, hx = hom.evaluate_h(xend, one)
+    with np.errstate(all="ignore"):
+        res = np.max(np.abs(h), axis=1)
+        condition = np.linalg.cond(hx)
+    accuracy = np.full(p, np.nan)
+    accuracy[live] = fin.last / (1.0 + np.max(np.abs(fin.x), axis=1))
+    if to_affine is not None:
+        xa, h0 = to_affine(xend)
+    else:
+        xa = xend
+        h0 = 1.0 / (1.0 + np.max(np.abs(xend), axis=1))
+    for k in eg:
+        if not np.all(np.isfinite(xend[k])):
+            code[k] = FAILED
+            continue
+        if h0[k] < infinity_tol or (to_affine is None and 1 / h0[k] > opts.max_norm):
+            code[k] = AT_INFINITY
+        elif winding[k] > 1 or condition[k] > cond_max:
+            code[k] = SINGULAR if winding[k] > 0 or condition[k] > cond_max else FAILED
+        elif winding[k] == 1 and res[k] < 1e-6 * (1 + np.max(np.abs(xend[k]))):
+            code[k] = SUCCESS
+        else:
+            code[k] = FAILED
+            reason[k] = reason[k] or "endgame did not converge"
+    for k in range(p):
+        if code[k] == FAILED and not reason[k]:
+            reason[k] = "did not reach t = 1"
+    assert len(CODES) == 4
+    return PathResults(xa, code, reason, acc, rej, accuracy, res, condition, winding, used_eg)
