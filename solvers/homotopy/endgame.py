@@ -6,7 +6,8 @@ X0 → 0; in affine ones |x| grows as the radius shrinks)."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -25,10 +26,13 @@ class EndgameResult:
 
 def cauchy(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions, samples: int = 8,
            max_winding: int = 8, rounds: int = 6, shrink: float = 0.25,
-           tol: float = 1e-8) -> EndgameResult:
-    """x (Q, N) are points on the paths at t = 1 − r0."""
+           tol: float = 1e-8, decided: Callable[[np.ndarray], np.ndarray] | None = None
+           ) -> EndgameResult:
+    """x (Q, N) are points on the paths at t = 1 − r0. `decided(estimates)` may end the loops
+    early for some paths (e.g. clearly at infinity)."""
     q = x.shape[0]
     x = np.array(x, dtype=complex)
+    opts = replace(opts, h_max=1.0, h_init=0.5)     # a chord is short: allow one-step chords
     est = np.full(x.shape, np.nan, dtype=complex)
     prev = np.full(x.shape, np.nan, dtype=complex)
     wind = np.zeros(q, int)
@@ -73,6 +77,8 @@ def cauchy(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions, samples:
         if rnd > 0:
             diff = np.max(np.abs(est[gi] - prev[gi]), axis=1)
             conv[gi] = diff < tol * (1.0 + np.max(np.abs(est[gi]), axis=1))
+        if decided is not None and gi.size:
+            conv[gi] |= decided(est[gi])
         fail[gi] = False
         todo = gi[~conv[gi]]
         if not todo.size:

@@ -79,12 +79,37 @@ class MonomialSystem:
         cols = np.arange(self.nvars)[None, :]
         g = pw[:, cols, e]                                        # (P, m, nv)
         mono = g.prod(axis=-1)                                    # (P, m)
-        der = np.empty(g.shape, dtype=complex)
-        lower = pw[:, cols, np.maximum(e - 1, 0)] * e[None]       # d/dX_j of X_j^e_j
-        for j in range(self.nvars):
-            gj = g.copy()
-            gj[:, :, j] = lower[:, :, j]
-            der[:, :, j] = gj.prod(axis=-1)
+        with np.errstate(all="ignore"):
+            der = mono[..., None] * e[None] / x[:, None, :]       # ∂/∂X_j = e_j·mono/X_j
+        zero = np.flatnonzero(np.any(x == 0, axis=1))
+        if zero.size:                                             # exact zeros: the long way
+            lower = pw[zero][:, cols, np.maximum(e - 1, 0)] * e[None]
+            for j in range(self.nvars):
+                gj = g[zero].copy()
+                gj[:, :, j] = lower[:, :, j]
+                der[zero, :, j] = gj.prod(axis=-1)
         f = mono @ self.coeffs.T
         jac = np.einsum("pmv,em->pev", der, self.coeffs)
+        return f, jac
+
+
+@dataclass
+class PowerStart:
+    """The total-degree start system G_i = x_i^{d_i} − X0^{d_i}, evaluated directly."""
+
+    degrees: np.ndarray
+
+    @property
+    def nvars(self) -> int:
+        return len(self.degrees) + 1
+
+    def evaluate(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        d = self.degrees
+        x0, xs = x[:, :1], x[:, 1:]
+        a, b = xs ** (d - 1), x0 ** (d - 1)
+        f = a * xs - b * x0
+        jac = np.zeros((x.shape[0], len(d), len(d) + 1), dtype=complex)
+        idx = np.arange(len(d))
+        jac[:, idx, idx + 1] = d * a
+        jac[:, :, 0] = -d * b
         return f, jac

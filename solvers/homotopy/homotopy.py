@@ -60,7 +60,7 @@ class ProjectiveLinearHomotopy:
     """γ(1 − t)G(X) + tF(X) on homogeneous X = (X0, x), with the affine chart a·X = 1 as the
     last equation: paths that go to infinity in x stay finite here (X0 → 0)."""
 
-    def __init__(self, target: MonomialSystem, start: MonomialSystem, gamma: complex,
+    def __init__(self, target: MonomialSystem, start, gamma: complex,
                  chart: np.ndarray) -> None:
         self.f, self.g, self.gamma, self.chart = target, start, gamma, chart
         self.n = target.nvars

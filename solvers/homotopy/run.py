@@ -20,7 +20,8 @@ SUCCESS, SINGULAR, AT_INFINITY, FAILED = range(4)
 def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
               endgame_radius: float = 0.05, cond_max: float = 1e10,
               to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
-              infinity_tol: float = 1e-8, endgame: bool = True) -> PathResults:
+              infinity_tol: float = 1e-8, infinity_guess: float = 1e-2,
+              endgame: bool = True) -> PathResults:
     """to_affine(X) → (affine points, relative size of the homogenising coordinate) for
     projective tracking; None for affine tracking (divergence: |x| > opts.max_norm)."""
     p = starts.shape[0]
@@ -60,7 +61,8 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         eg = np.setdiff1d(eg, live[b.diverged])
     if endgame and eg.size:
         used_eg[eg] = True
-        r = cauchy(hom, a.x[eg], endgame_radius, opts)
+        decided = None if to_affine is None else (lambda e: to_affine(e)[1] < infinity_tol)
+        r = cauchy(hom, a.x[eg], endgame_radius, opts, decided=decided)
         xend[eg] = np.where(np.isfinite(r.x), r.x, xend[eg])
         winding[eg] = r.winding
         for j, k in enumerate(eg):
@@ -87,9 +89,18 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             continue
         if h0[k] < infinity_tol or (to_affine is None and 1 / h0[k] > opts.max_norm):
             code[k] = AT_INFINITY
+        elif winding[k] == 0:
+            # the endgame could not close its loops (winding above its limit, or tracking
+            # failed on the circle): heading to infinity if the chart says so, else failed
+            if h0[k] < infinity_guess:
+                code[k] = AT_INFINITY
+                reason[k] = (f"endgame did not close; |X0|/|X| = {h0[k]:.1e} at the end, "
+                             f"counted at infinity")
+            else:
+                code[k] = FAILED
         elif winding[k] > 1 or condition[k] > cond_max:
-            code[k] = SINGULAR if winding[k] > 0 or condition[k] > cond_max else FAILED
-        elif winding[k] == 1 and res[k] < 1e-6 * (1 + np.max(np.abs(xend[k]))):
+            code[k] = SINGULAR
+        elif res[k] < 1e-6 * (1 + np.max(np.abs(xend[k]))):
             code[k] = SUCCESS
         else:
             code[k] = FAILED

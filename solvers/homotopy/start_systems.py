@@ -7,7 +7,7 @@ import itertools
 
 import numpy as np
 
-from .evaluator import MonomialSystem
+from .evaluator import MonomialSystem, PowerStart
 from .homotopy import CoefficientHomotopy, ProjectiveLinearHomotopy
 
 
@@ -26,17 +26,7 @@ def total_degree(target: MonomialSystem, rng: np.random.Generator
     affine chart. Returns (homotopy, start points (D, n+1), gamma)."""
     n = target.nvars - 1
     d = target.degrees
-    exps, coeffs = [], []
-    for i in range(n):
-        a = np.zeros(n + 1, int)
-        a[i + 1] = d[i]
-        b = np.zeros(n + 1, int)
-        b[0] = d[i]
-        exps += [a, b]
-        row = np.zeros(2 * n, complex)
-        row[2 * i], row[2 * i + 1] = 1.0, -1.0
-        coeffs.append(row)
-    start = MonomialSystem(np.array(exps), np.array(coeffs), d.copy())
+    start = PowerStart(np.asarray(d))
     gamma = random_gamma(rng)
     chart = rng.normal(size=n + 1) + 1j * rng.normal(size=n + 1)
     roots = [np.exp(2j * np.pi * np.arange(k) / k) for k in d]
