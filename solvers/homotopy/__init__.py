@@ -70,10 +70,10 @@ def _stats(res) -> PathStats:
 
 def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
     from .formulation import HalfAngle, random_turns
+    from .homotopy import CoefficientHomotopy, gamma_arc
     from .parameter import CAREFUL, GENERIC_SEED, distinct, generic_instance, normalised
     from .run import run_paths
     from .start_systems import random_gamma, structured
-    from .homotopy import CoefficientHomotopy, gamma_arc
 
     alpha = random_turns(rng)
     frame = HalfAngle.of(case.mechanism, alpha)
