@@ -1,0 +1,179 @@
+"""`rrs3bench bench`: the same FKP cases (default, T2, N seeded random geometries) through several
+solvers in one run (one worker per solver, so a time is the solve's `time_s`, without the
+worker's start), per solver the median and worst time per FKP, the solutions found, and the
+ratio to phcpy's median; the parameter homotopy on sweeps of neighbouring inputs; optionally
+(--families) the total-degree homotopy against phcpy on cases/benchmarks.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from collections.abc import Sequence
+from typing import Any
+
+from .errors import InputError
+
+#: Cases per solver when not given by --limit (Bertini takes ~5 s a solve).
+DEFAULT_LIMITS = {"bertini": 10}
+
+
+def add_command(sub: argparse._SubParsersAction) -> None:
+    b = sub.add_parser("bench", help="time solvers on the same FKP cases (and the parameter "
+                                     "homotopy, and optionally the benchmark families)")
+    b.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME",
+                   help="a solver to time (repeatable; default: every available default one)")
+    b.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
+    b.add_argument("--random", type=int, default=50, metavar="N",
+                   help="number of seeded random geometries (default 50)")
+    b.add_argument("--random-seed", type=int, default=2026)
+    b.add_argument("--seed", type=int, default=1, help="the solvers' seed")
+    b.add_argument("--limit", action="append", default=[], metavar="LABEL=N",
+                   help="solve only the first N cases with this solver (default bertini=10)")
+    b.add_argument("--timeout", type=float, default=300.0, help="seconds per solve")
+    b.add_argument("--sweep", type=int, default=10, metavar="K",
+                   help="parameter homotopy: K steps of neighbouring inputs per case")
+    b.add_argument("--sweep-step", type=float, default=0.01, metavar="RAD",
+                   help="parameter homotopy: input change per step, radians on each q_i")
+    b.add_argument("--no-parameter", action="store_true", help="skip the parameter homotopy")
+    b.add_argument("--families", action="store_true",
+                   help="also total-degree homotopy vs phcpy on cases/benchmarks (cyclic-6 "
+                        "included: slow)")
+    b.set_defaults(func=cmd_bench)
+
+
+def _limits(args: argparse.Namespace, labels: Sequence[str], names: dict[str, str]
+            ) -> dict[str, int | None]:
+    out: dict[str, int | None] = {}
+    for label in labels:
+        out[label] = DEFAULT_LIMITS.get(names[label])
+    for item in args.limit:
+        label, eq, n = item.partition("=")
+        if not eq or label not in out:
+            raise InputError("command line", "--limit", f"{item!r} is not LABEL=N for a "
+                                                        f"solver of this run")
+        try:
+            out[label] = int(n)
+        except ValueError:
+            raise InputError("command line", "--limit", f"{item!r}: N must be an integer"
+                             ) from None
+    return out
+
+
+def _stats(times: list[float]) -> tuple[float, float]:
+    return (statistics.median(times), max(times)) if times else (float("nan"), float("nan"))
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    from .case import load_case
+    from .randomcase import random_cases
+    from .runner import parse_specs, solve_cases
+
+    specs = parse_specs(args.solver, args.option)
+    if args.random < 0:
+        raise InputError("command line", "--random", "must be non-negative")
+    limits = _limits(args, [s.label for s in specs], {s.label: s.name for s in specs})
+    cases = [load_case("default"), load_case("t2")] + random_cases(args.random,
+                                                                  args.random_seed)
+    print(f"bench: {len(cases)} FKP cases (default, t2, {args.random} random geometries, "
+          f"seed {args.random_seed}); solver seed {args.seed}", flush=True)
+    rows: list[dict[str, Any]] = []
+    for spec in specs:
+        todo = cases[:limits[spec.label]] if limits[spec.label] is not None else cases
+        t0 = time.perf_counter()
+        res = solve_cases(todo, [spec], seed=args.seed, timeout=args.timeout)
+        runs = [r.runs[0] for r in res]
+        ok = [r for r in runs if r.status == "ok"]
+        times = [r.time_s for r in ok if r.time_s is not None]
+        med, worst = _stats(times)
+        rows.append({"label": spec.label, "cases": len(todo), "ok": len(ok),
+                     "median": med, "worst": worst,
+                     "solutions": sum(len(r.solutions) for r in ok),
+                     "all16": sum(len(r.solutions) == 16 and not r.duplicates for r in ok),
+                     "status": _status_counts(runs), "wall": time.perf_counter() - t0})
+        print(f"  {spec.label}: done in {rows[-1]['wall']:.1f} s", file=sys.stderr, flush=True)
+    ref = next((r["median"] for r in rows if r["label"] == "phcpy"), None)
+    print()
+    print(f"{'solver':<18}{'cases':>6}{'ok':>5}{'median ms':>11}{'worst ms':>10}"
+          f"{'solutions':>11}{'all 16':>8}{'/ phcpy':>9}  status")
+    print("-" * 90)
+    for r in rows:
+        ratio = f"{r['median'] / ref:.4f}" if ref else "-"
+        print(f"{r['label']:<18}{r['cases']:>6}{r['ok']:>5}{1e3 * r['median']:>11.1f}"
+              f"{1e3 * r['worst']:>10.1f}{r['solutions']:>11}{r['all16']:>8}{ratio:>9}  "
+              f"{r['status']}")
+    if ref:
+        print("(/ phcpy: the solver's median time over phcpy's median time in this run)")
+    if not args.no_parameter:
+        _parameter_bench(cases, args)
+    if args.families:
+        _families(args)
+    return 0
+
+
+def _status_counts(runs) -> str:
+    counts: dict[str, int] = {}
+    for r in runs:
+        counts[r.status] = counts.get(r.status, 0) + 1
+    return ", ".join(f"{k} {v}" for k, v in counts.items())
+
+
+def _parameter_bench(cases, args: argparse.Namespace) -> None:
+    """In this process: each case solved once, then K moves of its inputs by a small step;
+    time per move (one FKP) and whether it kept 16 distinct solutions."""
+    import numpy as np
+
+    from solvers.homotopy.parameter import ParameterHomotopy, distinct, generic_instance
+
+    generic_instance()      # solved once per process (not part of any per-FKP time)
+    times: list[float] = []
+    first: list[float] = []
+    kept = total = 0
+    for k, case in enumerate(cases):
+        mech = case.mechanism
+        t0 = time.perf_counter()
+        ph = ParameterHomotopy(mech, seed=args.seed + k)
+        first.append(time.perf_counter() - t0)
+        for j in range(1, args.sweep + 1):
+            q = mech.q_rad + j * args.sweep_step
+            t0 = time.perf_counter()
+            w = ph.move_to(mech.with_inputs(q))
+            times.append(time.perf_counter() - t0)
+            total += 1
+            kept += len(w) == 16 and distinct(w)
+    med, worst = _stats(times)
+    fmed, fworst = _stats(first)
+    print()
+    print(f"parameter homotopy (in process): {len(cases)} cases x {args.sweep} steps of "
+          f"{args.sweep_step} rad on each q_i")
+    print(f"  per FKP between neighbouring inputs: median {1e3 * med:.2f} ms, worst "
+          f"{1e3 * worst:.2f} ms; 16 distinct solutions in {kept} of {total} moves")
+    print(f"  first solve of each case from the generic instance: median {1e3 * fmed:.2f} ms, "
+          f"worst {1e3 * fworst:.2f} ms")
+    del np
+
+
+def _families(args: argparse.Namespace) -> None:
+    from .case import list_cases, load_case
+    from .runner import SolverSpec, solve_cases
+
+    cases = [load_case(p) for p in list_cases() if p.parent.name == "benchmarks"]
+    specs = [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy")]
+    res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 900.0))
+    print()
+    print("benchmark families (homotopy: total degree, projective; phcpy: blackbox)")
+    print(f"{'case':<12}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}{'time s':>9}")
+    for case, rf in zip(cases, res, strict=True):
+        h, p = rf.run("homotopy"), rf.run("phcpy")
+
+        def cell(r) -> tuple[str, str]:
+            if r.status != "ok":
+                return r.status, "-"
+            return str(len(r.solutions)), f"{r.time_s:.2f}"
+
+        paths = (h.paths or {}).get("tracked") if h.status == "ok" else None
+        hc, ht = cell(h)
+        pc, pt = cell(p)
+        print(f"{case.name:<12}{paths or '-':>7}{hc:>10}{ht:>9}{pc:>8}{pt:>9}")
