@@ -70,7 +70,7 @@ def _stats(res) -> PathStats:
 
 def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
     from .formulation import HalfAngle, random_turns
-    from .homotopy import CoefficientHomotopy, gamma_arc
+    from .homotopy import CoefficientHomotopy
     from .parameter import CAREFUL, GENERIC_SEED, distinct, generic_instance, normalised
     from .run import run_paths
     from .start_systems import random_gamma, structured
@@ -83,7 +83,7 @@ def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOu
     def attempt(o):
         if start == "structured":
             m_g, x_g = generic_instance()
-            return run_paths(CoefficientHomotopy(m_g, m - m_g, gamma_arc(gamma)), x_g, o,
+            return run_paths(CoefficientHomotopy(m_g, m - m_g, gamma), x_g, o,
                              endgame_radius=radius)
         hom, x0, _ = structured(m, np.random.default_rng(rng.integers(2**63)))
         return run_paths(hom, x0, o, endgame_radius=radius)

@@ -35,15 +35,20 @@ def gamma_arc(gamma: complex) -> Callable[[np.ndarray], tuple[np.ndarray, np.nda
 
 
 class CoefficientHomotopy:
-    """Three half-angle biquadratics whose coefficients move on a line: M(t) = M0 + φ(t)·dM."""
+    """Three half-angle biquadratics whose coefficients move on a line: M(t) = M0 + φ(t)·dM,
+    φ(t) = t, or the gamma arc τ(t) when `arc_gamma` is given. `rk4` and `newton` are the
+    compiled kernels (compiled.py) when numba is importable, else None."""
 
     n = 3
 
-    def __init__(self, m0: np.ndarray, dm: np.ndarray,
-                 phi: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] = linear) -> None:
-        self.m0 = np.asarray(m0, dtype=complex)
-        self.dm = np.asarray(dm, dtype=complex)
-        self.phi = phi
+    def __init__(self, m0: np.ndarray, dm: np.ndarray, arc_gamma: complex | None = None,
+                 compiled: bool = True) -> None:
+        self.m0 = np.ascontiguousarray(m0, dtype=complex)
+        self.dm = np.ascontiguousarray(dm, dtype=complex)
+        self.arc = arc_gamma is not None
+        self.gamma = complex(arc_gamma) if self.arc else 1.0 + 0j
+        self.phi = gamma_arc(self.gamma) if self.arc else linear
+        self.kernels = _kernels() if compiled else None
 
     def evaluate_h(self, x, t):
         p, _ = self.phi(t)
@@ -54,6 +59,21 @@ class CoefficientHomotopy:
         h, hx = biquadratic(x, self.m0[None] + p[:, None, None, None] * self.dm[None])
         d, _ = biquadratic(x, self.dm, jacobian=False)
         return h, hx, dp[:, None] * d
+
+    def rk4(self, x, t0, dt, h):
+        return self.kernels.rk4(x, t0, dt, h, self.m0, self.dm, self.gamma, self.arc)
+
+    def newton(self, x, t, iters, tol):
+        return self.kernels.newton(x, t, self.m0, self.dm, self.gamma, self.arc, iters, tol)
+
+
+def _kernels():
+    """compiled.py, or None without numba."""
+    try:
+        from . import compiled
+    except ImportError:
+        return None
+    return compiled
 
 
 class ProjectiveLinearHomotopy:

@@ -19,7 +19,7 @@ import numpy as np
 from rrs3bench.case import Mechanism
 
 from .formulation import HalfAngle, random_turns
-from .homotopy import CoefficientHomotopy, gamma_arc
+from .homotopy import CoefficientHomotopy
 from .path_result import PathResults
 from .run import run_paths
 from .start_systems import random_gamma, structured
@@ -27,6 +27,8 @@ from .tracker import TrackOptions
 
 #: Seed of the generic complex instance (fixed: same instance in every process).
 GENERIC_SEED = 20261212
+#: |t_i| beyond this: change the turned bases so that the solution is well inside the chart.
+RECHART = 30.0
 FAST = TrackOptions(step_target=1e-3, step_max_error=1e-2, h_max=1.0, h_init=0.1,
                     max_norm=1e8)
 CAREFUL = TrackOptions(step_target=1e-6, step_max_error=1e-4, h_max=0.1, h_init=0.01,
@@ -56,7 +58,7 @@ def generic_instance() -> tuple[np.ndarray, np.ndarray]:
 def track_parameter(m_a: np.ndarray, m_b: np.ndarray, x_a: np.ndarray, gamma: complex,
                     opts: TrackOptions = FAST) -> PathResults:
     """Solutions x_a (P, 3) of coefficients m_a to those of m_b (half-angle coordinates)."""
-    hom = CoefficientHomotopy(m_a, m_b - m_a, gamma_arc(gamma))
+    hom = CoefficientHomotopy(m_a, m_b - m_a, gamma)
     return run_paths(hom, x_a, opts)
 
 
@@ -80,20 +82,32 @@ class ParameterHomotopy:
         self.frame = HalfAngle.of(mech, self.alpha)
         self.m = normalised(self.frame.coefficients())
         self.last = track_parameter(m_g, self.m, x_g, random_gamma(self.rng), opts)
-        self.x = self.last.x[self.last.code == 0]
+        self.x = self.last.x[self.last.code <= 1]
+        if self.x.size and np.abs(self.x).max() > RECHART:
+            self._rechart(self.frame.lift(self.x))
 
     def move_to(self, mech: Mechanism) -> np.ndarray:
         """Track the current finite solutions to `mech`; returns them as w1..w9 (P, 9)."""
         frame = HalfAngle.of(mech, self.alpha)
         m = normalised(frame.coefficients())
         res = track_parameter(self.m, m, self.x, random_gamma(self.rng), self.opts)
-        ok = res.code == 0
+        ok = res.code <= 1                       # finite (regular or singular)
         if not ok.all() or not distinct(res.x[ok]):
             res = track_parameter(self.m, m, self.x, random_gamma(self.rng), CAREFUL)
-            ok = res.code == 0
+            ok = res.code <= 1
         self.mech, self.frame, self.m, self.last = mech, frame, m, res
         self.x = res.x[ok]
-        return frame.lift(self.x)
+        w = frame.lift(self.x)
+        if self.x.size and np.abs(self.x).max() > RECHART:
+            self._rechart(w)
+        return w
+
+    def _rechart(self, w: np.ndarray) -> None:
+        """A solution near φ_i = π (t_i large, ill-conditioned): turn the bases anew."""
+        self.alpha = random_turns(self.rng)
+        self.frame = HalfAngle.of(self.mech, self.alpha)
+        self.m = normalised(self.frame.coefficients())
+        self.x = self.frame.project(w)
 
     def w(self) -> np.ndarray:
         return self.frame.lift(self.x)

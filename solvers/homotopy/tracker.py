@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .corrector import newton
+from .corrector import Correction, newton
 from .homotopy import Homotopy
 from .predictor import rk4, tangent
 
@@ -64,9 +64,12 @@ def track(hom: Homotopy, x: np.ndarray, ta: np.ndarray, tb: np.ndarray,
         t0 = ta[run] + ss * dt
         last = ss + hs >= 1.0 - 1e-14
         t1 = np.where(last, tb[run], ta[run] + (ss + hs) * dt)
-        k1 = tangent(hom, xs, t0, dt)
-        xp = rk4(hom, xs, t0, dt, hs, k1)
-        c = newton(hom, xp, t1, opts.newton_iters, opts.corrector_tol)
+        if getattr(hom, "kernels", None) is not None:      # compiled kernels (numba)
+            xp = hom.rk4(xs, t0, dt, hs)
+            c = Correction(*hom.newton(xp, t1, opts.newton_iters, opts.corrector_tol))
+        else:
+            xp = rk4(hom, xs, t0, dt, hs, tangent(hom, xs, t0, dt))
+            c = newton(hom, xp, t1, opts.newton_iters, opts.corrector_tol)
         size = 1.0 + np.max(np.abs(c.x), axis=1)
         err = c.first / size
         good = c.converged & (err <= opts.step_max_error)
