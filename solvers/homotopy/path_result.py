@@ -26,6 +26,18 @@ class PathResults:
     winding: np.ndarray            # 1 when no endgame was needed, 0 unknown
     endgame: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))
 
+    def replace(self, idx: np.ndarray, other: PathResults) -> None:
+        """Take paths idx from `other` (a re-run of those paths, in that order); step counts
+        add up."""
+        for name in ("x", "code", "accuracy", "residual", "condition", "winding"):
+            getattr(self, name)[idx] = getattr(other, name)
+        self.accepted[idx] += other.accepted
+        self.rejected[idx] += other.rejected
+        if self.endgame.size:
+            self.endgame[idx] |= other.endgame
+        for j, k in enumerate(idx):
+            self.reason[k] = other.reason[j]
+
     def count(self, code: str) -> int:
         return int(np.sum(self.code == CODES.index(code)))
 

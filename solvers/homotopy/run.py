@@ -39,7 +39,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     rej[live] += b.rejected
     xend = a.x.copy()
     xend[live] = b.x
-    fin = newton(hom, xend[live], one[live], 3, 1e-12)      # numpy reference evaluator
+    fin = newton(hom, xend[live], one[live], 3, 1e-10)      # numpy reference evaluator
     xend[live] = fin.x
     _, hx = hom.evaluate_h(xend[live], one[live])
     with np.errstate(all="ignore"):
