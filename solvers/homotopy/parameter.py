@@ -12,6 +12,7 @@ Python API for sweeps::
 
 from __future__ import annotations
 
+from dataclasses import replace
 from functools import lru_cache
 
 import numpy as np
@@ -56,10 +57,10 @@ def generic_instance() -> tuple[np.ndarray, np.ndarray]:
 
 
 def track_parameter(m_a: np.ndarray, m_b: np.ndarray, x_a: np.ndarray, gamma: complex,
-                    opts: TrackOptions = FAST) -> PathResults:
+                    opts: TrackOptions = FAST, endgame_radius: float = 0.05) -> PathResults:
     """Solutions x_a (P, 3) of coefficients m_a to those of m_b (half-angle coordinates)."""
     hom = CoefficientHomotopy(m_a, m_b - m_a, gamma)
-    return run_paths(hom, x_a, opts)
+    return run_paths(hom, x_a, opts, endgame_radius=endgame_radius)
 
 
 def distinct(x: np.ndarray, tol: float = 1e-7) -> bool:
@@ -77,6 +78,7 @@ class ParameterHomotopy:
         self.rng = np.random.default_rng(seed)
         self.alpha = random_turns(self.rng)
         self.opts = opts
+        self.near = replace(opts, h_init=0.5)
         m_g, x_g = generic_instance()
         self.mech = mech
         self.frame = HalfAngle.of(mech, self.alpha)
@@ -90,7 +92,7 @@ class ParameterHomotopy:
         """Track the current finite solutions to `mech`; returns them as w1..w9 (P, 9)."""
         frame = HalfAngle.of(mech, self.alpha)
         m = normalised(frame.coefficients())
-        res = track_parameter(self.m, m, self.x, random_gamma(self.rng), self.opts)
+        res = track_parameter(self.m, m, self.x, random_gamma(self.rng), self.near, 0.0)
         ok = res.code <= 1                       # finite (regular or singular)
         if not ok.all() or not distinct(res.x[ok]):
             res = track_parameter(self.m, m, self.x, random_gamma(self.rng), CAREFUL)

@@ -12,7 +12,7 @@ from .corrector import newton
 from .endgame import cauchy
 from .homotopy import Homotopy
 from .path_result import CODES, PathResults
-from .tracker import TrackOptions, track
+from .tracker import TrackOptions, TrackResult, track
 
 SUCCESS, SINGULAR, AT_INFINITY, FAILED = range(4)
 
@@ -28,13 +28,20 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     one = np.ones(p, complex)
     code = np.full(p, FAILED)
     reason: list[str | None] = [None] * p
-    a = track(hom, starts, 0 * one, (1 - endgame_radius) * one, opts)
+    if endgame_radius > 0:
+        a = track(hom, starts, 0 * one, (1 - endgame_radius) * one, opts)
+    else:       # no endgame zone: straight to t = 1 (short parameter moves)
+        endgame = False
+        z = np.zeros(p, int)
+        a = TrackResult(np.array(starts, dtype=complex), np.ones(p, bool), np.zeros(p, bool),
+                        z, z.copy(), [None] * p)
     acc, rej = a.accepted.copy(), a.rejected.copy()
     for k in range(p):
         reason[k] = a.reason[k]
     code[a.diverged] = AT_INFINITY
     live = np.flatnonzero(a.ok & ~a.diverged)
-    b = track(hom, a.x[live], (1 - endgame_radius) * one[live], one[live], opts)
+    b = track(hom, a.x[live], (1 - endgame_radius) * one[live] if endgame_radius > 0
+              else 0 * one[live], one[live], opts)
     acc[live] += b.accepted
     rej[live] += b.rejected
     xend = a.x.copy()
