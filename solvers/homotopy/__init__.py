@@ -17,8 +17,7 @@ import numpy as np
 from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
 START_CHOICES = ("auto", "structured", "linear-product", "total-degree")
-#: A chart is redone when a solution has |t_i| beyond this (φ_i within 2e-3 rad of π).
-CHART_MAX = 1e3
+
 
 
 class HomotopySolver(Solver):
@@ -71,44 +70,9 @@ def _stats(res) -> PathStats:
 
 
 def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
-    """Up to three charts (random turns of the limb bases); in each, the paths that failed or
-    landed on another path's solution are re-run with careful settings. A chart is good when
-    all 16 paths succeed at distinct points well inside it (|t_i| small)."""
-    from .formulation import HalfAngle, random_turns
-    from .homotopy import CoefficientHomotopy
-    from .parameter import CAREFUL, GENERIC_SEED, generic_instance, normalised
-    from .run import run_paths
-    from .start_systems import random_gamma, structured
+    from .parameter import GENERIC_SEED, solve_mechanism
 
-    tries: list[dict[str, Any]] = []
-    best = None
-    for _attempt in range(3):
-        alpha = random_turns(rng)
-        frame = HalfAngle.of(case.mechanism, alpha)
-        m = normalised(frame.coefficients())
-        gamma = random_gamma(rng)
-        if start == "structured":
-            m_g, x0 = generic_instance()
-            hom = CoefficientHomotopy(m_g, m - m_g, gamma)
-        else:
-            hom, x0, gamma = structured(m, rng)
-        res = run_paths(hom, x0, opts, endgame_radius=radius)
-        suspect = _suspects(res)
-        rerun = suspect.size
-        if rerun:
-            res.replace(suspect, run_paths(hom, x0[suspect], CAREFUL, endgame_radius=radius))
-        fin = res.finite()
-        big = float(np.abs(res.x[fin]).max()) if fin.size else 0.0
-        good = res.count("success") == 16 and not _suspects(res).size and big < CHART_MAX
-        tries.append({"turns_rad": alpha.tolist(), "gamma": [gamma.real, gamma.imag],
-                      "rerun_careful": int(rerun), "success": res.count("success"),
-                      "max_abs_t": big})
-        score = (len(fin) - _suspects(res).size, good)
-        if best is None or score > best[0]:
-            best = (score, frame, res, alpha, gamma)
-        if good:
-            break
-    _, frame, res, alpha, gamma = best
+    frame, res, alpha, gamma, tries = solve_mechanism(case.mechanism, rng, start, opts, radius)
     fin = res.finite()
     w = frame.lift(res.x[fin])
     sols = [RawSolution(w[j], 1, {"path": int(k), "t": _pairs(res.x[k])}
@@ -121,21 +85,6 @@ def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOu
     if start == "structured":
         info["generic_instance_seed"] = GENERIC_SEED
     return SolveOutput(sols, _stats(res), seed=int(seed), info=info)
-
-
-def _suspects(res, tol: float = 1e-7) -> np.ndarray:
-    """Paths that did not succeed, or succeeded at the same point as another path (one of the
-    two jumped): both are re-run."""
-    ok = res.code == 0
-    x = res.x
-    bad = ~ok
-    idx = np.flatnonzero(ok)
-    if idx.size > 1:
-        d = np.abs(x[idx][:, None] - x[idx][None]).max(-1)
-        d /= 1.0 + np.abs(x[idx]).max(-1)[:, None]
-        d += np.eye(idx.size)
-        bad[idx[np.any(d < tol, axis=1)]] = True
-    return np.flatnonzero(bad)
 
 
 def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
