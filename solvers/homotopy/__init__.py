@@ -10,6 +10,7 @@ All paths advance together (tracker.py); endgame.py handles singular and infinit
 
 from __future__ import annotations
 
+import gc
 from typing import Any
 
 import numpy as np
@@ -58,9 +59,17 @@ class HomotopySolver(Solver):
             max_norm=1e8 if fast else np.inf)
         radius = float(options.get("endgame_radius", 0.05))
         rng = np.random.default_rng(int(seed))
-        if start == "total-degree":
-            return _total_degree(system, rng, opts, radius, seed)
-        return _mechanism(case, start, rng, opts, radius, seed)
+        # The tracker makes no reference cycles; a collection of the worker's SymPy heap in
+        # the middle of a 10 ms solve would cost a third of it.
+        was = gc.isenabled()
+        gc.disable()
+        try:
+            if start == "total-degree":
+                return _total_degree(system, rng, opts, radius, seed)
+            return _mechanism(case, start, rng, opts, radius, seed)
+        finally:
+            if was:
+                gc.enable()
 
 
 def _stats(res) -> PathStats:
