@@ -105,13 +105,14 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
                              f"counted at infinity")
             else:
                 code[k] = FAILED
+        elif res[k] > 1e-6 * (1 + np.max(np.abs(xend[k]))):
+            # the endgame's estimate does not satisfy the system: no solution here
+            code[k] = AT_INFINITY if h0[k] < infinity_guess else FAILED
+            reason[k] = (reason[k] or "") + f"; endgame estimate has residual {res[k]:.1e}"
         elif winding[k] > 1 or condition[k] > cond_max:
             code[k] = SINGULAR
-        elif res[k] < 1e-6 * (1 + np.max(np.abs(xend[k]))):
-            code[k] = SUCCESS
         else:
-            code[k] = FAILED
-            reason[k] = reason[k] or "endgame did not converge"
+            code[k] = SUCCESS
     for k in range(p):
         if code[k] == FAILED and not reason[k]:
             reason[k] = "did not reach t = 1"
