@@ -16,6 +16,9 @@ import numpy as np
 
 from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
+#: Codes in info.reached for start guesses that reached no solution.
+FAIL_CODES = {-1: "not converged", -2: "diverged", -3: "singular Jacobian"}
+
 
 class NewtonHomotopySolver(Solver):
     name = "newton-homotopy"
@@ -64,6 +67,8 @@ class NewtonHomotopySolver(Solver):
                 reps.append(wk)
                 hit = len(reps) - 1
             reached[k] = hit
+        for code, why in FAIL_CODES.items():
+            reached[status == why] = code
         fails = {s: int(np.sum(status == s)) for s in np.unique(status) if s != "converged"}
         counts = np.bincount(reached[reached >= 0], minlength=len(reps))
         info: dict[str, Any] = {
@@ -71,7 +76,8 @@ class NewtonHomotopySolver(Solver):
                 centre, (sysr.n,)).tolist(), "box_half_width": np.broadcast_to(
                 half, (sysr.n,)).tolist(), "variables": list(sysr.variables),
             "reached": reached.tolist(),
-            "reached_legend": "per start guess: index of the solution reached, -1 failed",
+            "reached_legend": "per start guess: index of the solution reached; "
+                              + ", ".join(f"{k} {v}" for k, v in FAIL_CODES.items()),
             "starts_per_solution": counts.tolist(), "failures": fails}
         sols = [RawSolution(np.asarray(r, dtype=complex), 1, {"starts": int(c)})
                 for r, c in zip(reps, counts, strict=True)]
