@@ -1,0 +1,173 @@
+"""Parameter homotopy for the 3-RRS FKP: carry the 16 solutions of one case to another case with
+the same structure (neighbouring inputs, another geometry), along the gamma arc in the space of
+half-angle coefficients. Also the generic complex instance that the structured start tracks
+from (solved once per process by the linear-product start, then cached).
+
+Python API for sweeps::
+
+    ph = ParameterHomotopy(case.mechanism, seed=1)     # solves the first case
+    for q in qs:
+        w = ph.move_to(case.mechanism.with_inputs(q))  # (16, 9) complex, w1..w9
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from rrs3bench.case import Mechanism
+
+from .formulation import HalfAngle, random_turns
+from .homotopy import CoefficientHomotopy
+from .path_result import PathResults
+from .run import run_paths
+from .start_systems import random_gamma, structured
+from .tracker import TrackOptions
+
+#: Seed of the generic complex instance (fixed: same instance in every process).
+GENERIC_SEED = 20261212
+#: |t_i| beyond this: change the turned bases so that the solution is well inside the chart.
+RECHART = 30.0
+#: A solve's chart is redone when a solution has |t_i| beyond this (φ_i within 2e-3 rad of π).
+CHART_MAX = 1e3
+FAST = TrackOptions(step_target=1e-3, step_max_error=1e-2, h_max=1.0, h_init=0.1,
+                    max_norm=1e8)
+CAREFUL = TrackOptions(step_target=1e-6, step_max_error=1e-4, h_max=0.1, h_init=0.01,
+                       max_norm=1e8)
+
+
+def normalised(m: np.ndarray) -> np.ndarray:
+    """Each equation divided by its largest coefficient (same solutions, O(1) coefficients)."""
+    return m / np.abs(m).max(axis=(1, 2), keepdims=True)
+
+
+@lru_cache(maxsize=1)
+def generic_instance() -> tuple[np.ndarray, np.ndarray]:
+    """(coefficients (3, 3, 3) complex, its 16 solutions (16, 3)): a random complex instance
+    solved by the 16-path linear-product homotopy with careful settings, checked distinct."""
+    rng = np.random.default_rng(GENERIC_SEED)
+    m = rng.normal(size=(3, 3, 3)) + 1j * rng.normal(size=(3, 3, 3))
+    hom, x0, _ = structured(m, rng)
+    res = run_paths(hom, x0, CAREFUL)
+    x = res.x[res.code == 0]
+    d = np.abs(x[:, None] - x[None]).max(-1) + np.eye(len(x))
+    if len(x) != 16 or d.min() < 1e-6:
+        raise RuntimeError("the generic instance did not give 16 distinct solutions")
+    return m, x
+
+
+def track_parameter(m_a: np.ndarray, m_b: np.ndarray, x_a: np.ndarray, gamma: complex,
+                    opts: TrackOptions = FAST, endgame_radius: float = 0.05) -> PathResults:
+    """Solutions x_a (P, 3) of coefficients m_a to those of m_b (half-angle coordinates)."""
+    hom = CoefficientHomotopy(m_a, m_b - m_a, gamma)
+    return run_paths(hom, x_a, opts, endgame_radius=endgame_radius)
+
+
+def solve_mechanism(mech: Mechanism, rng: np.random.Generator, start: str = "structured",
+                    opts: TrackOptions = FAST, radius: float = 0.05
+                    ) -> tuple[HalfAngle, PathResults, np.ndarray, complex, list[dict[str, Any]]]:
+    """Up to three charts (random turns of the limb bases); in each, the paths that failed or
+    landed on another path's solution are re-run with careful settings. A chart is good when
+    all 16 paths succeed at distinct points well inside it (|t_i| small)."""
+    tries: list[dict[str, Any]] = []
+    best = None
+    for _attempt in range(3):
+        alpha = random_turns(rng)
+        frame = HalfAngle.of(mech, alpha)
+        m = normalised(frame.coefficients())
+        gamma = random_gamma(rng)
+        if start == "structured":
+            m_g, x0 = generic_instance()
+            hom = CoefficientHomotopy(m_g, m - m_g, gamma)
+        else:
+            hom, x0, gamma = structured(m, rng)
+        res = run_paths(hom, x0, opts, endgame_radius=radius)
+        suspect = _suspects(res)
+        rerun = suspect.size
+        if rerun:
+            res.replace(suspect, run_paths(hom, x0[suspect], CAREFUL, endgame_radius=radius))
+        fin = res.finite()
+        big = float(np.abs(res.x[fin]).max()) if fin.size else 0.0
+        good = res.count("success") == 16 and not _suspects(res).size and big < CHART_MAX
+        tries.append({"turns_rad": alpha.tolist(), "gamma": [gamma.real, gamma.imag],
+                      "rerun_careful": int(rerun), "success": res.count("success"),
+                      "max_abs_t": big})
+        score = (len(fin) - _suspects(res).size, good)
+        if best is None or score > best[0]:
+            best = (score, frame, res, alpha, gamma)
+        if good:
+            break
+    _, frame, res, alpha, gamma = best
+    return frame, res, alpha, gamma, tries
+
+
+def _suspects(res, tol: float = 1e-7) -> np.ndarray:
+    """Paths that did not succeed, or succeeded at the same point as another path (one of the
+    two jumped): both are re-run."""
+    ok = res.code == 0
+    x = res.x
+    bad = ~ok
+    idx = np.flatnonzero(ok)
+    if idx.size > 1:
+        d = np.abs(x[idx][:, None] - x[idx][None]).max(-1)
+        d /= 1.0 + np.abs(x[idx]).max(-1)[:, None]
+        d += np.eye(idx.size)
+        bad[idx[np.any(d < tol, axis=1)]] = True
+    return np.flatnonzero(bad)
+
+
+def distinct(x: np.ndarray, tol: float = 1e-7) -> bool:
+    """No two rows within tol (relative, max-norm)."""
+    if len(x) < 2:
+        return True
+    d = np.abs(x[:, None] - x[None]).max(-1) / (1 + np.abs(x).max())
+    return bool((d + np.eye(len(x))).min() > tol)
+
+
+class ParameterHomotopy:
+    """The solutions of one mechanism, moved to others one call at a time."""
+
+    def __init__(self, mech: Mechanism, seed: int = 1, opts: TrackOptions = FAST) -> None:
+        self.rng = np.random.default_rng(seed)
+        self.alpha = random_turns(self.rng)
+        self.opts = opts
+        self.near = replace(opts, h_init=0.5)
+        self.mech = mech
+        self.frame, self.last, self.alpha, _, _ = solve_mechanism(mech, self.rng, opts=opts)
+        self.m = normalised(self.frame.coefficients())
+        self.x = self.last.x[self.last.code <= 1]
+        if self.x.size and np.abs(self.x).max() > RECHART:
+            self._rechart(self.frame.lift(self.x))
+
+    def move_to(self, mech: Mechanism) -> np.ndarray:
+        """Track the current finite solutions to `mech`; returns them as w1..w9 (P, 9)."""
+        frame = HalfAngle.of(mech, self.alpha)
+        m = normalised(frame.coefficients())
+        res = track_parameter(self.m, m, self.x, random_gamma(self.rng), self.near, 0.0)
+        ok = res.code <= 1                       # finite (regular or singular)
+        if not ok.all() or not distinct(res.x[ok]):
+            res = track_parameter(self.m, m, self.x, random_gamma(self.rng), CAREFUL)
+            ok = res.code <= 1
+        if not ok.all() or not distinct(res.x[ok]):      # lost one: solve afresh there
+            frame, res, self.alpha, _, _ = solve_mechanism(mech, self.rng, opts=self.opts)
+            m = normalised(frame.coefficients())
+            ok = res.code <= 1
+        self.mech, self.frame, self.m, self.last = mech, frame, m, res
+        self.x = res.x[ok]
+        w = frame.lift(self.x)
+        if self.x.size and np.abs(self.x).max() > RECHART:
+            self._rechart(w)
+        return w
+
+    def _rechart(self, w: np.ndarray) -> None:
+        """A solution near φ_i = π (t_i large, ill-conditioned): turn the bases anew."""
+        self.alpha = random_turns(self.rng)
+        self.frame = HalfAngle.of(self.mech, self.alpha)
+        self.m = normalised(self.frame.coefficients())
+        self.x = self.frame.project(w)
+
+    def w(self) -> np.ndarray:
+        return self.frame.lift(self.x)
