@@ -1,0 +1,63 @@
+"""`sylvester`: the 3-RRS FKP by Sylvester dialytic elimination to one univariate polynomial of
+degree 16, exactly (python-flint, or SymPy as the reference), with certified root isolation,
+a Sturm count, back-substitution with Newton polish and a check of all nine closure equations;
+and a floating-point fast path (fast.py) that falls back to the exact one where roots cluster.
+
+Modules: halfangle (exact platform equations), resultant (eliminations), roots (isolation,
+Sturm), backsub (recovering t_b, t_c; closure check), polish (Newton in the angles), exact (the
+exact pipeline), fast (the float pipeline).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from typing import Any
+
+from rrs3bench.solver import Option, SolveOutput, Solver
+
+ORDERS = ("t1", "t2", "t3")
+
+
+class SylvesterSolver(Solver):
+    name = "sylvester"
+    summary = ("Sylvester dialytic elimination to a degree-16 polynomial, exact (flint/SymPy), "
+               "certified roots, back-substitution")
+    mechanism_only = True
+    options = {
+        "method": Option("exact", "exact (rational elimination, certified roots) or float "
+                                  "(floating-point fast path, exact fallback)", ("exact", "float")),
+        "backend": Option("flint", "exact resultants with python-flint or SymPy (reference)",
+                          ("flint", "sympy")),
+        "order": Option("t1", "the variable P is in (t3 then t2 eliminated for t1; cyclically "
+                              "for the others)", ORDERS),
+    }
+
+    def availability(self) -> str | None:
+        if importlib.util.find_spec("flint") is None:
+            return "python-flint is not installed: pip install python-flint==0.9.0"
+        if importlib.util.find_spec("mpmath") is None:
+            return "mpmath is not installed (it comes with SymPy): pip install sympy"
+        return None
+
+    def version(self) -> str | None:
+        import flint
+        import sympy
+
+        return f"python-flint {flint.__version__}, sympy {sympy.__version__}"
+
+    def solve(self, system, case, options: dict[str, Any], seed: int) -> SolveOutput:
+        from .exact import solve_exact
+
+        var = ORDERS.index(options.get("order", "t1"))
+        backend = options.get("backend", "flint")
+        if options.get("method", "exact") == "float":
+            from .fast import solve_fast
+
+            out = solve_fast(system, case, var, seed)
+            if out is not None:
+                return out
+            exact = solve_exact(system, case, var, backend, seed)
+            exact.info["method"] = "float, fell back to exact"
+            exact.info["fallback_reason"] = getattr(solve_fast, "last_reason", None)
+            return exact
+        return solve_exact(system, case, var, backend, seed)
