@@ -53,11 +53,13 @@ class SylvesterSolver(Solver):
         if options.get("method", "exact") == "float":
             from .fast import solve_fast
 
-            out = solve_fast(system, case, var, seed)
+            out, why = solve_fast(system, case, var, seed)
             if out is not None:
                 return out
             exact = solve_exact(system, case, var, backend, seed)
             exact.info["method"] = "float, fell back to exact"
-            exact.info["fallback_reason"] = getattr(solve_fast, "last_reason", None)
+            exact.info["fallback_reason"] = why
+            exact.message = "; ".join(x for x in (f"fast path fell back to exact: {why}",
+                                                  exact.message) if x)
             return exact
         return solve_exact(system, case, var, backend, seed)

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .closure import closure_residuals, worst_failure
 from .polish import Circles, newton, newton_mp, to_w
 from .resultant import elimination_order, side_index
 from .roots import Root
@@ -25,11 +26,6 @@ PAIR_TOL = 1e-6
 ACCEPT_TOL = 1e-10
 #: Polish again in higher precision above this condition number (solutions close together).
 MP_COND = 1e8
-#: The nine closure equations must hold to this (max-norm / scale²).
-CLOSURE_TOL = 1e-8
-EQUATION_NAMES = ("limb-plane equation 1", "limb-plane equation 2", "limb-plane equation 3",
-                  "leg equation 1", "leg equation 2", "leg equation 3",
-                  "side equation 12", "side equation 23", "side equation 31")
 
 
 @dataclass
@@ -164,20 +160,17 @@ def _lost(cl: list[Root], found: int, why: str) -> dict:
             "found": found, "reason": why}
 
 
-def check_closure(system, sols: list[Recovered], scale: float) -> tuple[list[Recovered],
-                                                                          list[dict]]:
-    """Keep the solutions that satisfy all nine closure equations (the case's own system);
-    the others are returned as removed, naming the worst equation and by how much."""
+def check_closure(mech, sols: list[Recovered]) -> tuple[list[Recovered], list[dict]]:
+    """Keep the solutions that satisfy all nine closure equations; the others are returned as
+    removed, naming the worst equation and by how much."""
     if not sols:
         return [], []
-    w = np.array([s.w for s in sols])
-    res = np.abs(system.residual(w)) / scale ** 2
+    res = closure_residuals(mech, np.array([s.w for s in sols]))
     kept, removed = [], []
     for s, r in zip(sols, res, strict=True):
-        worst = int(np.argmax(r))
-        if np.isfinite(r[worst]) and r[worst] <= CLOSURE_TOL:
+        why = worst_failure(r)
+        if why is None:
             kept.append(s)
         else:
-            removed.append({"w9": [float(s.w[8].real), float(s.w[8].imag)],
-                            "reason": f"fails {EQUATION_NAMES[worst]} by {r[worst]:.2g}"})
+            removed.append({"w9": [float(s.w[8].real), float(s.w[8].imag)], "reason": why})
     return kept, removed

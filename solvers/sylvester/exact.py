@@ -60,7 +60,7 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
     groups = clusters(rep.roots)
     circ = circles_of(h, case.scale)
     bs = back_substitute(h.float_coeffs(), h.alpha, var, groups, circ)
-    kept, failed = check_closure(system, bs.solutions, case.scale)
+    kept, failed = check_closure(mech, bs.solutions)
     t3 = time.perf_counter()
     total = sum(s.multiplicity for s in kept)
     if total < deg:

@@ -1,0 +1,39 @@
+"""The nine closure equations of a mechanism evaluated in numpy (the same equations as
+rrs3bench.problem.closure_equations, without SymPy: lambdifying the case's system costs
+milliseconds per case), and the check that drops a candidate failing any of them."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from rrs3bench.geometry import elbow_points
+
+from .halfangle import PAIRS
+
+#: The nine closure equations must hold to this (max-norm / scale²).
+CLOSURE_TOL = 1e-8
+EQUATION_NAMES = ("limb-plane equation 1", "limb-plane equation 2", "limb-plane equation 3",
+                  "leg equation 1", "leg equation 2", "leg equation 3",
+                  "side equation 12", "side equation 23", "side equation 31")
+
+
+def closure_residuals(mech, w: np.ndarray) -> np.ndarray:
+    """|f_k(w)| / scale² for the nine equations at points w (n, 9): shape (n, 9)."""
+    c = np.asarray(w, dtype=complex).reshape(-1, 3, 3)
+    b = elbow_points(mech)
+    out = np.empty((c.shape[0], 9), dtype=complex)
+    out[:, 0:3] = np.einsum("nik,ik->ni", c - mech.base_points, mech.joint_axes)
+    d = c - b
+    out[:, 3:6] = np.sum(d * d, axis=2) - mech.upper_links ** 2
+    for k, (i, j) in enumerate(PAIRS):
+        e = c[:, i] - c[:, j]
+        out[:, 6 + k] = np.sum(e * e, axis=1) - mech.platform_sides[k] ** 2
+    return np.abs(out) / mech.scale ** 2
+
+
+def worst_failure(res: np.ndarray) -> str | None:
+    """The worst equation of one point's residuals, if it fails: 'fails leg equation 2 by 3e-4'."""
+    k = int(np.argmax(res))
+    if np.isfinite(res[k]) and res[k] <= CLOSURE_TOL:
+        return None
+    return f"fails {EQUATION_NAMES[k]} by {res[k]:.2g}"

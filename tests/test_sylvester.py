@@ -1,0 +1,208 @@
+"""The `sylvester` backend: exact elimination to P(t) of degree 16, certified roots, Sturm count,
+back-substitution; compared with phcpy, with SymPy's resultants, with other elimination orders,
+and on degenerate inputs built with inverse kinematics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from conftest import same_solution_set
+
+from rrs3bench.case import Mechanism, mechanism_case
+from rrs3bench.geometry import inverse_kinematics, limb_frames, platform_points
+from rrs3bench.runner import SolverSpec, solve_cases
+from solvers.sylvester.halfangle import draw_shifts, half_angle_system
+from solvers.sylvester.resultant import eliminate_flint, eliminate_sympy
+from solvers.sylvester.roots import _sturm_exact, isolate, sturm_count
+
+TOL = 1e-6          # solution-set matching, relative to the case's length scale
+EXACT = SolverSpec("exact", "sylvester", {"method": "exact"})
+FLOAT = SolverSpec("float", "sylvester", {"method": "float"})
+
+
+def points(run) -> list[np.ndarray]:
+    return [s.w for s in run.solutions]
+
+
+def assert_same(run, ref, scale: float, what: str) -> None:
+    assert run.status == "ok", f"{what}: {run.status} {run.message}"
+    assert ref.status == "ok", f"{what}: reference {ref.status} {ref.message}"
+    ok, why = same_solution_set(points(run), points(ref), TOL * scale)
+    assert ok, f"{what}: {why}"
+
+
+@pytest.fixture(scope="module")
+def shipped_runs(shipped):
+    """exact (flint), float and exact (SymPy) on default, T2, T3; orders t2 and t3."""
+    names = list(shipped)
+    specs = [EXACT, FLOAT, SolverSpec("sympy", "sylvester", {"backend": "sympy"}),
+             SolverSpec("order2", "sylvester", {"order": "t2"}),
+             SolverSpec("order3", "sylvester", {"order": "t3"})]
+    res = solve_cases([shipped[n] for n in names], specs, seed=7)
+    return dict(zip(names, res, strict=True))
+
+
+# ----------------------------------------------------------------------------- shipped cases
+
+def test_t2_degree_16_all_real_matches_phcpy(shipped, shipped_runs, phcpy_shipped):
+    run = shipped_runs["t2"].run("exact")
+    assert run.status == "ok", run.message
+    assert run.info["degree"] == 16
+    assert len(run.info["coefficients"]) == 17
+    assert run.info["real_roots"] == run.info["sturm_count"] == 16
+    assert len(run.real) == 16
+    assert_same(run, phcpy_shipped["t2"].run("phcpy"), shipped["t2"].scale, "t2")
+
+
+def test_t3_sixteen_real_distinct_with_the_generating_pose(shipped, shipped_runs):
+    case = shipped["t3"]
+    pose = platform_points(case.mechanism, [0.0, 0.0, 80.0], np.eye(3))
+    for label in ("exact", "float", "order2", "order3"):
+        run = shipped_runs["t3"].run(label)
+        assert run.status == "ok", run.message
+        assert len(run.solutions) == 16 and len(run.real) == 16, label
+        w = np.array([s.w.real for s in run.real])
+        gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2) + np.eye(16) * 1e9
+        assert gaps.min() > 1e-3 * case.scale, f"{label}: two solutions coincide"
+        assert np.min(np.max(np.abs(w - pose), axis=1)) < TOL * case.scale, label
+    # P has clusters of three roots: three solutions share C1 (degenerate for elimination).
+    assert 3 in shipped_runs["t3"].run("exact").info["clusters"]
+
+
+def test_default_case_six_real(shipped, shipped_runs, phcpy_shipped):
+    for label in ("exact", "float"):
+        run = shipped_runs["default"].run(label)
+        assert run.status == "ok", run.message
+        assert len(run.solutions) == 16 and len(run.real) == 6, label
+        assert_same(run, phcpy_shipped["default"].run("phcpy"), shipped["default"].scale, label)
+    info = shipped_runs["default"].run("exact").info
+    assert info["real_roots"] == info["sturm_count"] == 6
+
+
+def test_flint_and_sympy_give_the_same_polynomial(shipped, shipped_runs):
+    for name in shipped:
+        a = shipped_runs[name].run("exact").info
+        b = shipped_runs[name].run("sympy").info
+        assert a["shifts"] == b["shifts"]
+        assert a["coefficients"] == b["coefficients"], name
+    # Also straight, in each order, on a random explicit geometry with other shifts.
+    from rrs3bench.randomcase import random_cases
+
+    case = random_cases(3, seed=11)[2]
+    h = half_angle_system(case.mechanism, draw_shifts(np.random.default_rng(5)))
+    for var in range(3):
+        p = eliminate_flint(h.coeffs, var)
+        assert len(p) == 17
+        assert p == eliminate_sympy(h.coeffs, var)
+
+
+def test_other_orders_same_solution_sets(shipped, shipped_runs):
+    for name in shipped:
+        ref = shipped_runs[name].run("exact")
+        for label in ("order2", "order3"):
+            run = shipped_runs[name].run(label)
+            assert run.info["variable"] == {"order2": "t2", "order3": "t3"}[label]
+            assert run.info["degree"] == 16
+            assert_same(run, ref, shipped[name].scale, f"{name} {label}")
+
+
+# ----------------------------------------------------------------------------- 200 random
+
+@pytest.fixture(scope="module")
+def random_runs(random_cases_200):
+    return solve_cases(random_cases_200, [EXACT, FLOAT, SolverSpec("order3", "sylvester",
+                                                                   {"order": "t3"})], seed=3)
+
+
+@pytest.mark.parametrize("label", ["exact", "float", "order3"])
+def test_random_200_same_as_phcpy(label, random_cases_200, random_runs, phcpy_random):
+    bad = []
+    for case, mine, ref in zip(random_cases_200, random_runs, phcpy_random, strict=True):
+        run, phc = mine.run(label), ref.run("phcpy")
+        if run.status != "ok":
+            bad.append(f"{case.name}: {run.status} {run.message}")
+            continue
+        ok, why = same_solution_set(points(run), points(phc), TOL * case.scale)
+        if not ok:
+            bad.append(f"{case.name}: {why}")
+    assert not bad, f"{len(bad)} of 200 differ: {bad[:5]}"
+
+
+def test_random_200_certificates(random_runs):
+    for res in random_runs:
+        info = res.run("exact").info
+        assert info["degree"] == 16
+        assert info["real_roots"] == info["sturm_count"]
+        real_solutions = len(res.run("exact").real)
+        assert real_solutions <= info["real_roots"]
+
+
+# ----------------------------------------------------------------------------- degenerate
+
+def theta_pi_case(case, solution: np.ndarray):
+    """A case with a solution at θ_1 = π, built by inverse kinematics from a real solution of
+    `case`: the elbow B_1 moved to C_1 + l2_1 e_1 (so C_1 − B_1 = −l2_1 e_1), the lower link
+    l1_1 = |B_1 − A_1| and q_1 the input that places B_1 there."""
+    m = case.mechanism
+    e, f = limb_frames(m)
+    c1 = solution.real[:3]
+    b1 = c1 + m.upper_links[0] * e[0]
+    d = b1 - m.base_points[0]
+    l1 = m.lower_links.copy()
+    l1[0] = float(np.linalg.norm(d))
+    q = m.q_rad.copy()
+    q[0] = float(np.arctan2(d @ f[0], d @ e[0]))
+    mech = Mechanism(m.base_points, m.joint_axes, l1, m.upper_links, m.platform_sides, q)
+    return mechanism_case(mech, f"{case.name}-theta-pi", "a solution at θ_1 = π")
+
+
+def no_real_case():
+    """Symmetric geometry whose platform (side 0.35) is far too small for limbs that reach
+    0.5 from base points 1.73 apart: 16 complex solutions, none real."""
+    r, s, l1, l2 = 1.0, 0.35, 0.2, 0.3
+    phi = np.radians([90.0, 210.0, 330.0])
+    base = np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros(3)], axis=1)
+    axes = np.stack([-np.sin(phi), np.cos(phi), np.zeros(3)], axis=1)
+    mech = Mechanism(base, axes, np.full(3, l1), np.full(3, l2), np.full(3, s),
+                     np.radians([40.0, 70.0, 100.0]))
+    return mechanism_case(mech, "no-real", "no real solution")
+
+
+def test_degenerate_inputs_give_clean_runs(random_cases_200, phcpy_random):
+    k = next(k for k in range(100, 200) if len(phcpy_random[k].run("phcpy").real) >= 2)
+    base = random_cases_200[k]
+    sol = phcpy_random[k].run("phcpy").real[0].w
+    pi_case = theta_pi_case(base, sol)
+    # The round trip: inverse kinematics of the solution gives q_1 back on one branch.
+    branches = inverse_kinematics(pi_case.mechanism, sol.real)
+    assert np.min(np.abs(np.angle(np.exp(1j * (branches[0] - pi_case.mechanism.q_rad[0]))))
+                  ) < 1e-9
+    none = no_real_case()
+    cases = [pi_case, none]
+    mine = solve_cases(cases, [EXACT, FLOAT], seed=1)
+    phc = solve_cases(cases, [SolverSpec("phcpy", "phcpy")], seed=1)
+    for case, res, ref in zip(cases, mine, phc, strict=True):
+        for label in ("exact", "float"):
+            assert_same(res.run(label), ref.run("phcpy"), case.scale, f"{case.name} {label}")
+    for label in ("exact", "float"):
+        run = mine[0].run(label)
+        w = np.array([s.w.real for s in run.real])
+        assert np.min(np.max(np.abs(w - sol.real), axis=1)) < TOL * base.scale
+    run = mine[1].run("exact")
+    assert run.status == "ok" and len(run.solutions) == 16 and len(run.real) == 0
+    assert run.info["real_roots"] == run.info["sturm_count"] == 0
+
+
+# ----------------------------------------------------------------------------- Sturm
+
+def test_sturm_count_known_polynomials():
+    from flint import fmpz_poly
+
+    cases = [([-2, 0, 1], 2), ([1, 0, 1], 0), ([1, -3, 0, 1], 3),
+             ((fmpz_poly([-2, 0, 1]) * fmpz_poly([1, 0, 1]) * fmpz_poly([-3, 1])), 3),
+             ([-1, -1, 0, 0, 0, 1], 1)]                   # x^5 - x - 1: one real root
+    for poly, n in cases:
+        c = [int(x) for x in (poly.coeffs() if hasattr(poly, "coeffs") else poly)]
+        assert sturm_count(c)[0] == n, c
+        assert _sturm_exact(c) == n, c
+        assert isolate(c).real_distinct == n, c
