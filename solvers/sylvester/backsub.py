@@ -57,24 +57,33 @@ def side_matrix(fc: np.ndarray, first: int, second: int) -> np.ndarray:
 
 
 def quadratic_roots(c: np.ndarray) -> np.ndarray:
-    """Roots of c0 + c1 x + c2 x² (complex), dropping a vanishing leading coefficient."""
-    big = np.max(np.abs(c))
-    if big == 0:
-        return np.array([], dtype=complex)
-    co = [c[2], c[1], c[0]]
-    while co and abs(co[0]) <= 1e-14 * big:
-        co = co[1:]
-    if len(co) <= 1:
-        return np.array([], dtype=complex)
-    return np.roots(co).astype(complex)
+    """Both roots of c0 + c1 x + c2 x² for each row of c (n, 3): (n, 2) complex, NaN where a
+    root is at infinity (a vanishing leading coefficient). Stable: no cancellation."""
+    c = np.asarray(c, dtype=complex)
+    c0, c1, c2 = c[:, 0], c[:, 1], c[:, 2]
+    big = np.max(np.abs(c), axis=1)
+    out = np.full((c.shape[0], 2), np.nan + 0j)
+    quad = np.abs(c2) > 1e-14 * big
+    lin = ~quad & (np.abs(c1) > 1e-14 * big)
+    with np.errstate(all="ignore"):
+        disc = np.sqrt(c1 * c1 - 4 * c2 * c0)
+        sgn = np.where((np.conj(c1) * disc).real >= 0, 1.0, -1.0)
+        qq = -0.5 * (c1 + sgn * disc)
+        r1 = qq / c2
+        r2 = np.where(qq != 0, c0 / qq, 0)
+        out[quad, 0], out[quad, 1] = r1[quad], r2[quad]
+        out[lin, 0] = -c0[lin] / c1[lin]
+    return out
 
 
-def _relative(m: np.ndarray, x: complex, y: complex) -> float:
-    px = np.array([1, x, x * x])
-    py = np.array([1, y, y * y])
-    val = px @ m @ py
-    mag = np.abs(px) @ np.abs(m) @ np.abs(py)
-    return float(abs(val) / mag) if mag > 0 else float("inf")
+def relative_value(m: np.ndarray, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """|F(x, y)| / Σ|terms| for F with coefficient matrix m (x^p y^q at [p][q]), elementwise."""
+    px = np.stack([np.ones_like(x), x, x * x], axis=-1)
+    py = np.stack([np.ones_like(y), y, y * y], axis=-1)
+    val = np.abs(np.einsum("np,pq,nq->n", px, m, py))
+    mag = np.einsum("np,pq,nq->n", np.abs(px), np.abs(m), np.abs(py))
+    with np.errstate(all="ignore"):
+        return np.where(mag > 0, val / mag, np.inf)
 
 
 def angle_of(t: np.ndarray, alpha: np.ndarray) -> np.ndarray:
@@ -82,10 +91,10 @@ def angle_of(t: np.ndarray, alpha: np.ndarray) -> np.ndarray:
     return alpha + 2 * np.arctan(np.asarray(t, dtype=complex))
 
 
-def _angle_distance(x: complex, y: complex) -> float:
-    d = complex(x - y)
+def _angle_distance(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    d = np.asarray(x - y, dtype=complex)
     re = (d.real + np.pi) % (2 * np.pi) - np.pi
-    return abs(complex(re, d.imag))
+    return np.abs(re + 1j * d.imag)
 
 
 def back_substitute(fc: np.ndarray, alpha: np.ndarray, var: int, clusters: list[list[Root]],
@@ -94,38 +103,37 @@ def back_substitute(fc: np.ndarray, alpha: np.ndarray, var: int, clusters: list[
     a, b, c = elimination_order(var)
     m_ab, m_bc, m_ca = side_matrix(fc, a, b), side_matrix(fc, b, c), side_matrix(fc, c, a)
     out = BackSubstitution([])
-    cand_theta: list[np.ndarray] = []
-    cand_info: list[tuple[int, float]] = []
-    centres = []
-    for cid, cl in enumerate(clusters):
-        ta = complex(np.mean([r.value for r in cl]))
-        centres.append(angle_of(np.array([ta]), alpha[a:a + 1])[0])
-        for tb in quadratic_roots(np.array([1, ta, ta * ta]) @ m_ab):
-            for tc in quadratic_roots(np.array([1, tb, tb * tb]) @ m_bc):
-                t = np.empty(3, dtype=complex)
-                t[a], t[b], t[c] = ta, tb, tc
-                cand_theta.append(angle_of(t, alpha))
-                cand_info.append((cid, _relative(m_ca, tc, ta)))
-    out.candidates = len(cand_theta)
-    out.pairs_failing = sum(1 for _, rel in cand_info if rel > PAIR_TOL)
-    if not cand_theta:
-        for cl in clusters:
-            out.removed.append(_lost(cl, 0, "root of P with no finite t_b"))
+    ncl = len(clusters)
+    if ncl == 0:
         return out
-    theta, res, cond = newton(circ, np.array(cand_theta))
-    centres_arr = np.array(centres)
-    for cid, cl in enumerate(clusters):
+    ta = np.array([np.mean([r.value for r in cl]) for cl in clusters], dtype=complex)
+    tb = quadratic_roots(np.stack([np.ones_like(ta), ta, ta * ta], axis=1) @ m_ab).reshape(-1)
+    tc = quadratic_roots(np.stack([np.ones_like(tb), tb, tb * tb], axis=1) @ m_bc).reshape(-1)
+    ta4, tb4 = np.repeat(ta, 4), np.repeat(tb, 2)
+    cid = np.repeat(np.arange(ncl), 4)
+    finite = np.isfinite(tb4) & np.isfinite(tc)
+    rel = np.full(4 * ncl, np.inf)
+    rel[finite] = relative_value(m_ca, tc[finite], ta4[finite])
+    t = np.empty((4 * ncl, 3), dtype=complex)
+    t[:, a], t[:, b], t[:, c] = ta4, np.where(finite, tb4, 0), np.where(finite, tc, 0)
+    out.candidates = int(np.sum(finite))
+    out.pairs_failing = int(np.sum(finite & (rel > PAIR_TOL)))
+    theta, res, cond = newton(circ, angle_of(t, alpha))
+    centres = angle_of(ta, alpha[a])
+    near = np.argmin(_angle_distance(theta[:, a][:, None], centres[None, :]), axis=1)
+    w_all = to_w(circ, theta)
+    for k_cl, cl in enumerate(clusters):
         mult = sum(r.multiplicity for r in cl)
-        idx = sorted((k for k, (ci, _) in enumerate(cand_info) if ci == cid),
-                     key=lambda k: cand_info[k][1])
+        idx = [int(k) for k in np.argsort(rel[cid == k_cl]) + 4 * k_cl if finite[k]]
         kept: list[Recovered] = []
         best = np.inf
         for k in idx:
             if len(kept) >= mult:
                 break
-            if cand_info[k][1] > PAIR_TOL and kept:
+            if rel[k] > PAIR_TOL and kept:
                 continue
             th, r, kappa, prec = theta[k], float(res[k]), float(cond[k]), "double"
+            w = w_all[k]
             if not np.all(np.isfinite(th)):
                 continue
             if r > ACCEPT_TOL or not np.isfinite(kappa) or kappa > MP_COND:
@@ -133,21 +141,25 @@ def back_substitute(fc: np.ndarray, alpha: np.ndarray, var: int, clusters: list[
                 out.mp_polished += 1
                 if np.all(np.isfinite(th2)) and r2 < r:
                     th, r, prec = th2, r2, "mpmath 50 digits"
+                    w = to_w(circ, th[None, :])[0]
+                    nearest = _angle_distance(th[a], centres)
+                    if int(np.argmin(nearest)) != k_cl:
+                        continue
+                elif near[k] != k_cl:
+                    continue
+            elif near[k] != k_cl:
+                continue
             best = min(best, r)
             if r > ACCEPT_TOL:
                 continue
-            near = int(np.argmin([_angle_distance(th[a], z) for z in centres_arr]))
-            if near != cid:
-                continue
-            w = to_w(circ, th[None, :])[0]
             if any(np.max(np.abs(w - s.w)) <= 1e-9 * circ.scale for s in kept):
                 continue
-            kept.append(Recovered(th, w, 1, r, kappa, prec, cid))
+            kept.append(Recovered(th, w, 1, r, kappa, prec, k_cl))
         if kept and len(kept) < mult:
             worst = max(kept, key=lambda s: s.condition if np.isfinite(s.condition) else np.inf)
             worst.multiplicity += mult - len(kept)
         if not kept:
-            why = ("root of P with no common (t_b, t_c)" if best == np.inf
+            why = ("root of P with no common (t_b, t_c)" if not idx
                    else f"Newton did not converge (best residual {best:.2g})")
             out.removed.append(_lost(cl, 0, why))
         out.solutions.extend(kept)

@@ -3,7 +3,7 @@
 Limb i's spherical joint moves on a circle in the limb's plane: C_i = B_i + l2_i (cos θ_i e_i +
 sin θ_i f_i) (design.md § Elimination path), with e_i, f_i from `rrs3bench.geometry.limb_frames`.
 Every float of the mechanism (A_i, u_i's frame e_i and f_i, cos q_i and sin q_i, the lengths)
-becomes the rational it equals, so everything below is exact.
+becomes the rational it equals (python-flint fmpq), so everything below is exact.
 
 With a rational shift s_i = tan(α_i/2) and t_i = tan((θ_i − α_i)/2), the vector
 C_i − B_i = cos φ_i a_i + sin φ_i b_i (φ_i = θ_i − α_i, a_i = l2_i (cos α_i e_i + sin α_i f_i),
@@ -29,19 +29,29 @@ PAIRS = ((0, 1), (1, 2), (2, 0))
 #: (1 + t², 1 − t², 2t) in the monomial basis (1, t, t²): rows of T.
 _T = ((1, 0, 1), (1, 0, -1), (0, 2, 0))
 
-Vec = tuple[Fraction, Fraction, Fraction]
+Vec = tuple  # three exact rationals (python-flint fmpq)
 
 
-def _dot(x: Vec, y: Vec) -> Fraction:
+def _dot(x: Vec, y: Vec):
     return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
 
 
-def _comb(p: Fraction, x: Vec, q: Fraction, y: Vec) -> Vec:
+def _comb(p, x: Vec, q, y: Vec) -> Vec:
     return (p * x[0] + q * y[0], p * x[1] + q * y[1], p * x[2] + q * y[2])
 
 
+def _q(x) -> object:
+    """A float (or Fraction) as the fmpq it equals exactly."""
+    import flint
+
+    if isinstance(x, Fraction):
+        return flint.fmpq(x.numerator, x.denominator)
+    n, d = float(x).as_integer_ratio()
+    return flint.fmpq(n, d)
+
+
 def _vec(row: np.ndarray) -> Vec:
-    return (Fraction(float(row[0])), Fraction(float(row[1])), Fraction(float(row[2])))
+    return (_q(row[0]), _q(row[1]), _q(row[2]))
 
 
 @dataclass(frozen=True)
@@ -74,8 +84,7 @@ def _ratio(x: int, big: int) -> float:
     return float(Fraction(x, big))
 
 
-def exact_data(mech: Mechanism) -> tuple[list[Vec], list[Vec], list[Vec], list[Fraction],
-                                         list[Fraction]]:
+def exact_data(mech: Mechanism) -> tuple[list[Vec], list[Vec], list[Vec], list, list]:
     """B_i, e_i, f_i, l2_i and s_ij as exact rationals (floats converted exactly)."""
     e_f, f_f = limb_frames(mech)
     e = [_vec(r) for r in e_f]
@@ -83,38 +92,39 @@ def exact_data(mech: Mechanism) -> tuple[list[Vec], list[Vec], list[Vec], list[F
     b = []
     for i in range(3):
         a = _vec(mech.base_points[i])
-        l1 = Fraction(float(mech.lower_links[i]))
-        cq = Fraction(math.cos(float(mech.q_rad[i])))
-        sq = Fraction(math.sin(float(mech.q_rad[i])))
-        b.append(_comb(Fraction(1), a, l1, _comb(cq, e[i], sq, f[i])))
-    l2 = [Fraction(float(x)) for x in mech.upper_links]
-    s = [Fraction(float(x)) for x in mech.platform_sides]
+        l1 = _q(mech.lower_links[i])
+        cq = _q(math.cos(float(mech.q_rad[i])))
+        sq = _q(math.sin(float(mech.q_rad[i])))
+        b.append(_comb(_q(1.0), a, l1, _comb(cq, e[i], sq, f[i])))
+    l2 = [_q(x) for x in mech.upper_links]
+    s = [_q(x) for x in mech.platform_sides]
     return b, e, f, l2, s
 
 
-def side_matrix(bi: Vec, bj: Vec, ai: Vec, bbi: Vec, aj: Vec, bbj: Vec, l2i: Fraction,
-                l2j: Fraction, sij: Fraction) -> list[list[Fraction]]:
+def side_matrix(bi: Vec, bj: Vec, ai: Vec, bbi: Vec, aj: Vec, bbj: Vec, l2i, l2j, sij
+                ) -> list[list]:
     """M with side equation × (1+t_i²)(1+t_j²) = U_i^T M U_j, U = (1 + t², 1 − t², 2t)."""
-    bij = _comb(Fraction(1), bi, Fraction(-1), bj)
+    bij = (bi[0] - bj[0], bi[1] - bj[1], bi[2] - bj[2])
     k = l2i * l2i + l2j * l2j + _dot(bij, bij) - sij * sij
     return [[k, -2 * _dot(aj, bij), -2 * _dot(bbj, bij)],
             [2 * _dot(ai, bij), -2 * _dot(ai, aj), -2 * _dot(ai, bbj)],
             [2 * _dot(bbi, bij), -2 * _dot(bbi, aj), -2 * _dot(bbi, bbj)]]
 
 
-def monomial_coeffs(m: list[list[Fraction]]) -> list[list[Fraction]]:
+def monomial_coeffs(m: list[list]) -> list[list]:
     """T^T M T: the coefficient of t_i^p t_j^q at [p][q]."""
     return [[sum(_T[r][p] * m[r][c] * _T[c][q] for r in range(3) for c in range(3))
              for q in range(3)] for p in range(3)]
 
 
-def primitive(c: list[list[Fraction]]) -> tuple[tuple[int, ...], ...]:
+def primitive(c: list[list]) -> tuple[tuple[int, ...], ...]:
     """The integer multiple of c with content 1 (positive first non-zero entry)."""
     den = 1
     for row in c:
         for x in row:
-            den = den * x.denominator // math.gcd(den, x.denominator)
-    ints = [[int(x * den) for x in row] for row in c]
+            q = int(x.q)
+            den = den * q // math.gcd(den, q)
+    ints = [[int(x.p) * (den // int(x.q)) for x in row] for row in c]
     g = 0
     for row in ints:
         for x in row:
@@ -133,7 +143,7 @@ def half_angle_system(mech: Mechanism, shifts: tuple[Fraction, Fraction, Fractio
     a_vec: list[Vec] = []
     b_vec: list[Vec] = []
     for i in range(3):
-        sh = shifts[i]
+        sh = _q(shifts[i])
         ca = (1 - sh * sh) / (1 + sh * sh)
         sa = 2 * sh / (1 + sh * sh)
         a_vec.append(_comb(l2[i] * ca, e[i], l2[i] * sa, f[i]))
