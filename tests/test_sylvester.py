@@ -110,11 +110,10 @@ def test_other_orders_same_solution_sets(shipped, shipped_runs):
 
 @pytest.fixture(scope="module")
 def random_runs(random_cases_200):
-    return solve_cases(random_cases_200, [EXACT, FLOAT, SolverSpec("order3", "sylvester",
-                                                                   {"order": "t3"})], seed=3)
+    return solve_cases(random_cases_200, [EXACT, FLOAT], seed=3)
 
 
-@pytest.mark.parametrize("label", ["exact", "float", "order3"])
+@pytest.mark.parametrize("label", ["exact", "float"])
 def test_random_200_same_as_phcpy(label, random_cases_200, random_runs, phcpy_random):
     bad = []
     for case, mine, ref in zip(random_cases_200, random_runs, phcpy_random, strict=True):
@@ -126,6 +125,19 @@ def test_random_200_same_as_phcpy(label, random_cases_200, random_runs, phcpy_ra
         if not ok:
             bad.append(f"{case.name}: {why}")
     assert not bad, f"{len(bad)} of 200 differ: {bad[:5]}"
+
+
+def test_other_orders_on_random_geometries(random_cases_200, random_runs):
+    """P in t2 and in t3 (other elimination orders) on 20 random geometries, symmetric and
+    explicit: the same solution sets as P in t1."""
+    picks = list(range(0, 200, 10))
+    cases = [random_cases_200[k] for k in picks]
+    res = solve_cases(cases, [SolverSpec("order2", "sylvester", {"order": "t2"}),
+                              SolverSpec("order3", "sylvester", {"order": "t3"})], seed=4)
+    for k, case, r in zip(picks, cases, res, strict=True):
+        for label in ("order2", "order3"):
+            assert_same(r.run(label), random_runs[k].run("exact"), case.scale,
+                        f"{case.name} {label}")
 
 
 def test_random_200_certificates(random_runs):

@@ -16,7 +16,7 @@ from rrs3bench.geometry import limb_frames
 from rrs3bench.solver import RawSolution, SolveOutput
 
 from .backsub import PAIR_TOL, side_matrix
-from .closure import closure_residuals, worst_failure
+from .closure import CLOSURE_TOL, closure_residuals, worst_failure
 from .halfangle import PAIRS, draw_shifts
 from .polish import Circles, newton, to_w
 from .resultant import NAMES, elimination_order
@@ -134,7 +134,7 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     pick = np.arange(nroot) * 4 + best
     t = np.empty((nroot, 3), dtype=complex)
     t[:, a], t[:, b], t[:, c] = ta, tb4[pick], tc4[pick]
-    theta, res, cond = newton(circ, alpha + 2 * np.arctan(t), iterations=6)
+    theta, res, _ = newton(circ, alpha + 2 * np.arctan(t), iterations=6, condition=False)
     if not np.all(res <= ACCEPT_TOL):
         return None, f"Newton did not converge on every root (worst residual {np.max(res):.1g})"
     w = to_w(circ, theta)
@@ -143,17 +143,14 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     if np.min(dw) < 1e-6 * circ.scale:
         return None, "two roots of P polished to one solution"
     r9 = closure_residuals(case.mechanism, w)
-    for r in r9:
-        why = worst_failure(r)
-        if why is not None:
-            return None, why
+    if not np.max(r9) <= CLOSURE_TOL:
+        return None, worst_failure(r9[int(np.argmax(np.max(r9, axis=1)))])
     raw = [RawSolution(w[k], 1, {"polish": "double"}) for k in range(nroot)]
     info = {"method": "float", "variable": NAMES[var],
             "eliminated": [NAMES[c], NAMES[b]], "shifts": [str(s) for s in shifts_q],
             "degree": int(len(coeffs) - 1),
             "coefficients_float": [[float(x.real), float(x.imag)] for x in coeffs],
-            "min_root_distance": float(np.min(dist)),
-            "max_condition": float(np.max(cond)) if np.all(np.isfinite(cond)) else None}
+            "min_root_distance": float(np.min(dist))}
     return SolveOutput(raw, None, seed=int(seed), info=info), None
 
 

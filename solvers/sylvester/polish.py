@@ -16,6 +16,10 @@ import numpy as np
 
 from .halfangle import PAIRS
 
+_I = np.array([i for i, _ in PAIRS])
+_J = np.array([j for _, j in PAIRS])
+_K = np.arange(3)
+
 
 @dataclass(frozen=True)
 class Circles:
@@ -40,21 +44,19 @@ class Circles:
         s = np.sin(theta)[..., None]
         pts = self.elbows + self.upper[:, None] * (c * self.e + s * self.f)
         dpts = self.upper[:, None] * (-s * self.e + c * self.f)
-        n = theta.shape[0]
-        g = np.empty((n, 3), dtype=complex)
-        jac = np.zeros((n, 3, 3), dtype=complex)
-        for k, (i, j) in enumerate(PAIRS):
-            d = pts[:, i] - pts[:, j]
-            g[:, k] = np.sum(d * d, axis=1) - self.sides[k] ** 2
-            jac[:, k, i] = 2 * np.sum(d * dpts[:, i], axis=1)
-            jac[:, k, j] = -2 * np.sum(d * dpts[:, j], axis=1)
+        d = pts[:, _I] - pts[:, _J]                              # (n, 3 sides, 3)
+        g = np.sum(d * d, axis=2) - self.sides ** 2
+        jac = np.zeros((theta.shape[0], 3, 3), dtype=complex)
+        jac[:, _K, _I] = 2 * np.sum(d * dpts[:, _I], axis=2)
+        jac[:, _K, _J] = -2 * np.sum(d * dpts[:, _J], axis=2)
         s2 = self.scale ** 2
         return g / s2, jac / s2
 
 
-def newton(circ: Circles, theta: np.ndarray, iterations: int = 8, tol: float = 1e-15
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Batched Newton from theta (n, 3): (theta, relative residual max-norm, κ of the Jacobian)."""
+def newton(circ: Circles, theta: np.ndarray, iterations: int = 8, tol: float = 1e-15,
+           condition: bool = True) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """Batched Newton from theta (n, 3): (theta, relative residual max-norm, κ of the Jacobian
+    or None when not asked for)."""
     theta = np.array(theta, dtype=complex)
     for _ in range(iterations):
         g, jac = circ.residual_jacobian(theta)
@@ -69,6 +71,8 @@ def newton(circ: Circles, theta: np.ndarray, iterations: int = 8, tol: float = 1
             break
     g, jac = circ.residual_jacobian(theta)
     res = np.max(np.abs(g), axis=1)
+    if not condition:
+        return theta, res, None
     with np.errstate(all="ignore"):
         cond = np.linalg.cond(jac)
     return theta, res, cond
