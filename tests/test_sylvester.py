@@ -218,3 +218,46 @@ def test_sturm_count_known_polynomials():
         assert sturm_count(c)[0] == n, c
         assert _sturm_exact(c) == n, c
         assert isolate(c).real_distinct == n, c
+
+
+# ----------------------------------------------------------------------------- close together
+
+def real_count(case) -> int:
+    from solvers.sylvester.exact import solve_exact
+
+    out = solve_exact(None, case, 0, "flint", 1)
+    return sum(1 for s in out.solutions if np.max(np.abs(s.w.imag)) <= 1e-8 * case.scale)
+
+
+def near_fold_case(case):
+    """The case with q_1 moved to within 1e-10 rad of a fold, where two real solutions meet:
+    found by a scan of q_1 and bisection on the number of real solutions."""
+    m = case.mechanism
+
+    def at(q1: float):
+        q = m.q_rad.copy()
+        q[0] = q1
+        return mechanism_case(m.with_inputs(q), f"{case.name}-fold", "two solutions close")
+
+    grid = m.q_rad[0] + np.linspace(0.0, 2 * np.pi, 13)
+    counts = [real_count(at(q)) for q in grid]
+    k = next(i for i in range(len(grid) - 1) if counts[i] != counts[i + 1])
+    lo, hi, n_lo = grid[k], grid[k + 1], counts[k]
+    while hi - lo > 1e-10:
+        mid = 0.5 * (lo + hi)
+        if real_count(at(mid)) == n_lo:
+            lo = mid
+        else:
+            hi = mid
+    return at(lo if n_lo > counts[k + 1] else hi)
+
+
+def test_two_solutions_close_together(random_cases_200):
+    case = near_fold_case(random_cases_200[150])
+    mine = solve_cases([case], [EXACT, FLOAT], seed=1)[0]
+    phc = solve_cases([case], [SolverSpec("phcpy", "phcpy")], seed=1)[0].run("phcpy")
+    for label in ("exact", "float"):
+        assert_same(mine.run(label), phc, case.scale, label)
+    w = np.array([s.w for s in mine.run("exact").solutions])
+    gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2) + np.eye(len(w)) * 1e9
+    assert gaps.min() < 1e-3 * case.scale      # the case is what it claims to be

@@ -118,7 +118,8 @@ def back_substitute(fc: np.ndarray, alpha: np.ndarray, var: int, clusters: list[
     t[:, a], t[:, b], t[:, c] = ta4, np.where(finite, tb4, 0), np.where(finite, tc, 0)
     out.candidates = int(np.sum(finite))
     out.pairs_failing = int(np.sum(finite & (rel > PAIR_TOL)))
-    theta, res, cond = newton(circ, angle_of(t, alpha))
+    start = angle_of(t, alpha)
+    theta, res, cond = newton(circ, start)
     centres = angle_of(ta, alpha[a])
     near = np.argmin(_angle_distance(theta[:, a][:, None], centres[None, :]), axis=1)
     w_all = to_w(circ, theta)
@@ -137,7 +138,9 @@ def back_substitute(fc: np.ndarray, alpha: np.ndarray, var: int, clusters: list[
             if not np.all(np.isfinite(th)):
                 continue
             if r > ACCEPT_TOL or not np.isfinite(kappa) or kappa > MP_COND:
-                th2, r2 = newton_mp(circ, th)
+                # from the unpolished candidate: near a cluster, double-precision Newton may
+                # have jumped to the neighbouring solution
+                th2, r2 = newton_mp(circ, start[k])
                 out.mp_polished += 1
                 if np.all(np.isfinite(th2)) and r2 < r:
                     th, r, prec = th2, r2, "mpmath 50 digits"

@@ -17,10 +17,12 @@ EQUATION_NAMES = ("limb-plane equation 1", "limb-plane equation 2", "limb-plane 
                   "side equation 12", "side equation 23", "side equation 31")
 
 
-def closure_residuals(mech, w: np.ndarray) -> np.ndarray:
-    """|f_k(w)| / scale² for the nine equations at points w (n, 9): shape (n, 9)."""
+def closure_residuals(mech, w: np.ndarray, elbows: np.ndarray | None = None,
+                      scale: float | None = None) -> np.ndarray:
+    """|f_k(w)| / scale² for the nine equations at points w (n, 9): shape (n, 9). `elbows`:
+    B_i if already computed (as rrs3bench.geometry.elbow_points does)."""
     c = np.asarray(w, dtype=complex).reshape(-1, 3, 3)
-    b = elbow_points(mech)
+    b = elbow_points(mech) if elbows is None else elbows
     out = np.empty((c.shape[0], 9), dtype=complex)
     out[:, 0:3] = np.einsum("nik,ik->ni", c - mech.base_points, mech.joint_axes)
     d = c - b
@@ -28,7 +30,7 @@ def closure_residuals(mech, w: np.ndarray) -> np.ndarray:
     for k, (i, j) in enumerate(PAIRS):
         e = c[:, i] - c[:, j]
         out[:, 6 + k] = np.sum(e * e, axis=1) - mech.platform_sides[k] ** 2
-    return np.abs(out) / mech.scale ** 2
+    return np.abs(out) / (mech.scale if scale is None else scale) ** 2
 
 
 def worst_failure(res: np.ndarray) -> str | None:

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.geometry import limb_frames
 from rrs3bench.solver import RawSolution, SolveOutput
 
 from .backsub import PAIR_TOL, side_matrix
@@ -31,7 +30,7 @@ _T = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndarray]:
     """(3, 3, 3) float coefficients of the side equations (each scaled to max 1), the circles'
     data, the angles α_i — the float twin of halfangle.half_angle_system."""
-    e, f = limb_frames(mech)
+    e, f = frames(mech.joint_axes)
     q = np.asarray(mech.q_rad, dtype=float)
     b = mech.base_points + mech.lower_links[:, None] * (np.cos(q)[:, None] * e
                                                         + np.sin(q)[:, None] * f)
@@ -52,6 +51,19 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
         fc[k] = c / np.max(np.abs(c))
     scale = float(mech.scale)
     return fc, Circles(b, e, f, l2, s, scale), 2 * np.arctan(shifts)
+
+
+def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Row-wise cross product (numpy's np.cross costs tens of microseconds)."""
+    return np.stack([x[:, 1] * y[:, 2] - x[:, 2] * y[:, 1], x[:, 2] * y[:, 0] - x[:, 0] * y[:, 2],
+                     x[:, 0] * y[:, 1] - x[:, 1] * y[:, 0]], axis=1)
+
+
+def frames(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """e_i = unit(u_i × k), f_i = e_i × u_i, as rrs3bench.geometry.limb_frames computes them."""
+    e = _cross(axes, np.broadcast_to(np.array([0.0, 0.0, 1.0]), axes.shape))
+    e = e / np.sqrt(np.sum(e * e, axis=1))[:, None]
+    return e, _cross(e, axes)
 
 
 def _polymul(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -134,7 +146,8 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     pick = np.arange(nroot) * 4 + best
     t = np.empty((nroot, 3), dtype=complex)
     t[:, a], t[:, b], t[:, c] = ta, tb4[pick], tc4[pick]
-    theta, res, _ = newton(circ, alpha + 2 * np.arctan(t), iterations=6, condition=False)
+    theta, res, _ = newton(circ, alpha + 2 * np.arctan(t), iterations=6, tol=1e-9,
+                           condition=False)
     if not np.all(res <= ACCEPT_TOL):
         return None, f"Newton did not converge on every root (worst residual {np.max(res):.1g})"
     w = to_w(circ, theta)
@@ -142,7 +155,7 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     np.fill_diagonal(dw, np.inf)
     if np.min(dw) < 1e-6 * circ.scale:
         return None, "two roots of P polished to one solution"
-    r9 = closure_residuals(case.mechanism, w)
+    r9 = closure_residuals(case.mechanism, w, circ.elbows, circ.scale)
     if not np.max(r9) <= CLOSURE_TOL:
         return None, worst_failure(r9[int(np.argmax(np.max(r9, axis=1)))])
     raw = [RawSolution(w[k], 1, {"polish": "double"}) for k in range(nroot)]

@@ -1,0 +1,54 @@
+"""Median solve time (the run's time_s: the solve in the worker, without process start or the
+core's SymPy set-up) of the sylvester backend per FKP, exact and float paths, on seeded random
+geometries batched through one worker each; and whether both give the same solution sets.
+
+    .venv/bin/python scripts/sylvester_timing.py [N] [SEED]     (defaults: 50 cases, seed 2026)
+
+A stop-gap until `rrs3bench bench` exists.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+
+import numpy as np
+
+from rrs3bench.randomcase import random_cases
+from rrs3bench.runner import SolverSpec, solve_cases
+
+
+def same(a, b, tol: float) -> bool:
+    if len(a) != len(b):
+        return False
+    left = list(b)
+    for x in a:
+        d = [float(np.max(np.abs(x - y))) for y in left]
+        if min(d) > tol:
+            return False
+        left.pop(int(np.argmin(d)))
+    return True
+
+
+def main() -> None:
+    n = int(sys.argv[1]) if len(sys.argv) > 1 else 50
+    seed = int(sys.argv[2]) if len(sys.argv) > 2 else 2026
+    cases = random_cases(n, seed=seed)
+    specs = [SolverSpec("exact", "sylvester", {"method": "exact"}),
+             SolverSpec("float", "sylvester", {"method": "float"})]
+    res = solve_cases(cases, specs, seed=1)
+    for label in ("exact", "float"):
+        runs = [r.run(label) for r in res]
+        ts = sorted(r.time_s for r in runs if r.status == "ok")
+        fell = sum(1 for r in runs if str(r.info.get("method", "")).startswith("float, fell"))
+        print(f"{label}: median {statistics.median(ts) * 1e3:.2f} ms, "
+              f"p90 {ts[int(0.9 * (len(ts) - 1))] * 1e3:.2f} ms, max {ts[-1] * 1e3:.2f} ms "
+              f"over {len(ts)}/{n} ok runs" + (f"; {fell} fell back to exact" if fell else ""))
+    agree = sum(1 for c, r in zip(cases, res, strict=True)
+                if same([s.w for s in r.run("exact").solutions],
+                        [s.w for s in r.run("float").solutions], 1e-6 * c.scale))
+    print(f"exact and float give the same solution set on {agree}/{n} cases")
+
+
+if __name__ == "__main__":
+    main()
