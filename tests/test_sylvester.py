@@ -255,9 +255,72 @@ def near_fold_case(case):
 def test_two_solutions_close_together(random_cases_200):
     case = near_fold_case(random_cases_200[150])
     mine = solve_cases([case], [EXACT, FLOAT], seed=1)[0]
+    run = mine.run("exact")
+    assert run.status == "ok", run.message
+    assert len(run.solutions) == 16
+    assert_same(mine.run("float"), run, case.scale, "float vs exact")
+    w = np.array([s.w for s in run.solutions])
+    gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2) + np.eye(len(w)) * 1e9
+    i, j = np.unravel_index(int(np.argmin(gaps)), gaps.shape)
+    assert gaps[i, j] < 1e-4 * case.scale      # the case is what it claims to be
+    # Both close solutions are genuine: tiny residuals, and inverse kinematics of each gives
+    # the case's inputs back (on one elbow branch per limb).
+    for k in (i, j):
+        assert run.solutions[k].residual < 1e-10
+        if run.solutions[k].real:
+            q = inverse_kinematics(case.mechanism, run.solutions[k].w.real)
+            d = np.abs(np.angle(np.exp(1j * (q - case.mechanism.q_rad[:, None]))))
+            assert np.all(d.min(axis=1) < 1e-6)
+    # phcpy (which may end one path at the pair's midpoint, flagged singular, accurate to about
+    # the square root of the machine epsilon) finds nothing that sylvester does not.
+    phc = solve_cases([case], [SolverSpec("phcpy", "phcpy")], seed=1)[0].run("phcpy")
+    for s in phc.solutions:
+        assert np.min(np.max(np.abs(w - s.w), axis=1)) < 1e-5 * case.scale
+
+
+# ----------------------------------------------------------------------------- t = ∞
+
+def integer_case():
+    """Integer data with an exact solution at θ_1 = π: axis-aligned limbs (exact frames), q = 0,
+    l1 = 2, l2 = 5, sides 7, 9, 8; C1 = (0, 3, 0) = B_1 − l2 e_1, C2 = (−2, −3, 3),
+    C3 = (−8, 3, 0). Limbs 1 and 3 lie in parallel planes: a degenerate geometry."""
+    a = np.array([[0.0, 0, 0], [-8, -3, 0], [-8, -4, 0]])
+    u = np.array([[1.0, 0, 0], [0, 1, 0], [-1, 0, 0]])
+    mech = Mechanism(a, u, np.full(3, 2.0), np.full(3, 5.0), np.array([7.0, 9.0, 8.0]),
+                     np.zeros(3))
+    w = np.array([0, 3, 0, -2, -3, 3, -8, 3, 0], dtype=float)
+    return mechanism_case(mech, "theta-pi-exact", "a solution exactly at θ_1 = π"), w
+
+
+def test_solution_at_infinity_makes_new_shifts(monkeypatch):
+    import sympy as sp
+
+    from rrs3bench.problem import closure_equations
+    from solvers.sylvester import exact
+
+    case, w = integer_case()
+    syms, eqs = closure_equations(case.mechanism, exact=True)
+    at = dict(zip(syms, (sp.Integer(int(x)) for x in w), strict=True))
+    assert all(e.subs(at) == 0 for e in eqs)           # w solves the case exactly
+    real_draw = exact.draw_shifts
+    calls = []
+
+    def zero_first(rng):                               # s_1 = 0 puts that solution at t_1 = ∞
+        calls.append(1)
+        s = real_draw(rng)
+        return (type(s[0])(0), s[1], s[2]) if len(calls) == 1 else s
+
+    monkeypatch.setattr(exact, "draw_shifts", zero_first)
+    out = exact.solve_exact(None, case, 0, "flint", 1)
+    draws = out.info["shift_draws"]
+    assert draws[0]["shifts"][0] == "0" and draws[0]["degree"] < 16
+    assert out.info["degree"] == 16 and len(draws) >= 2
+    assert "drew new shifts" in out.message
+    assert min(np.max(np.abs(s.w - w)) for s in out.solutions) < 1e-9 * case.scale
+    # The same case through a worker (random shifts) against phcpy; P's roots t = ±i (points
+    # at infinity of the complexified circles) are removed with that reason.
+    mine = solve_cases([case], [EXACT, FLOAT], seed=1)[0]
     phc = solve_cases([case], [SolverSpec("phcpy", "phcpy")], seed=1)[0].run("phcpy")
     for label in ("exact", "float"):
         assert_same(mine.run(label), phc, case.scale, label)
-    w = np.array([s.w for s in mine.run("exact").solutions])
-    gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2) + np.eye(len(w)) * 1e9
-    assert gaps.min() < 1e-3 * case.scale      # the case is what it claims to be
+    assert any("±i" in r["reason"] for r in mine.run("exact").removed)

@@ -162,8 +162,13 @@ def back_substitute(fc: np.ndarray, alpha: np.ndarray, var: int, clusters: list[
             worst = max(kept, key=lambda s: s.condition if np.isfinite(s.condition) else np.inf)
             worst.multiplicity += mult - len(kept)
         if not kept:
-            why = ("root of P with no common (t_b, t_c)" if not idx
-                   else f"Newton did not converge (best residual {best:.2g})")
+            if abs(abs(ta[k_cl].imag) - 1) < 1e-9 and abs(ta[k_cl].real) < 1e-9:
+                why = ("root t = ±i of P: 1 + t² = 0, a point at infinity of the complexified "
+                       "circle, not a finite solution")
+            elif not idx:
+                why = "root of P with no common (t_b, t_c)"
+            else:
+                why = f"Newton did not converge (best residual {best:.2g})"
             out.removed.append(_lost(cl, 0, why))
         out.solutions.extend(kept)
     return out

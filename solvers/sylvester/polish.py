@@ -90,6 +90,8 @@ def newton_mp(circ: Circles, theta: np.ndarray, dps: int = 50, iterations: int =
         f = [[mp.mpf(float(x)) for x in row] for row in circ.f]
         l2 = [mp.mpf(float(x)) for x in circ.upper]
         s = [mp.mpf(float(x)) for x in circ.sides]
+        if not np.all(np.isfinite(theta)):
+            return np.full(3, np.nan + 0j), float("inf")
         th = [mp.mpc(complex(x)) for x in theta]
         s2 = mp.mpf(circ.scale) ** 2
         eps = mp.mpf(10) ** (-dps + 5)
@@ -113,8 +115,8 @@ def newton_mp(circ: Circles, theta: np.ndarray, dps: int = 50, iterations: int =
             g, jac = fj(th)
             try:
                 step = mp.lu_solve(jac, g)
-            except ZeroDivisionError:
-                break
+            except (ZeroDivisionError, TypeError, ValueError):   # singular (mpmath's pivoting
+                break                                           # fails with a TypeError)
             th = [th[i] - step[i] for i in range(3)]
             if max(abs(x) for x in step) < eps:
                 break
