@@ -25,6 +25,8 @@ N_POINTS = 17
 CLUSTER_TOL = 1e-6
 ACCEPT_TOL = 1e-10
 _T = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
+_I = np.array([i for i, _ in PAIRS])
+_J = np.array([j for _, j in PAIRS])
 
 
 def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndarray]:
@@ -40,16 +42,23 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
     av = l2[:, None] * (ca[:, None] * e + sa[:, None] * f)
     bv = l2[:, None] * (-sa[:, None] * e + ca[:, None] * f)
     s = np.asarray(mech.platform_sides, dtype=float)
-    fc = np.empty((3, 3, 3))
-    for k, (i, j) in enumerate(PAIRS):
-        bij = b[i] - b[j]
-        m = np.array([[l2[i] ** 2 + l2[j] ** 2 + bij @ bij - s[k] ** 2, -2 * av[j] @ bij,
-                       -2 * bv[j] @ bij],
-                      [2 * av[i] @ bij, -2 * av[i] @ av[j], -2 * av[i] @ bv[j]],
-                      [2 * bv[i] @ bij, -2 * bv[i] @ av[j], -2 * bv[i] @ bv[j]]])
-        c = _T.T @ m @ _T
-        fc[k] = c / np.max(np.abs(c))
-    scale = float(mech.scale)
+    bij = b[_I] - b[_J]                                    # (3 sides, 3)
+    ai, bi, aj, bj = av[_I], bv[_I], av[_J], bv[_J]
+    m = np.empty((3, 3, 3))
+    m[:, 0, 0] = l2[_I] ** 2 + l2[_J] ** 2 + np.sum(bij * bij, axis=1) - s ** 2
+    m[:, 0, 1] = -2 * np.sum(aj * bij, axis=1)
+    m[:, 0, 2] = -2 * np.sum(bj * bij, axis=1)
+    m[:, 1, 0] = 2 * np.sum(ai * bij, axis=1)
+    m[:, 2, 0] = 2 * np.sum(bi * bij, axis=1)
+    m[:, 1, 1] = -2 * np.sum(ai * aj, axis=1)
+    m[:, 1, 2] = -2 * np.sum(ai * bj, axis=1)
+    m[:, 2, 1] = -2 * np.sum(bi * aj, axis=1)
+    m[:, 2, 2] = -2 * np.sum(bi * bj, axis=1)
+    c = _T.T @ m @ _T                                      # (3, 3, 3), batched
+    fc = c / np.max(np.abs(c), axis=(1, 2))[:, None, None]
+    base = mech.base_points
+    sides_b = np.sqrt(np.sum((base - base[[1, 2, 0]]) ** 2, axis=1))
+    scale = float(max(np.max(mech.lower_links), np.max(l2), np.max(s), np.max(sides_b)))
     return fc, Circles(b, e, f, l2, s, scale), 2 * np.arctan(shifts)
 
 
@@ -97,12 +106,13 @@ def eliminant_values(fc: np.ndarray, var: int, z: np.ndarray) -> np.ndarray:
 
 
 def eliminant_coeffs(fc: np.ndarray, var: int, phase: float) -> np.ndarray:
-    """Coefficients (lowest first) of P from its values at 17 points of the unit circle."""
+    """Coefficients (lowest first) of P from its values at 17 points of the unit circle (real:
+    the imaginary parts are interpolation round-off)."""
     k = np.arange(N_POINTS)
     z = np.exp(1j * (phase + 2 * np.pi * k / N_POINTS))
     vals = eliminant_values(fc, var, z)
     c = np.fft.fft(vals) / N_POINTS
-    return c * np.exp(-1j * phase * k)
+    return (c * np.exp(-1j * phase * k)).real     # P has real coefficients
 
 
 def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, str | None]:
@@ -162,7 +172,7 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     info = {"method": "float", "variable": NAMES[var],
             "eliminated": [NAMES[c], NAMES[b]], "shifts": [str(s) for s in shifts_q],
             "degree": int(len(coeffs) - 1),
-            "coefficients_float": [[float(x.real), float(x.imag)] for x in coeffs],
+            "coefficients_float": [float(x) for x in coeffs],
             "min_root_distance": float(np.min(dist))}
     return SolveOutput(raw, None, seed=int(seed), info=info), None
 
