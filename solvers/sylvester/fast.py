@@ -122,10 +122,11 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     shifts = np.array([float(s) for s in shifts_q])
     fc, circ, alpha = float_system(case.mechanism, shifts)
     coeffs = eliminant_coeffs(fc, var, phase=0.5)
-    big = np.max(np.abs(coeffs))
-    if abs(coeffs[-1]) < 1e-10 * big:
-        return None, "leading coefficient of P nearly vanishes (a solution near t = ∞)"
+    # A small leading coefficient only means a root of large |t| (θ near α + π), which the
+    # Newton polish in θ handles; an exact zero loses a root, caught here.
     roots = np.roots(coeffs[::-1])
+    if roots.shape[0] != N_POINTS - 1 or not np.all(np.isfinite(roots)):
+        return None, f"P has {roots.shape[0]} finite roots, not {N_POINTS - 1} (t = ∞)"
     dist = np.abs(roots[:, None] - roots[None, :]) / (1 + np.abs(roots[:, None]))
     np.fill_diagonal(dist, np.inf)
     if np.min(dist) < CLUSTER_TOL:
