@@ -145,8 +145,9 @@ def test_random_200_certificates(random_runs):
         info = res.run("exact").info
         assert info["degree"] == 16
         assert info["real_roots"] == info["sturm_count"]
-        real_solutions = len(res.run("exact").real)
-        assert real_solutions <= info["real_roots"]
+        # a real solution has a real t1; a real root of P may carry a complex solution
+        real_solutions = sum(s.multiplicity for s in res.run("exact").real)
+        assert real_solutions <= info["real_roots_with_multiplicity"]
 
 
 # ----------------------------------------------------------------------------- degenerate

@@ -76,6 +76,7 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
         "shifts": [str(s) for s in h.shifts], "shift_draws": draws,
         "degree": deg, "coefficients": [str(c) for c in p],
         "real_roots": rep.real_distinct, "sturm_count": rep.sturm,
+        "real_roots_with_multiplicity": sum(r.multiplicity for r in rep.roots if r.real),
         "sturm_method": rep.sturm_method,
         "squarefree_factors": [list(x) for x in rep.squarefree],
         "root_multiplicities": sorted((r.multiplicity for r in rep.roots), reverse=True),
