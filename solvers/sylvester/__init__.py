@@ -4,8 +4,9 @@ a Sturm count, back-substitution with Newton polish and a check of all nine clos
 and a floating-point fast path (fast.py) that falls back to the exact one where roots cluster.
 
 Modules: halfangle (exact platform equations), resultant (eliminations), roots (isolation,
-Sturm), backsub (recovering t_b, t_c; closure check), polish (Newton in the angles), exact (the
-exact pipeline), fast (the float pipeline).
+Sturm), backsub (recovering t_b, t_c), polish (Newton in the angles), closure (the nine closure
+equations in numpy), exact (the exact pipeline), fast (the float pipeline). The case's SymPy
+system is not used: the backend works from the mechanism's numbers.
 """
 
 from __future__ import annotations
