@@ -325,3 +325,35 @@ def test_solution_at_infinity_makes_new_shifts(monkeypatch):
     for label in ("exact", "float"):
         assert_same(mine.run(label), phc, case.scale, label)
     assert any("±i" in r["reason"] for r in mine.run("exact").removed)
+
+
+# ----------------------------------------------------------------------------- the equations
+
+def test_equations_and_eliminant_vanish_at_phcpy_solutions(shipped, phcpy_shipped):
+    """Independent of the back-substitution: at each of phcpy's T2 solutions the three exact
+    (2, 2) equations and P(t1) vanish (relative to the size of their terms)."""
+    from solvers.sylvester.backsub import relative_value, side_matrix
+    from solvers.sylvester.resultant import eliminate
+
+    case = shipped["t2"]
+    h = half_angle_system(case.mechanism, draw_shifts(np.random.default_rng(3)))
+    fc = h.float_coeffs()
+    from fractions import Fraction
+
+    exact_p = eliminate(h.coeffs)
+    big = max(abs(c) for c in exact_p)
+    p = [float(Fraction(c, big)) for c in exact_p]      # 3000-bit integers, scaled to max 1
+    e, f = limb_frames(case.mechanism)
+    sols = phcpy_shipped["t2"].run("phcpy").solutions
+    assert len(sols) == 16
+    for s in sols:
+        c = s.w.real.reshape(3, 3) - h.elbows
+        theta = np.arctan2(np.sum(c * f, axis=1), np.sum(c * e, axis=1))
+        t = np.tan((theta - h.alpha) / 2)
+        for i, j in ((0, 1), (1, 2), (2, 0)):
+            assert relative_value(side_matrix(fc, i, j), t[i:i + 1], t[j:j + 1])[0] < 1e-9
+        powers = t[0] ** np.arange(17)
+        assert abs(np.dot(p, powers)) < 1e-9 * np.sum(np.abs(np.array(p) * powers))
+        # a control: 1e-3 away, P does not vanish
+        powers = (t[0] + 1e-3) ** np.arange(17)
+        assert abs(np.dot(p, powers)) > 1e-7 * np.sum(np.abs(np.array(p) * powers))
