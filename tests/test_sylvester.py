@@ -353,7 +353,7 @@ def test_equations_and_eliminant_vanish_at_phcpy_solutions(shipped, phcpy_shippe
         for i, j in ((0, 1), (1, 2), (2, 0)):
             assert relative_value(side_matrix(fc, i, j), t[i:i + 1], t[j:j + 1])[0] < 1e-9
         powers = t[0] ** np.arange(17)
-        assert abs(np.dot(p, powers)) < 1e-9 * np.sum(np.abs(np.array(p) * powers))
-        # a control: 1e-3 away, P does not vanish
-        powers = (t[0] + 1e-3) ** np.arange(17)
-        assert abs(np.dot(p, powers)) > 1e-7 * np.sum(np.abs(np.array(p) * powers))
+        at_root = abs(np.dot(p, powers))
+        assert at_root < 1e-9 * np.sum(np.abs(np.array(p) * powers))
+        # a control: 1e-4 away, |P| is orders of magnitude larger
+        assert abs(np.dot(p, (t[0] + 1e-4) ** np.arange(17))) > 1e3 * at_root
