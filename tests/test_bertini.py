@@ -11,8 +11,8 @@ import sys
 import numpy as np
 import pytest
 import sympy as sp
-from conftest import same_solution_set
 
+from conftest import same_solution_set
 from rrs3bench.case import case_from_data, load_case
 from rrs3bench.formats import bertini_input_section, to_bertini
 from rrs3bench.problem import PolynomialSystem, build_system
@@ -216,3 +216,22 @@ def test_multiprecision_endpoints_are_read_at_full_precision():
     assert got.dtype == complex
     assert abs(got[0] - complex(0.1234567890123456789, -2.5)) < 1e-16
     assert got[1] == complex(3, 1e-30)
+
+
+def test_large_length_scale_is_solved_after_rescaling():
+    """T3's geometry (lengths 45-85) at generic inputs: unscaled, Bertini 2.0.0 stops with
+    'number of input variables (0)'; the backend's default rescaling to unit size solves it."""
+    t3 = load_case("t3")
+    data = dict(t3.data, name="t3-generic", inputs={"q_rad": [2.8889123984477143, 2.8, 2.9]})
+    case = case_from_data(data, "<t3 generic>")
+    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False}),
+             SolverSpec("phcpy", "phcpy")]
+    (rf,) = solve_cases([case], specs, seed=1)
+    scaled, raw, ref = rf.runs
+    assert ref.status == "ok" and len(ref.solutions) == 16
+    assert scaled.status == "ok", scaled.message
+    assert scaled.info["rescaled_by"] == case.scale
+    ok, why = same_solution_set(_points(scaled), _points(ref), 1e-8 * case.scale)
+    assert ok, why
+    # unscaled: the upstream failure, as a run with its message, not a crash
+    assert raw.status == "error" and "number of input variables" in raw.message

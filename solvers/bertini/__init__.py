@@ -15,6 +15,7 @@ from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as dist_version
 from typing import Any
 
+from rrs3bench.problem import PolynomialSystem
 from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
 INSTALL = "install it with `make setup` (extra [bertini]) or `pip install bertini==2.0.0`"
@@ -30,6 +31,18 @@ SEED_NOTE = ("Bertini 2 cannot be seeded from Python: each solve ran in a fresh 
              "which the parsed system was checked against SymPy")
 
 
+def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
+    """The system in x = w/L (L = system.scale), equation k divided by L^deg_k: unit-sized
+    coordinates and coefficients for Bertini's tracker."""
+    import sympy as sp
+
+    big_l = sp.Float(float(system.scale), 17)
+    subs = {s: big_l * s for s in system.symbols}
+    eqs = tuple(sp.expand(e.xreplace(subs) / big_l ** d)
+                for e, d in zip(system.equations, system.degrees, strict=True))
+    return PolynomialSystem(system.name, system.symbols, eqs, 1.0, system.kind)
+
+
 class BertiniSolver(Solver):
     name = "bertini"
     summary = "Bertini 2 zero-dimensional total-degree homotopy (Python bindings)"
@@ -42,6 +55,9 @@ class BertiniSolver(Solver):
                                      "infinity (L: the case's length scale)"),
         "residual_tol": Option(1e-8, "a finite endpoint whose normalised residual exceeds this "
                                      "is a failed path"),
+        "rescale": Option(True, "solve in x = w/L with each equation divided by L^degree "
+                                "(L: the case's length scale); at L = 85 (T3) Bertini 2.0.0 "
+                                "otherwise stops with 'number of input variables (0)'"),
     }
 
     def availability(self) -> str | None:
@@ -63,15 +79,17 @@ class BertiniSolver(Solver):
         from .parsing import parse_checked, system_text
 
         algo = ALGORITHMS[(options["precision"], options["endgame"])]
-        text, mapping = system_text(system)
-        parsed, check = parse_checked(text, system, seed)
+        scale = float(system.scale) if options["rescale"] else 1.0
+        target = unit_scaled(system) if scale != 1.0 else system
+        text, mapping = system_text(target)
+        parsed, check = parse_checked(text, target, seed)
         solver = getattr(bertini.nag_algorithm, algo)(parsed)
         with captured_fds() as out:
             solver.solve()
             points = list(solver.solutions())
-        ends = classify(points, system, float(options["infinity_tol"]),
+        ends = classify(points, target, float(options["infinity_tol"]),
                         float(options["residual_tol"]))
-        raw = [RawSolution(e.x, 1, {"bertini_path": e.index, "bertini_eta": e.eta})
+        raw = [RawSolution(e.x * scale, 1, {"bertini_path": e.index, "bertini_eta": e.eta})
                for e in ends if e.kind == "finite"]
         count = {k: sum(e.kind == k for e in ends) for k in ("finite", "infinity", "failed")}
         removed = [{"index": e.index, "reason": "path failed: endpoint neither at infinity nor "
@@ -79,7 +97,7 @@ class BertiniSolver(Solver):
                     else "path failed: non-finite endpoint"}
                    for e in ends if e.kind == "failed"]
         info: dict[str, Any] = {
-            "algorithm": algo, "total_degree": system.total_degree, **check,
+            "algorithm": algo, "total_degree": system.total_degree, "rescaled_by": scale, **check,
             "renamed": {k: v for k, v in mapping.items() if k != v},
             "solver_output": out.text.strip()[-300:] or None,
         }
