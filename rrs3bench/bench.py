@@ -69,9 +69,12 @@ def _stats(times: list[float]) -> tuple[float, float]:
 def cmd_bench(args: argparse.Namespace) -> int:
     from .case import load_case
     from .randomcase import random_cases
-    from .runner import parse_specs, solve_cases
+    from .runner import SolverSpec, parse_specs, solve_cases
 
     specs = parse_specs(args.solver, args.option)
+    if not args.solver and any(s.name == "sylvester" for s in specs):
+        # the default set also measures sylvester's floating-point fast path
+        specs.append(SolverSpec("sylvester-float", "sylvester", {"method": "float"}))
     if args.random < 0:
         raise InputError("command line", "--random", "must be non-negative")
     limits = _limits(args, [s.label for s in specs], {s.label: s.name for s in specs})
@@ -91,21 +94,25 @@ def cmd_bench(args: argparse.Namespace) -> int:
         rows.append({"label": spec.label, "cases": len(todo), "ok": len(ok),
                      "median": med, "worst": worst,
                      "solutions": sum(len(r.solutions) for r in ok),
-                     "all16": sum(len(r.solutions) == 16 and not r.duplicates for r in ok),
+                     "all16": sum(len(r.solutions) == 16 for r in ok),
+                     "dups": sum(r.duplicates for r in ok),
                      "status": _status_counts(runs), "wall": time.perf_counter() - t0})
         print(f"  {spec.label}: done in {rows[-1]['wall']:.1f} s", file=sys.stderr, flush=True)
     ref = next((r["median"] for r in rows if r["label"] == "phcpy"), None)
     print()
     print(f"{'solver':<18}{'cases':>6}{'ok':>5}{'median ms':>11}{'worst ms':>10}"
-          f"{'solutions':>11}{'all 16':>8}{'/ phcpy':>9}  status")
-    print("-" * 90)
+          f"{'solutions':>11}{'all 16':>8}{'dups':>6}{'/ phcpy':>9}  status")
+    print("-" * 96)
     for r in rows:
         ratio = f"{r['median'] / ref:.4f}" if ref else "-"
         print(f"{r['label']:<18}{r['cases']:>6}{r['ok']:>5}{1e3 * r['median']:>11.1f}"
-              f"{1e3 * r['worst']:>10.1f}{r['solutions']:>11}{r['all16']:>8}{ratio:>9}  "
+              f"{1e3 * r['worst']:>10.1f}{r['solutions']:>11}{r['all16']:>8}{r['dups']:>6}"
+              f"{ratio:>9}  "
               f"{r['status']}")
     if ref:
-        print("(/ phcpy: the solver's median time over phcpy's median time in this run)")
+        print("(all 16: cases with 16 distinct solutions; dups: path ends on a solution already "
+              "found, summed;\n / phcpy: the solver's median time over phcpy's median time in "
+              "this run)")
     if not args.no_parameter:
         _parameter_bench(cases, args)
     if args.families:
