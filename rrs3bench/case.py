@@ -108,14 +108,23 @@ def resolve_case_path(arg: str | Path) -> Path:
     for base in (CASES_DIR, Path.cwd() / "cases"):
         for cand in (base / f"{arg}.toml", base / str(arg)):
             if cand.is_file():
-                return cand
+                return _short(cand)
         hits = sorted(base.glob(f"**/{arg}.toml")) if base.is_dir() else []
         if hits:
-            return hits[0]
+            return _short(hits[0])
     known = sorted(q.stem for q in CASES_DIR.glob("**/*.toml")) if CASES_DIR.is_dir() else []
     hint = difflib.get_close_matches(str(arg), known, n=1)
     extra = f" (did you mean '{hint[0]}'?)" if hint else ""
     raise InputError(str(arg), None, f"no such case file or shipped case name{extra}")
+
+
+def _short(p: Path) -> Path:
+    """A shipped case's path relative to the working directory when it lies below it (so that
+    result files and reports do not carry this machine's absolute paths)."""
+    try:
+        return p.resolve().relative_to(Path.cwd().resolve())
+    except ValueError:
+        return p
 
 
 def load_case(arg: str | Path) -> Case:
