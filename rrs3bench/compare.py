@@ -221,12 +221,12 @@ def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case) -> Dist
 
 
 def _certify(distinct: list[Distinct], case: Case) -> None:
-    from .certify import IntervalSystem, certify_point, overlapping_pairs
+    from .certify import certify_points
     from .problem import build_system
 
-    isys = IntervalSystem(build_system(case, exact=True))
-    certs = [certify_point(isys, d.w, case.scale) for d in distinct]
-    clash = {k for pair in overlapping_pairs(certs) for k in pair}
+    certs, pairs = certify_points(build_system(case, exact=True), [d.w for d in distinct],
+                                  case.scale)
+    clash = {k for pair in pairs for k in pair}
     for k, (d, c) in enumerate(zip(distinct, certs, strict=True)):
         d.certificate = c
         d.distinct_certified = c.certified and k not in clash

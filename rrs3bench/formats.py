@@ -26,13 +26,15 @@ class _NumPrinter(StrPrinter):
     """Floats with all 17 significant digits, in plain exponent form; rationals as floats
     (neither PHCpack nor Bertini needs to divide)."""
 
+    number = staticmethod(lambda x: repr(float(x)))    # how a non-integer number is written
+
     def _print_Float(self, expr: sp.Float) -> str:
-        return repr(float(expr))
+        return self.number(float(expr))
 
     def _print_Rational(self, expr: sp.Rational) -> str:
         if expr.q == 1:
             return str(expr.p)
-        return repr(float(expr))
+        return self.number(float(expr))
 
     def _print_Pow(self, expr: sp.Pow, rational: bool = False) -> str:
         base, exp = expr.as_base_exp()
@@ -56,13 +58,7 @@ def bertini_number(x: float) -> str:
 class _BertiniPrinter(_NumPrinter):
     """Numbers in the form Bertini 2's parser accepts (see `bertini_number`)."""
 
-    def _print_Float(self, expr: sp.Float) -> str:
-        return bertini_number(float(expr))
-
-    def _print_Rational(self, expr: sp.Rational) -> str:
-        if expr.q == 1:
-            return str(expr.p)
-        return bertini_number(float(expr))
+    number = staticmethod(bertini_number)
 
 
 def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol],

@@ -49,10 +49,10 @@ class Job:
 
 # ----------------------------------------------------------------------------- the parent side
 
-def _tail(path: str, start: int = 0) -> str:
+def _tail(path: str) -> str:
     try:
         with open(path, "rb") as fh:
-            fh.seek(max(start, os.path.getsize(path) - TAIL))
+            fh.seek(max(0, os.path.getsize(path) - TAIL))
             return fh.read().decode("utf-8", "replace")
     except OSError:
         return ""
