@@ -63,7 +63,10 @@ class _BertiniPrinter(_NumPrinter):
 
 def _text(expr: sp.Expr, names: dict[sp.Symbol, sp.Symbol],
           printer: type[StrPrinter] = _NumPrinter) -> str:
-    return printer().doprint(sp.expand(expr).xreplace(names))
+    expr = sp.expand(expr).xreplace(names)
+    # A rational coefficient would print as a division (y/3), which PHCpack misreads: floats.
+    fractions = {r: sp.Float(r, 17) for r in expr.atoms(sp.Rational) if r.q != 1}
+    return printer().doprint(expr.xreplace(fractions))
 
 
 def export_names(names: tuple[str, ...], safe: re.Pattern, reserved: set[str] = frozenset(),

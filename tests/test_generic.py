@@ -208,3 +208,18 @@ def test_mechanism_only_solver_is_not_applicable_to_generic_systems(cases, shipp
     for name in GENERAL:                                        # the general ones apply
         from rrs3bench.registry import get
         get(name).cls().check_applicable(cases["cyclic-5"])
+
+
+def test_rational_coefficients_reach_phcpy_and_bertini(tmp_path):
+    """Coefficients written as fractions (y/3) are exported as floats: PHCpack misreads a
+    division. x^2 = y/3, x + y/2 = 1 has x = (-1 ± sqrt(7))/3, y = 2 - 2x."""
+    path = tmp_path / "ratio.toml"
+    path.write_text('name = "ratio"\n[system]\nvariables = ["x", "y"]\n'
+                    'equations = ["x^2 - y/3", "x + y/2 - 1"]\n')
+    case = load_case(path)
+    want = [np.array([x, 2 - 2 * x]) for x in ((-1 + 7 ** 0.5) / 3, (-1 - 7 ** 0.5) / 3)]
+    (rf,) = solve_cases([case], [SolverSpec("phcpy", "phcpy"), SolverSpec("bertini", "bertini")])
+    for run in rf.runs:
+        assert run.status == "ok", run.message
+        ok, why = same_solution_set([s.w for s in run.solutions], want, 1e-10)
+        assert ok, f"{run.label}: {why}"
