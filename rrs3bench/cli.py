@@ -109,7 +109,11 @@ def cmd_solve(args: argparse.Namespace) -> int:
                          "(see `rrs3bench solvers`)")
     table_out = sys.stderr if args.json == "-" else sys.stdout
     result = solve_case(case, specs, seed=args.seed, timeout=args.timeout)
+    from .verdict import judge, summary_lines
+
+    verdict = judge(result)
     print(format_runs(case.name, result.runs, case.expected), file=table_out)
+    print("\n".join(summary_lines(verdict, result.runs)), file=table_out)
     if args.json == "-":
         json.dump(result.to_json(), sys.stdout, indent=1, allow_nan=False)
         sys.stdout.write("\n")

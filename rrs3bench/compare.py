@@ -1,13 +1,16 @@
 """Cross-validation of the runs of one case, and regression diffs between two result files.
 
-Distances are max-norms of the complex difference divided by the case's length scale. Solutions
-of two runs are paired by an optimal one-to-one assignment (scipy's linear_sum_assignment on the
-distance matrix); a pair farther apart than the tolerance is no match.
+Distances are max-norms of the complex difference divided by max(scale, |a|, |b|) (the case's
+length scale, or the solutions' own size when they are larger: a solution at 1e3·scale that
+agrees to 9 digits is the same solution). Solutions of two runs are paired by an optimal
+one-to-one assignment (scipy's linear_sum_assignment on the distance matrix); a pair farther
+apart than the tolerance is no match.
 
-The merged list: runs are taken in order; each run's solutions are assigned to the distinct
-solutions found so far (one member per run at most), the unmatched ones become new distinct
-solutions. Every distinct solution is then certified (rrs3bench.certify) at its best-residual
-member.
+The merged list (`cross_validate`): the certified roots of the case's verdict
+(rrs3bench.verdict) first — a run found a root when one of its points matches it (within the
+tolerance and unambiguously: the midpoint of a close pair matches neither root) —, then the points
+that match no certified root, merged across runs by distance; those are uncertified, and a run
+that reported one is counted spurious, however many runs agree on it.
 """
 
 from __future__ import annotations
@@ -20,6 +23,7 @@ import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 from .case import Case, case_from_data
+from .conditioning import Frame
 from .errors import InputError
 from .finalize import REAL_TOL
 from .geometry import pose_of
@@ -33,8 +37,10 @@ MOVE_WINDOW = 1e-2      # regression diff: farther than 1e-2·scale is lost + ne
 
 
 def distance(a: np.ndarray, b: np.ndarray, scale: float) -> float:
-    """Max-norm of a − b relative to the length scale."""
-    return float(np.max(np.abs(np.asarray(a) - np.asarray(b)))) / scale
+    """Max-norm of a − b relative to max(scale, |a|, |b|)."""
+    a, b = np.asarray(a), np.asarray(b)
+    size = max(scale, float(np.max(np.abs(a))), float(np.max(np.abs(b))))
+    return float(np.max(np.abs(a - b))) / size
 
 
 def distance_matrix(xs: list[np.ndarray], ys: list[np.ndarray], scale: float) -> np.ndarray:
@@ -42,7 +48,8 @@ def distance_matrix(xs: list[np.ndarray], ys: list[np.ndarray], scale: float) ->
         return np.zeros((len(xs), len(ys)))
     a = np.stack(xs)[:, None, :]
     b = np.stack(ys)[None, :, :]
-    return np.max(np.abs(a - b), axis=-1) / scale
+    size = np.maximum(np.maximum(np.max(np.abs(a), axis=-1), np.max(np.abs(b), axis=-1)), scale)
+    return np.max(np.abs(a - b), axis=-1) / size
 
 
 def assign(xs: list[np.ndarray], ys: list[np.ndarray], scale: float, tol: float
@@ -89,12 +96,19 @@ class Distinct:
         return bool(self.certificate is not None and self.certificate.certified)
 
     @property
+    def trusted(self) -> bool:
+        """Certified, or not checked at all: what the tables of solutions and poses show."""
+        return self.certificate is None or self.certified
+
+    @property
     def certified_real(self) -> bool:
         return bool(self.certified and self.certificate.real)
 
     def genuine(self) -> bool:
-        """Found by two runs or more, or satisfying the equations and certified."""
-        return len(self.members) >= 2 or (self.residual_ok() and self.certified)
+        """A certified root; without certificates (not checked), found by two runs or more."""
+        if self.certificate is None:
+            return len(self.members) >= 2
+        return self.certified
 
     def residual_ok(self) -> bool:
         return self.residual is not None and self.residual <= RESIDUAL_TOL
@@ -132,10 +146,12 @@ class CrossValidation:
     runs: dict[str, RunSummary]
     pairs: list[PairMatch]
     certified_checked: bool
+    verdict: Any = None                # rrs3bench.verdict.Verdict when certified
 
     @property
     def real(self) -> list[Distinct]:
-        return [d for d in self.distinct if d.real]
+        """Real solutions that are certified (or not checked): never an uncertified point."""
+        return [d for d in self.distinct if d.real and d.trusted]
 
     @property
     def scale(self) -> float:
@@ -150,61 +166,107 @@ def case_of(result: ResultFile) -> Case:
 
 def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = True
                    ) -> CrossValidation:
-    """Match every ok run of the result file, merge, certify, and count per run."""
+    """Certify what the ok runs found (rrs3bench.verdict), match every run to the certified
+    roots, and count per run. `certify=False` skips the certificates (distance matching only:
+    nothing is then called missed or spurious on proof)."""
     case = case_of(result)
-    scale = case.scale
-    n = len(case.variables)
     labels = [r.label for r in result.runs]
     if len(set(labels)) != len(labels):
         dup = next(lab for lab in labels if labels.count(lab) > 1)
         raise InputError("results", "runs", f"run label {dup!r} appears twice")
     ok = [r for r in result.runs if r.status == "ok"]
+    n = len(case.variables)
     for r in ok:
         for s in r.solutions:
             if s.w.shape[0] != n:
                 raise InputError("results", f"runs.{r.label}", f"a solution has {s.w.shape[0]} "
                                  f"coordinates; the case has {n} variables")
+    verdict = None
     clusters: list[dict[str, int]] = []
     reps: list[np.ndarray] = []
+    roots: list[Any] = []
+    if certify:
+        from .verdict import verdict_of
+
+        verdict = verdict_of(case, result.runs, tol)
+        roots = list(verdict.roots)
+        reps = list(verdict.points)
+        clusters = [{} for _ in roots]
+        for r in ok:
+            for i, k in enumerate(verdict.matches[r.label]):
+                if k is not None and r.label not in clusters[k]:
+                    clusters[k][r.label] = i
+    n_roots = len(clusters)
     for r in ok:
-        pts = [s.w for s in r.solutions]
-        pairs = assign(pts, reps, scale, tol)
-        taken = set()
+        taken = set(clusters[k][r.label] for k in range(n_roots) if r.label in clusters[k])
+        if verdict is not None:
+            taken |= {i for i, k in enumerate(verdict.matches[r.label]) if k is not None}
+        rest = [i for i in range(len(r.solutions)) if i not in taken]
+        pts = [r.solutions[i].w for i in rest]
+        pairs = assign(pts, reps[n_roots:], case.scale, tol)
+        used = set()
         for i, j, _ in pairs:
-            clusters[j][r.label] = i
-            taken.add(i)
-        for i in range(len(pts)):
-            if i not in taken:
-                clusters.append({r.label: i})
+            clusters[n_roots + j][r.label] = rest[i]
+            used.add(i)
+        for i in range(len(rest)):
+            if i not in used:
+                clusters.append({r.label: rest[i]})
                 reps.append(pts[i])
     by_label = {r.label: r for r in ok}
-    distinct = [_distinct(members, by_label, case) for members in clusters]
+    distinct = []
+    for k, members in enumerate(clusters):
+        root = roots[k] if k < n_roots else None
+        w = reps[k] if root is not None else None
+        distinct.append(_distinct(members, by_label, case, root, w, certify))
     distinct.sort(key=lambda d: (not d.real, round(float(d.w[-1].real), 12),
                                  round(float(d.w[-1].imag), 12)))
-    if certify and distinct:
-        _certify(distinct, case)
-    summaries = {r.label: _summary(r, distinct, ok) for r in result.runs}
-    pairs = []
+    summaries = {r.label: _summary(r, distinct) for r in result.runs}
+    pairs_out = []
     for a in range(len(ok)):
         for b in range(a + 1, len(ok)):
             ra, rb = ok[a], ok[b]
-            m = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], scale, tol)
-            pairs.append(PairMatch(ra.label, rb.label, len(m), len(ra.solutions) - len(m),
-                                   len(rb.solutions) - len(m),
-                                   max((d for _, _, d in m), default=None)))
-    return CrossValidation(case, tol, distinct, summaries, pairs, certify)
+            m = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], case.scale, tol)
+            pairs_out.append(PairMatch(ra.label, rb.label, len(m), len(ra.solutions) - len(m),
+                                       len(rb.solutions) - len(m),
+                                       max((d for _, _, d in m), default=None)))
+    cv = CrossValidation(case, tol, distinct, summaries, pairs_out, certify)
+    cv.verdict = verdict
+    return cv
 
 
-def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case) -> Distinct:
+@dataclass
+class Certificate:
+    """What the report shows of a certificate."""
+
+    certified: bool
+    real: bool = False
+    nonreal: bool = False
+    radius: float | None = None
+    message: str = ""
+
+
+def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case, root: Any,
+              w_root: np.ndarray | None, checked: bool) -> Distinct:
     sols = {lab: runs[lab].solutions[i] for lab, i in members.items()}
 
     def res_key(lab: str) -> float:
         r = sols[lab].residual
         return r if r is not None else math.inf
 
-    best = min(sols, key=res_key)
-    w = sols[best].w
-    real = bool(np.max(np.abs(w.imag)) <= REAL_TOL * case.scale)
+    if root is not None:
+        w = w_root.real + 0j if root.real else w_root
+        real = bool(root.real)
+        residual = min((s.residual for s in sols.values() if s.residual is not None),
+                       default=None)
+        cert = Certificate(True, root.real, root.nonreal, root.radius * Frame.of(case).length,
+                           f"unique root in a certified box ({root.prec} bits)")
+    else:
+        best = min(sols, key=res_key)
+        w = sols[best].w
+        real = bool(np.max(np.abs(w.imag)) <= REAL_TOL * case.scale)
+        residual = sols[best].residual
+        cert = (Certificate(False, message="no certified root matches this point unambiguously")
+                if checked else None)
     pose = pose_of(w.real).to_json() if (real and case.is_mechanism) else None
     coord = worst = None
     if len(sols) >= 2:
@@ -217,22 +279,11 @@ def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case) -> Dist
                 for k in range(w.shape[0]):
                     coord[k] = min(coord[k], digits(wa[k], wb[k], floor))
         worst = float(np.min(coord))
-    return Distinct(w, dict(members), sols[best].residual, real, pose, coord, worst)
+    return Distinct(w, dict(members), residual, real, pose, coord, worst, cert,
+                    bool(root is not None))
 
 
-def _certify(distinct: list[Distinct], case: Case) -> None:
-    from .certify import certify_points
-    from .problem import build_system
-
-    certs, pairs = certify_points(build_system(case, exact=True), [d.w for d in distinct],
-                                  case.scale)
-    clash = {k for pair in pairs for k in pair}
-    for k, (d, c) in enumerate(zip(distinct, certs, strict=True)):
-        d.certificate = c
-        d.distinct_certified = c.certified and k not in clash
-
-
-def _summary(run: Run, distinct: list[Distinct], ok: list[Run]) -> RunSummary:
+def _summary(run: Run, distinct: list[Distinct]) -> RunSummary:
     s = RunSummary(run.label, run.solver, run.status, duplicates=run.duplicates)
     if run.status != "ok":
         return s
@@ -240,8 +291,9 @@ def _summary(run: Run, distinct: list[Distinct], ok: list[Run]) -> RunSummary:
     s.real = len(run.real)
     for k, d in enumerate(distinct):
         if run.label in d.members:
-            if len(d.members) == 1 and not (d.residual_ok() and
-                                            (d.certified or d.certificate is None)):
+            if d.certificate is not None and not d.certified:
+                s.spurious.append(k)
+            elif d.certificate is None and len(d.members) == 1 and not d.residual_ok():
                 s.spurious.append(k)
         elif d.genuine():
             s.missed.append(k)

@@ -2,8 +2,8 @@
 case) and `rrs3bench golden CASE... [-o DIR]` (golden results, rrs3bench.golden).
 
 compare lists, per run label, the solutions lost, new and moved; exit 0 when nothing was lost or
-moved beyond X (relative to the length scale), 1 otherwise, 2 for bad input (unreadable or
-invalid files, different cases).
+moved beyond X (relative to max(scale, |w|)) and the verdict did not go from verified to
+unverified, 1 otherwise, 2 for bad input (unreadable or invalid files, different cases).
 """
 
 from __future__ import annotations
@@ -69,8 +69,23 @@ def cmd_compare(args: argparse.Namespace) -> int:
         for j in d.new:
             print(f"  new:   new #{j + 1} ({var} = {_fmt_w(rn.solutions[j].w)})")
         bad = bad or d.regressed
+    v_old, v_new = _verdict(old), _verdict(new)
+    print(f"verdict: {v_old['status']} ({v_old['solutions']} certified) -> {v_new['status']} "
+          f"({v_new['solutions']} certified)")
+    if v_old["status"] == "verified" and v_new["status"] != "verified":
+        print(f"regression: the case is no longer verified: {v_new['reason']}")
+        return 1
     print("regression: solutions lost or moved" if bad else "same (within the tolerance)")
     return 1 if bad else 0
+
+
+def _verdict(result) -> dict:
+    """The file's verdict block, computed from its runs when the file has none."""
+    if result.verdict is None:
+        from .verdict import judge
+
+        judge(result)
+    return result.verdict
 
 
 def cmd_golden(args: argparse.Namespace) -> int:

@@ -1,12 +1,20 @@
 """Turn a backend's raw candidates into the run's solutions, the same way for every solver.
 
-- residual: max-norm of the case's equations at w, divided by scale² (scale = the case's length
-  scale, 1 for a generic system);
+Backends solve the case in its local frame (rrs3bench.conditioning); candidates arrive in local
+coordinates x and leave in the case's coordinates w = centre + length · x.
+
+- residual: max over the equations of |f_k(w)| / scale^deg(f_k) (scale = the case's length
+  scale, 1 for a generic system): the limb-plane equations are linear, the others quadratic;
+  computed from the local system, where it does not cancel catastrophically;
 - real: every imaginary part below REAL_TOL · scale;
-- condition: κ₂ of the Jacobian of the case's equations at w (None when not finite);
+- condition: κ₂ of the Jacobian in the local frame (None when not finite);
 - pose: for real solutions of mechanism cases;
-- distinct: candidates within DISTINCT_TOL · scale (max-norm) of a kept one are duplicates
-  (counted, the better residual kept); non-finite candidates are removed with the reason.
+- duplicates: two candidates are one solution only when their certified boxes say so
+  (rrs3bench.certify.same_root). Candidates farther apart than DISTINCT_TOL · max(scale, |w|)
+  are distinct without asking; closer ones are certified: one root -> a duplicate (the better
+  residual kept); two disjoint boxes -> two solutions; only one certified -> the certified one
+  kept; neither certified -> one solution (the old distance rule, said in `removed`).
+  Non-finite candidates are removed with the reason.
 """
 
 from __future__ import annotations
@@ -16,6 +24,7 @@ import math
 import numpy as np
 
 from .case import Case
+from .conditioning import Frame
 from .geometry import pose_of
 from .problem import PolynomialSystem
 from .result import Solution
@@ -30,12 +39,14 @@ def _finite_or_none(x: float) -> float | None:
     return x if math.isfinite(x) else None
 
 
-def measure(system: PolynomialSystem, case: Case, w: np.ndarray) -> tuple[float, float | None]:
-    """(residual relative to scale², condition κ₂ or None) at one point w."""
-    w = np.asarray(w, dtype=complex)
-    res = float(np.max(np.abs(system.residual(w)))) / case.scale ** 2
+def measure(system: PolynomialSystem, frame: Frame, x: np.ndarray
+            ) -> tuple[float, float | None]:
+    """(residual, condition κ₂ or None) at one point x of the local frame (module doc)."""
+    x = np.asarray(x, dtype=complex)
+    weights = frame.degree_scale(system.degrees)
+    res = float(np.max(np.abs(system.residual(x)) * weights))
     try:
-        cond = float(np.linalg.cond(system.jacobian(w)))
+        cond = float(np.linalg.cond(system.jacobian(x)))
     except np.linalg.LinAlgError:
         cond = math.inf
     return res, _finite_or_none(cond) if cond < 1e300 else None
@@ -45,39 +56,94 @@ def is_real(w: np.ndarray, scale: float) -> bool:
     return bool(np.max(np.abs(np.imag(w))) <= REAL_TOL * scale)
 
 
-def finalize(system: PolynomialSystem, case: Case, raw: list[RawSolution]
+class _Judge:
+    """Certificates for close pairs, built on first need (the interval system costs ~0.2 s)."""
+
+    def __init__(self, frame: Frame) -> None:
+        self.frame = frame
+        self._isys = None
+        self._roots: dict[int, object] = {}
+
+    def root(self, key: int, x: np.ndarray):
+        from .certify import IntervalSystem, certify_start
+
+        if self._isys is None:
+            self._isys = IntervalSystem(self.frame.exact_system())
+        if key not in self._roots:
+            self._roots[key] = certify_start(self._isys, x)
+        return self._roots[key]
+
+    def same(self, a, b) -> bool | None:
+        from .certify import same_root
+
+        return same_root(self._isys, a, b)
+
+
+def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
              ) -> tuple[list[Solution], int, list[dict]]:
-    """(distinct solutions, number of duplicates, removed candidates with reasons)."""
+    """(distinct solutions in the case's coordinates, number of duplicates, removed candidates
+    with reasons). `system` is the local system the backend solved."""
+    case: Case = frame.case
     scale = case.scale
+    n = len(case.variables)
     removed: list[dict] = []
-    measured: list[tuple[float, RawSolution, float | None]] = []
+    measured: list[tuple[float, int, RawSolution, float | None]] = []
     for k, r in enumerate(raw):
-        w = np.asarray(r.w, dtype=complex).reshape(-1)
-        if w.shape[0] != len(case.variables):
-            removed.append({"index": k, "reason": f"has {w.shape[0]} coordinates, "
-                                                  f"expected {len(case.variables)}"})
+        x = np.asarray(r.w, dtype=complex).reshape(-1)
+        if x.shape[0] != n:
+            removed.append({"index": k, "reason": f"has {x.shape[0]} coordinates, expected {n}"})
             continue
-        if not np.all(np.isfinite(w)):
+        if not np.all(np.isfinite(x)):
             removed.append({"index": k, "reason": "non-finite coordinates"})
             continue
-        r.w = w
-        res, cond = measure(system, case, w)
-        measured.append((res, r, cond))
-    # Better residual first, so a duplicate keeps the best representative.
-    measured.sort(key=lambda t: t[0])
-    kept: list[Solution] = []
+        r.w = x
+        res, cond = measure(system, frame, x)
+        measured.append((res, k, r, cond))
+    measured.sort(key=lambda t: t[0])          # better residual first
+    judge = _Judge(frame)
+    kept: list[tuple[float, int, RawSolution, float | None]] = []
     duplicates = 0
-    for res, r, cond in measured:
-        if any(np.max(np.abs(s.w - r.w)) <= DISTINCT_TOL * scale for s in kept):
+    for item in measured:
+        _, k, r, _ = item
+        verdict = "new"
+        for j, other in enumerate(kept):
+            d = float(np.max(np.abs(other[2].w - r.w))) * frame.length
+            size = max(scale, float(np.max(np.abs(frame.to_world(other[2].w)))))
+            if d > DISTINCT_TOL * size:
+                continue
+            a, b = judge.root(other[1], other[2].w), judge.root(k, r.w)
+            if a is not None and b is not None:
+                same = judge.same(a, b)
+                if same is False:
+                    continue
+                verdict = "duplicate"
+            elif b is not None:                  # only the new one is certified: it replaces
+                removed.append({"index": other[1], "reason": "uncertified point next to the "
+                                f"certified candidate {k} ({d / scale:.1e}·scale away)"})
+                kept[j] = item
+                verdict = "replaced"
+            else:
+                verdict = "duplicate"
+                if a is None:
+                    removed.append({"index": k, "reason": "uncertified, within "
+                                    f"{DISTINCT_TOL:g}·scale of candidate {other[1]} (also "
+                                    "uncertified): counted as one solution"})
+            break
+        if verdict == "new":
+            kept.append(item)
+        elif verdict in ("duplicate", "replaced"):
             duplicates += 1
-            continue
-        real = is_real(r.w, scale)
-        w = r.w.real + 0j if real else r.w
+    out = []
+    for res, _, r, cond in kept:
+        w = frame.to_world(r.w)
+        real = is_real(w, scale)
+        if real:
+            w = w.real + 0j
         pose = pose_of(w.real).to_json() if (real and case.is_mechanism) else None
-        kept.append(Solution(w, real, _finite_or_none(res), cond, max(1, int(r.multiplicity)),
-                             pose, dict(r.extra)))
-    kept.sort(key=solution_order)
-    return kept, duplicates, removed
+        out.append(Solution(w, real, _finite_or_none(res), cond, max(1, int(r.multiplicity)),
+                            pose, dict(r.extra)))
+    out.sort(key=solution_order)
+    return out, duplicates, removed
 
 
 def solution_order(s: Solution) -> tuple:

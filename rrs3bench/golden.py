@@ -5,7 +5,8 @@ block saying which solvers agreed and how. It is made only when
 - the ok runs come from at least two distinct solvers (two labels of one solver are not
   independent),
 - every distinct solution is found by runs of at least two distinct solvers,
-- every distinct solution is certified (Krawczyk) and the certified boxes are pairwise disjoint,
+- the case's verdict is `verified` (rrs3bench.verdict: as many certified disjoint roots as the
+  bound, each certified real or non-real), and every distinct solution is certified,
 - the counts match the case's `[expected]` block, if it has one.
 Runs that missed solutions the others agree on are left out of the file (and named in it).
 """
@@ -45,6 +46,8 @@ def make_golden(result: ResultFile, tol: float = MATCH_TOL) -> tuple[ResultFile,
         raise GoldenRefused(f"{name}: ok runs of {len(solvers)} distinct solver(s) "
                             f"({', '.join(solvers) or 'none'}); at least two are needed")
     cv = cross_validate(result, tol, certify=True)
+    if cv.verdict is not None and not cv.verdict.verified:
+        raise GoldenRefused(f"{name}: the verdict is unverified ({cv.verdict.reason})")
     by_label = {r.label: r for r in ok}
     lonely = [k for k, d in enumerate(cv.distinct)
               if len({by_label[lab].solver for lab in d.members}) < 2]
@@ -78,4 +81,4 @@ def make_golden(result: ResultFile, tol: float = MATCH_TOL) -> tuple[ResultFile,
                       "made_by": "rrs3bench golden (make golden)"}
     note = (f"{len(cv.distinct)} solutions, {len(cv.real)} real, all certified; agreed by "
             f"{', '.join(agree_solvers)}")
-    return ResultFile(result.case, agree, meta), note
+    return ResultFile(result.case, agree, meta, cv.verdict.to_json()), note

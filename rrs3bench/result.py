@@ -116,10 +116,14 @@ class ResultFile:
     case: dict[str, Any]
     runs: list[Run]
     meta: dict[str, Any] = field(default_factory=dict)
+    verdict: dict[str, Any] | None = None    # rrs3bench.verdict.Verdict.to_json(), if judged
 
     def to_json(self) -> dict[str, Any]:
-        return _clean({"schema": SCHEMA_VERSION, "case": self.case,
-                       "runs": [r.to_json() for r in self.runs], "meta": self.meta})
+        d = {"schema": SCHEMA_VERSION, "case": self.case,
+             "runs": [r.to_json() for r in self.runs], "meta": self.meta}
+        if self.verdict is not None:
+            d["verdict"] = self.verdict
+        return _clean(d)
 
     def write(self, path: str | Path) -> None:
         """Write atomically: a temporary file in the same folder, then rename."""
@@ -135,7 +139,8 @@ class ResultFile:
         except (json.JSONDecodeError, UnicodeDecodeError) as exc:
             raise InputError(str(p), None, f"not valid JSON: {exc}") from None
         validate(data, str(p))
-        return cls(data["case"], [Run.from_json(r) for r in data["runs"]], data.get("meta", {}))
+        return cls(data["case"], [Run.from_json(r) for r in data["runs"]], data.get("meta", {}),
+                   data.get("verdict"))
 
     def run(self, label: str) -> Run | None:
         return next((r for r in self.runs if r.label == label), None)

@@ -39,6 +39,7 @@ def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any]
                ) -> dict[str, Any]:
     """One job (an isolate.Job as a dict) to a Run as JSON; exceptions become status error."""
     from .case import case_from_data
+    from .conditioning import Frame
     from .finalize import finalize
     from .problem import build_system
     from .solver import NotApplicable
@@ -50,12 +51,13 @@ def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any]
     try:
         case = case_from_data(job["case_data"], job["case_file"], job["sha256"])
         t_setup = time.perf_counter()
-        system = build_system(case)
+        frame = Frame.of(case)        # the solver sees the case in its local frame
+        system = build_system(frame.local_case)
         setup_s = time.perf_counter() - t_setup
         t0 = time.perf_counter()
-        out = solver.solve(system, case, dict(job["options"]), job["seed"])
+        out = solver.solve(system, frame.local_case, dict(job["options"]), job["seed"])
         time_s = time.perf_counter() - t0
-        sols, dups, removed = finalize(system, case, out.solutions)
+        sols, dups, removed = finalize(system, frame, out.solutions)
         info = dict(out.info)
         info["setup_s"] = setup_s
         run = Run(status="ok", message=out.message, time_s=time_s,

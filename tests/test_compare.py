@@ -22,6 +22,7 @@ from rrs3bench.compare import (
     digits,
 )
 from rrs3bench.errors import InputError
+from rrs3bench.conditioning import Frame
 from rrs3bench.finalize import measure
 from rrs3bench.golden import GoldenRefused, check_solvers, make_golden
 from rrs3bench.problem import build_system
@@ -88,11 +89,12 @@ def test_spurious_solution(default3):
     honestly) and the certificate, so it is spurious, and the true one is missed by that run."""
     res = copy.deepcopy(default3)
     case = case_of(res)
-    system = build_system(case)
+    frame = Frame.of(case)
+    system = build_system(frame.local_case)
     bad = relabelled(res.runs[0], "phcpy-bad")
     sol = bad.solutions[2]
     sol.w = sol.w + 1e-3 * case.scale
-    sol.residual, sol.condition = measure(system, case, sol.w)
+    sol.residual, sol.condition = measure(system, frame, frame.to_local(sol.w))
     res.runs.append(bad)
     cv = cross_validate(res)
     s = cv.runs["phcpy-bad"]

@@ -114,7 +114,7 @@ def _ref(d: Distinct, k: int) -> str:
 
 
 def _one_solution(cv: CrossValidation, result: ResultFile) -> str:
-    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
     if real:
         k, d = real[0]
         title = f"**Table 2 — one real solution in full** ({_ref(d, k)})"
@@ -164,7 +164,7 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
     case = cv.case
     var = case.variables[-1]
     idx = len(case.variables) - 1
-    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
     labels = [r.label for r in result.runs if r.status == "ok"]
     runs = {r.label: r for r in result.runs}
     pub_cols = (case.published or {}).get(var, {}) if case.published else {}
@@ -238,7 +238,7 @@ def _published_solutions(cv: CrossValidation) -> tuple[str, list[str]]:
     pub = (cv.case.published or {}).get("solutions")
     if not pub:
         return "", []
-    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
     ms = match_vectors(pub, [d.w.real for _, d in real], cv.scale)
     rows, warns = [], []
     for m in ms:
@@ -257,7 +257,7 @@ def _published_solutions(cv: CrossValidation) -> tuple[str, list[str]]:
 def _published_other(cv: CrossValidation) -> tuple[str, list[str]]:
     """Published columns of coordinates other than the last one, and published poses."""
     pub = cv.case.published or {}
-    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
+    real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
     out, warns = [], []
     for var in cv.case.variables[:-1]:
         for tool, vals in pub.get(var, {}).items():
@@ -376,6 +376,31 @@ def _distinct_table(cv: CrossValidation) -> str:
     return text + table(head, rows)
 
 
+def _verdict(cv: CrossValidation) -> str:
+    """The verdict, before Table 1: what is proven, which runs missed a certified solution, and
+    which points no certificate confirms."""
+    v = cv.verdict
+    if v is None:
+        return "**Verdict: not computed** (certification was skipped).\n"
+    real = "" if v.real is None else f", {v.real} real"
+    lines = [f"**Verdict: {v.status}** — {v.solutions} certified solutions{real}, bound "
+             f"{v.bound}. {v.reason}\n"]
+    for label, s in cv.runs.items():
+        if s.status != "ok":
+            continue
+        missed = [k for k in s.missed if cv.distinct[k].certified]
+        bits = []
+        if missed:
+            bits.append(f"missed {len(missed)} certified solution(s) "
+                        f"({', '.join(_ref(cv.distinct[k], k) for k in missed)})")
+        if s.spurious:
+            bits.append(f"reported {len(s.spurious)} point(s) that no certificate confirms "
+                        f"({', '.join(_ref(cv.distinct[k], k) for k in s.spurious)})")
+        if bits:
+            lines.append(f"- `{label}` " + "; ".join(bits) + ".")
+    return "\n".join(lines) + "\n"
+
+
 def _expected(cv: CrossValidation) -> str:
     e = cv.case.expected
     if not e:
@@ -433,15 +458,19 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     cv = cv or cross_validate(result, tol)
     case = cv.case
     ok = [r for r in result.runs if r.status == "ok"]
-    summary = (f"{len(cv.distinct)} distinct solutions ({len(cv.real)} real) from "
-               f"{len(ok)} successful run(s) of {len(result.runs)}: "
+    n_unc = sum(not d.trusted for d in cv.distinct)
+    found = (f"{len(cv.distinct) - n_unc} certified solutions ({len(cv.real)} real)"
+             + (f" and {n_unc} uncertified point(s)" if n_unc else "")
+             if cv.verdict is not None else
+             f"{len(cv.distinct)} distinct solutions ({len(cv.real)} real)")
+    summary = (f"{found} from {len(ok)} successful run(s) of {len(result.runs)}: "
                + ", ".join(f"`{r.label}`" for r in result.runs) + ".")
     if len(ok) == 1:
         summary += (" Only one successful run: nothing to cross-validate it against (the "
                     "agreement columns are empty); the certificates still check every solution.")
     parts = [f"# {case.name}\n", (case.description + "\n") if case.description else "",
              (f"Source: {case.source}.\n" if case.source else ""), summary + "\n",
-             _expected(cv), "## Parameters\n", _parameters(cv), "## Closure equations\n"
+             _verdict(cv), _expected(cv), "## Parameters\n", _parameters(cv), "## Closure equations\n"
              if case.is_mechanism else "## Equations\n", _equations(cv), "## Solutions\n",
              _one_solution(cv, result), _poses(cv)]
     t4, warnings = _table4(cv, result)
@@ -484,6 +513,8 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     folder = md.parent
     folder.mkdir(parents=True, exist_ok=True)
     cv = cross_validate(result, tol)
+    if cv.verdict is not None:
+        result.verdict = cv.verdict.to_json()
     case = cv.case
     var = case.variables[-1]
     names: dict[str, str] = {}
@@ -500,7 +531,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
             if key == "poses":
                 poses = [(f"{_ref(d, k)}: C = ({num(d.pose['centre'][0], 4)}, "
                           f"{num(d.pose['centre'][1], 4)}, {num(d.pose['centre'][2], 4)})",
-                          d.w.real) for k, d in enumerate(cv.distinct) if d.real]
+                          d.w.real) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
                 figures.draw_poses(case, poses, tmp)
             else:
                 series = [(r.label, np.array([s.w[-1] for s in r.solutions]))
