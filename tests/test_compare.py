@@ -21,8 +21,8 @@ from rrs3bench.compare import (
     diff_results,
     digits,
 )
-from rrs3bench.errors import InputError
 from rrs3bench.conditioning import Frame
+from rrs3bench.errors import InputError
 from rrs3bench.finalize import measure
 from rrs3bench.golden import GoldenRefused, check_solvers, make_golden
 from rrs3bench.problem import build_system

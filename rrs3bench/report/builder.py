@@ -470,8 +470,9 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
                     "agreement columns are empty); the certificates still check every solution.")
     parts = [f"# {case.name}\n", (case.description + "\n") if case.description else "",
              (f"Source: {case.source}.\n" if case.source else ""), summary + "\n",
-             _verdict(cv), _expected(cv), "## Parameters\n", _parameters(cv), "## Closure equations\n"
-             if case.is_mechanism else "## Equations\n", _equations(cv), "## Solutions\n",
+             _verdict(cv), _expected(cv), "## Parameters\n", _parameters(cv),
+             "## Closure equations\n" if case.is_mechanism else "## Equations\n",
+             _equations(cv), "## Solutions\n",
              _one_solution(cv, result), _poses(cv)]
     t4, warnings = _table4(cv, result)
     ps, w2 = _published_solutions(cv)
