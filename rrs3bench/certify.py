@@ -307,8 +307,14 @@ def pair_starts(isys: IntervalSystem, x: np.ndarray) -> list[np.ndarray]:
         return []
     u, v, sigma = u_[:, -1], vh[-1].conj(), sv[-1]
     h = _size(x) * 1e-3 if max(isys.degrees) > 2 else _size(x)
-    f0 = isys.fvalue(x)
-    q = np.vdot(u, isys.fvalue(x + h * v) + isys.fvalue(x - h * v) - 2 * f0) / (2 * h * h)
+
+    def f(p: np.ndarray) -> np.ndarray:
+        """f in 128-bit arithmetic: near a fold f(x) is all cancellation in double."""
+        val = isys.value(_acb_vec(p), PRECISIONS[0])
+        return np.array([complex(val[i, 0].mid()) for i in range(isys.n)])
+
+    f0 = f(x)
+    q = np.vdot(u, f(x + h * v) + f(x - h * v) - 2 * f0) / (2 * h * h)
     c0 = np.vdot(u, f0)
     if q == 0:
         return [x - c0 / sigma * v] if sigma else []
