@@ -96,7 +96,7 @@ def main() -> None:
             break
     for f in folds:
         below, above = real_count(at(base, k, f - 1e-4)), real_count(at(base, k, f + 1e-4))
-        print(f"fold of q{a.input} at {f!r} rad: {below} real below, {above} above")
+        print(f"fold of q{a.input} at {float(f)!r} rad: {below} real below, {above} above")
         for off in a.offsets:
             q = f + off
             c = at(base, k, q)
@@ -105,7 +105,7 @@ def main() -> None:
             name = f"{base.name}-fold-q{a.input}{'p' if off > 0 else 'm'}{abs(off):.0e}"
             name = name.replace("e-", "e").replace("+", "")
             text = (f"# probes: {base.name} with q{a.input} = fold {'+' if off > 0 else '-'} "
-                    f"{abs(off):g} rad (fold at {f!r}, found by tools/fold_cases.py)\n"
+                    f"{abs(off):g} rad (fold at {float(f)!r}, found by tools/fold_cases.py)\n"
                     f'name = "{name}"\n'
                     f'description = "{base.name} geometry, q{a.input} {abs(off):g} rad '
                     f'{"above" if off > 0 else "below"} a fold ({below} -> {above} real)"\n\n'
