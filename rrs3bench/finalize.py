@@ -11,9 +11,12 @@ coordinates x and leave in the case's coordinates w = centre + length · x.
 - pose: for real solutions of mechanism cases;
 - duplicates: two candidates are one solution only when their certified boxes say so
   (rrs3bench.certify.same_root). Candidates farther apart than DISTINCT_TOL · max(scale, |w|)
-  are distinct without asking; closer ones are certified: one root -> a duplicate (the better
-  residual kept); two disjoint boxes -> two solutions; only one certified -> the certified one
-  kept; neither certified -> one solution (the old distance rule, said in `removed`).
+  are distinct without asking; closer ones are certified (a candidate counts as certified when
+  Newton from it reaches a certified root within VOUCH × the distance between the two
+  candidates: the midpoint of a pair reaches a root too, but not that close): one root -> a
+  duplicate (the better residual kept); two disjoint boxes -> two solutions; only one
+  certified -> the certified one kept; neither certified -> one solution (the old distance
+  rule, said in `removed`).
   Non-finite candidates are removed with the reason.
 """
 
@@ -32,6 +35,7 @@ from .solver import RawSolution
 
 REAL_TOL = 1e-8
 DISTINCT_TOL = 1e-6
+VOUCH = 0.1     # a candidate's root within 0.1 × the distance to the other candidate
 
 
 def _finite_or_none(x: float) -> float | None:
@@ -79,6 +83,10 @@ class _Judge:
         return same_root(self._isys, a, b)
 
 
+def _near(x: np.ndarray, root, gap: float) -> bool:
+    return float(np.max(np.abs(x - root.x))) <= VOUCH * gap
+
+
 def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
              ) -> tuple[list[Solution], int, list[dict]]:
     """(distinct solutions in the case's coordinates, number of duplicates, removed candidates
@@ -112,6 +120,11 @@ def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
             if d > DISTINCT_TOL * size:
                 continue
             a, b = judge.root(other[1], other[2].w), judge.root(k, r.w)
+            # a certificate vouches for a candidate only when its root is much closer to the
+            # candidate than the other candidate is (a pair's midpoint reaches a root too)
+            gap = d / frame.length
+            a = a if a is not None and _near(other[2].w, a, gap) else None
+            b = b if b is not None and _near(r.w, b, gap) else None
             if a is not None and b is not None:
                 same = judge.same(a, b)
                 if same is False:
