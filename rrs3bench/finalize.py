@@ -137,10 +137,10 @@ def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
                 verdict = "replaced"
             else:
                 verdict = "duplicate"
-                if a is None:
-                    removed.append({"index": k, "reason": "uncertified, within "
-                                    f"{DISTINCT_TOL:g}·scale of candidate {other[1]} (also "
-                                    "uncertified): counted as one solution"})
+                removed.append({"index": k, "reason": "uncertified, within "
+                                f"{DISTINCT_TOL:g}·scale of candidate {other[1]}"
+                                + (" (also uncertified): counted as one solution" if a is None
+                                   else " (certified): a duplicate of it")})
             break
         if verdict == "new":
             kept.append(item)
