@@ -79,25 +79,32 @@ def _stats(res) -> PathStats:
 
 
 def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
-    from .parameter import GENERIC_SEED, solve_mechanism
+    from .mechanism import PATHS, solve_mechanism
+    from .parameter import GENERIC_SEED
 
-    frame, res, alpha, gamma, tries = solve_mechanism(case.mechanism, rng, start, opts, radius)
-    fin = res.finite()
-    w = frame.lift(res.x[fin])
-    sols = [RawSolution(w[j], 1, {"path": int(k), "t": _pairs(res.x[k])}
-                        | ({"singular": True} if res.code[k] == 1 else {}))
-            for j, k in enumerate(fin)]
+    sol = solve_mechanism(case.mechanism, rng, start, opts, radius)
+    w = sol.w()
+    sols = [RawSolution(w[j], r.mult, {"chart": r.source[0], "path": r.source[1],
+                                       "refined": r.how})
+            for j, r in enumerate(sol.pool.roots)]
+    n_inf = sol.at_infinity
+    found = len(sol.pool.roots)
+    stats = PathStats(tracked=PATHS, success=found, at_infinity=n_inf, singular=0,
+                      failed=max(PATHS - n_inf - sol.pool.count(), 0))
     info: dict[str, Any] = {
-        "start": start, "seed": int(seed), "gamma": [gamma.real, gamma.imag],
-        "turns_rad": alpha.tolist(), "charts_tried": tries,
-        "formulation": "half-angle biquadratics (3 variables)", **res.summary()}
+        "start": start, "seed": int(seed), "gamma": [sol.gamma.real, sol.gamma.imag],
+        "turns_rad": sol.alpha.tolist(), "charts_tried": sol.tries,
+        "formulation": "half-angle biquadratics (3 variables); endpoints judged and refined "
+                       "on the nine closure equations",
+        **sol.res.summary()}
     if start == "structured":
         info["generic_instance_seed"] = GENERIC_SEED
-    return SolveOutput(sols, _stats(res), seed=int(seed), info=info)
+    return SolveOutput(sols, stats, seed=int(seed), info=info, message=sol.message())
 
 
 def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
     from .evaluator import MonomialSystem
+    from .path_result import PathCode
     from .run import run_paths
     from .start_systems import total_degree
 
@@ -110,14 +117,12 @@ def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
 
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=to_affine)
     fin = res.finite()
-    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if res.code[k] == 1 else 1,
-                        {"path": int(k)} | ({"singular": True} if res.code[k] == 1 else {}))
+    sing = res.code == PathCode.SINGULAR
+    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if sing[k] else 1,
+                        {"path": int(k)} | ({"singular": True} if sing[k] else {}))
             for k in fin]
     info = {"start": "total-degree", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "total_degree": int(len(x0)), "coordinates": "projective, random affine chart",
             **res.summary()}
     return SolveOutput(sols, _stats(res), seed=int(seed), info=info)
 
-
-def _pairs(x: np.ndarray) -> list[list[float]]:
-    return [[float(v.real), float(v.imag)] for v in x]

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from dataclasses import replace
 from functools import lru_cache
-from typing import Any
 
 import numpy as np
 
@@ -22,7 +21,7 @@ from rrs3bench.case import Mechanism
 
 from .formulation import HalfAngle, random_turns
 from .homotopy import CoefficientHomotopy
-from .path_result import PathResults
+from .path_result import PathCode, PathResults
 from .run import run_paths
 from .start_systems import random_gamma, structured
 from .tracker import TrackOptions
@@ -66,57 +65,8 @@ def track_parameter(m_a: np.ndarray, m_b: np.ndarray, x_a: np.ndarray, gamma: co
     return run_paths(hom, x_a, opts, endgame_radius=endgame_radius)
 
 
-def solve_mechanism(mech: Mechanism, rng: np.random.Generator, start: str = "structured",
-                    opts: TrackOptions = FAST, radius: float = 0.05
-                    ) -> tuple[HalfAngle, PathResults, np.ndarray, complex, list[dict[str, Any]]]:
-    """Up to three charts (random turns of the limb bases); in each, the paths that failed or
-    landed on another path's solution are re-run with careful settings. A chart is good when
-    all 16 paths succeed at distinct points well inside it (|t_i| small)."""
-    tries: list[dict[str, Any]] = []
-    best = None
-    for _attempt in range(3):
-        alpha = random_turns(rng)
-        frame = HalfAngle.of(mech, alpha)
-        m = normalised(frame.coefficients())
-        gamma = random_gamma(rng)
-        if start == "structured":
-            m_g, x0 = generic_instance()
-            hom = CoefficientHomotopy(m_g, m - m_g, gamma)
-        else:
-            hom, x0, gamma = structured(m, rng)
-        res = run_paths(hom, x0, opts, endgame_radius=radius)
-        suspect = _suspects(res)
-        rerun = suspect.size
-        if rerun:
-            res.replace(suspect, run_paths(hom, x0[suspect], CAREFUL, endgame_radius=radius))
-        fin = res.finite()
-        big = float(np.abs(res.x[fin]).max()) if fin.size else 0.0
-        good = res.count("success") == 16 and not _suspects(res).size and big < CHART_MAX
-        tries.append({"turns_rad": alpha.tolist(), "gamma": [gamma.real, gamma.imag],
-                      "rerun_careful": int(rerun), "success": res.count("success"),
-                      "max_abs_t": big})
-        score = (len(fin) - _suspects(res).size, good)
-        if best is None or score > best[0]:
-            best = (score, frame, res, alpha, gamma)
-        if good:
-            break
-    _, frame, res, alpha, gamma = best
-    return frame, res, alpha, gamma, tries
-
-
-def _suspects(res, tol: float = 1e-7) -> np.ndarray:
-    """Paths that did not succeed, or succeeded at the same point as another path (one of the
-    two jumped): both are re-run."""
-    ok = res.code == 0
-    x = res.x
-    bad = ~ok
-    idx = np.flatnonzero(ok)
-    if idx.size > 1:
-        d = np.abs(x[idx][:, None] - x[idx][None]).max(-1)
-        d /= 1.0 + np.abs(x[idx]).max(-1)[:, None]
-        d += np.eye(idx.size)
-        bad[idx[np.any(d < tol, axis=1)]] = True
-    return np.flatnonzero(bad)
+def _finite(res: PathResults) -> np.ndarray:
+    return (res.code == PathCode.SUCCESS) | (res.code == PathCode.SINGULAR)
 
 
 def distinct(x: np.ndarray, tol: float = 1e-7) -> bool:
@@ -136,28 +86,36 @@ class ParameterHomotopy:
         self.opts = opts
         self.near = replace(opts, h_init=0.5)
         self.mech = mech
-        self.frame, self.last, self.alpha, _, _ = solve_mechanism(mech, self.rng, opts=opts)
-        self.m = normalised(self.frame.coefficients())
-        self.x = self.last.x[self.last.code <= 1]
-        if self.x.size and np.abs(self.x).max() > RECHART:
-            self._rechart(self.frame.lift(self.x))
+        self._solve(mech)
 
     def move_to(self, mech: Mechanism) -> np.ndarray:
         """Track the current finite solutions to `mech`; returns them as w1..w9 (P, 9)."""
         frame = HalfAngle.of(mech, self.alpha)
         m = normalised(frame.coefficients())
         res = track_parameter(self.m, m, self.x, random_gamma(self.rng), self.near, 0.0)
-        ok = res.code <= 1                       # finite (regular or singular)
+        ok = _finite(res)
         if not ok.all() or not distinct(res.x[ok]):
             res = track_parameter(self.m, m, self.x, random_gamma(self.rng), CAREFUL)
-            ok = res.code <= 1
+            ok = _finite(res)
         if not ok.all() or not distinct(res.x[ok]):      # lost one: solve afresh there
-            frame, res, self.alpha, _, _ = solve_mechanism(mech, self.rng, opts=self.opts)
-            m = normalised(frame.coefficients())
-            ok = res.code <= 1
+            return self._solve(mech)
         self.mech, self.frame, self.m, self.last = mech, frame, m, res
         self.x = res.x[ok]
         w = frame.lift(self.x)
+        if self.x.size and np.abs(self.x).max() > RECHART:
+            self._rechart(w)
+        return w
+
+    def _solve(self, mech: Mechanism) -> np.ndarray:
+        """Solve `mech` afresh (mechanism.solve_mechanism) and take its roots as the current
+        solutions, in its final chart."""
+        from .mechanism import solve_mechanism
+
+        sol = solve_mechanism(mech, self.rng, opts=self.opts)
+        self.mech, self.frame, self.alpha, self.last = mech, sol.frame, sol.alpha, sol.res
+        self.m = normalised(self.frame.coefficients())
+        w = sol.w()
+        self.x = self.frame.project(w)
         if self.x.size and np.abs(self.x).max() > RECHART:
             self._rechart(w)
         return w

@@ -6,11 +6,22 @@ at_infinity, failed (with the reason)."""
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import IntEnum
 from typing import Any
 
 import numpy as np
 
-CODES = ("success", "singular", "at_infinity", "failed")
+
+class PathCode(IntEnum):
+    """A path's return code; the values index CODES and fill PathResults.code."""
+
+    SUCCESS = 0
+    SINGULAR = 1
+    AT_INFINITY = 2
+    FAILED = 3
+
+
+CODES = tuple(c.name.lower() for c in PathCode)
 
 
 @dataclass
@@ -39,10 +50,10 @@ class PathResults:
             self.reason[k] = other.reason[j]
 
     def count(self, code: str) -> int:
-        return int(np.sum(self.code == CODES.index(code)))
+        return int(np.sum(self.code == PathCode[code.upper()]))
 
     def finite(self) -> np.ndarray:
-        return np.flatnonzero(self.code <= 1)
+        return np.flatnonzero((self.code == PathCode.SUCCESS) | (self.code == PathCode.SINGULAR))
 
     def summary(self) -> dict[str, Any]:
         """Compact JSON: one short record per path."""

@@ -11,10 +11,11 @@ import numpy as np
 from .corrector import newton
 from .endgame import cauchy
 from .homotopy import Homotopy
-from .path_result import CODES, PathResults
+from .path_result import CODES, PathCode, PathResults
 from .tracker import TrackOptions, TrackResult, track
 
-SUCCESS, SINGULAR, AT_INFINITY, FAILED = range(4)
+SUCCESS, SINGULAR, AT_INFINITY, FAILED = (PathCode.SUCCESS, PathCode.SINGULAR,
+                                         PathCode.AT_INFINITY, PathCode.FAILED)
 
 
 def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
@@ -26,7 +27,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     projective tracking; None for affine tracking (divergence: |x| > opts.max_norm)."""
     p = starts.shape[0]
     one = np.ones(p, complex)
-    code = np.full(p, FAILED)
+    code = np.full(p, int(FAILED))
     reason: list[str | None] = [None] * p
     if endgame_radius > 0:
         a = track(hom, starts, 0 * one, (1 - endgame_radius) * one, opts)
@@ -52,7 +53,10 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     with np.errstate(all="ignore"):
         cond = np.linalg.cond(hx) if live.size else np.zeros(0)
     cond = np.where(np.isfinite(cond), cond, np.inf)
-    direct = b.ok & fin.converged & (cond < cond_max)
+    # converged, or the last update already at rounding level (then the contraction test of
+    # the corrector only sees noise)
+    settled = fin.last <= 1e-11 * (1.0 + np.max(np.abs(fin.x), axis=1, initial=0.0))
+    direct = b.ok & (fin.converged | settled) & (cond < cond_max)
     winding = np.zeros(p, int)
     used_eg = np.zeros(p, bool)
     near_inf = np.zeros(live.size, bool)
