@@ -73,11 +73,16 @@ class Closure:
         return np.maximum(f[:, :3].max(1) / size, f[:, 3:].max(1) / size ** 2)
 
     def condition(self, x: np.ndarray) -> np.ndarray:
-        """κ₂ of the row-equilibrated Jacobian (P,): large when two roots are close."""
+        """κ₁ of the row-equilibrated Jacobian (P,): large when two roots are close (κ₁
+        through the inverse: a third of the cost of an SVD)."""
         jac = self.jacobian(x)
         with np.errstate(all="ignore"):
-            jac = jac / np.linalg.norm(jac, axis=2, keepdims=True)
-            out = np.linalg.cond(jac)
+            jac = jac / np.abs(jac).sum(axis=2, keepdims=True)
+            try:
+                inv = np.linalg.inv(jac)
+                out = np.abs(jac).sum(1).max(1) * np.abs(inv).sum(1).max(1)
+            except np.linalg.LinAlgError:
+                out = np.array([np.linalg.cond(j, 1) for j in jac])
         return np.where(np.isfinite(out), out, np.inf)
 
     def newton(self, x: np.ndarray, iters: int = 3) -> tuple[np.ndarray, np.ndarray]:
@@ -96,7 +101,7 @@ class Closure:
             x[ok] -= dx[ok]
             step = np.where(ok, np.max(np.abs(dx), axis=1) / (1 + np.max(np.abs(x), axis=1)),
                             np.inf)
-            if np.all(step < 1e-15):
+            if np.all(step < 1e-13):
                 break
         return x, step
 

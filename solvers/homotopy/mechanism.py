@@ -35,6 +35,7 @@ PATHS = 16                 # the number of solutions of the 3-RRS FKP, counted w
 MAX_CHARTS = 4
 COND_SPLIT = 1e5           # row-equilibrated κ beyond which a root is refined at 140 bits
 INF_T = 1e-8               # |1 + t²| / (1 + |t|²) below this: t = ±i, a point at infinity
+INF_NEAR = 1e-4            # ... below this, and no finite root converges nearby: at infinity
 INF_SIZE = 1e6             # |w| / scale beyond which an unconverged endpoint is at infinity
 RES_OK = 1e-10             # largest normalised residual of an accepted root
 NEAR = 1e-3                # a split must stay this close (relative) to the endpoint it came from
@@ -196,15 +197,17 @@ def judge(cl: Closure, frame: HalfAngle, res: PathResults, pool: Pool, chart: in
                 x[j], float(resid[j]), float(cond[j]), 1e-16 * float(cond[j]), "double Newton",
                 src)))
             continue
-        if np.isfinite(resid[j]) and (cond[j] > COND_SPLIT or resid[j] < 1e-3):
+        size = float(np.max(np.abs(x_lift[j])))
+        heading = rel[live[j]] < INF_NEAR and (cond[j] > 1e12 or size > INF_SIZE)
+        if not heading and np.isfinite(resid[j]) and (cond[j] > COND_SPLIT or resid[j] < 1e-3):
             idx = refine(cl, x_lift[j], x[j], pool, src)
             if idx:
                 out[k] = Outcome(PathCode.SUCCESS, idx[0])
                 continue
-        size = float(np.max(np.abs(x_lift[j])))
-        if size > INF_SIZE:
-            out[k] = Outcome(PathCode.AT_INFINITY, reason=f"diverging: |w| = {size:.1e}·scale "
-                                                          f"and Newton does not converge")
+        if heading or rel[live[j]] < INF_NEAR or size > INF_SIZE:
+            out[k] = Outcome(PathCode.AT_INFINITY, reason=(
+                f"heading to t = ±i (|1 + t²| = {rel[live[j]]:.1e}, |w| = {size:.1e}·scale) "
+                f"with no finite root nearby"))
         else:
             out[k] = Outcome(PathCode.FAILED, reason=(
                 f"endpoint does not satisfy the closure equations (normalised residual "
