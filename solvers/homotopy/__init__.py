@@ -87,13 +87,17 @@ def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOu
     sols = [RawSolution(w[j], r.mult, {"chart": r.source[0], "path": r.source[1],
                                        "refined": r.how})
             for j, r in enumerate(sol.pool.roots)]
+    from rrs3bench.finalize import REAL_TOL
+
     n_inf = sol.at_infinity
     found = len(sol.pool.roots)
+    real = int(sum(np.max(np.abs(r.x.imag)) <= REAL_TOL for r in sol.pool.roots))
     stats = PathStats(tracked=PATHS, success=found, at_infinity=n_inf, singular=0,
                       failed=max(PATHS - n_inf - sol.pool.count(), 0))
     info: dict[str, Any] = {
         "start": start, "seed": int(seed), "gamma": [sol.gamma.real, sol.gamma.imag],
-        "turns_rad": sol.alpha.tolist(), "charts_tried": sol.tries,
+        "turns_rad": sol.alpha.tolist(), "charts_tried": sol.tries, "roots": found,
+        "real_roots": real,
         "formulation": "half-angle biquadratics (3 variables); endpoints judged and refined "
                        "on the nine closure equations",
         **sol.res.summary()}

@@ -31,13 +31,15 @@ class Closure:
     l2: np.ndarray
     s: np.ndarray
     scale: float
+    raw: tuple[np.ndarray, ...]     # (A, B, l2, s) unscaled: the exact data for high precision
 
     @classmethod
     def of(cls, mech: Mechanism) -> Closure:
         sc = float(mech.scale)
-        return cls(np.asarray(mech.base_points, float) / sc, np.asarray(mech.joint_axes, float),
-                   elbow_points(mech) / sc, np.asarray(mech.upper_links, float) / sc,
-                   np.asarray(mech.platform_sides, float) / sc, sc)
+        raw = (np.asarray(mech.base_points, float), elbow_points(mech),
+               np.asarray(mech.upper_links, float), np.asarray(mech.platform_sides, float))
+        return cls(raw[0] / sc, np.asarray(mech.joint_axes, float), raw[1] / sc, raw[2] / sc,
+                   raw[3] / sc, sc, raw)
 
     # ------------------------------------------------------------------ double, batched
     def values(self, x: np.ndarray) -> np.ndarray:
@@ -139,12 +141,18 @@ class Closure:
             ctx.prec = old
 
     def _flint_data(self) -> tuple:
+        """The case's floats taken exactly and divided by scale at the working precision (a
+        division in double would perturb the system by an ulp, and a close pair's roots by
+        an ulp over the gap)."""
         from flint import acb
 
-        def conv(arr):
-            return [[acb(float(v)) for v in row] for row in arr]
-        return (conv(self.a), conv(self.u), conv(self.b),
-                [acb(float(v)) ** 2 for v in self.l2], [acb(float(v)) ** 2 for v in self.s])
+        sc = acb(self.scale)
+        a, b, l2, s = self.raw
+
+        def conv(arr, div=True):
+            return [[acb(float(v)) / sc if div else acb(float(v)) for v in row] for row in arr]
+        return (conv(a), conv(self.u, False), conv(b),
+                [(acb(float(v)) / sc) ** 2 for v in l2], [(acb(float(v)) / sc) ** 2 for v in s])
 
     def quadratic_part(self, v: np.ndarray) -> np.ndarray:
         """q(v) (9,): f(x + s v) = f(x) + s J v + s² q(v) exactly (the equations are quadratic)."""

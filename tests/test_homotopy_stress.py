@@ -1,0 +1,120 @@
+"""The hand-written `homotopy` on the stress cases (cases/stress/), seeds 1–10, against the truth
+in each case's [expected] block: no real pose (nr-short, l2tiny), half-angle roots at infinity
+(qhalfpi), parallel and nearly parallel limb planes, and inputs within 1e-12..1e-9 rad of a fold
+where two real solutions merge. One worker per seed runs all the cases."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+import sympy as sp
+
+from rrs3bench.case import load_case
+from rrs3bench.finalize import DISTINCT_TOL
+from rrs3bench.geometry import inverse_kinematics
+from rrs3bench.problem import build_system
+from rrs3bench.runner import SolverSpec, solve_cases
+
+STRESS = Path(__file__).resolve().parent.parent / "cases" / "stress"
+FOLDS = ("fold-p12", "fold-m12", "fold-p3e11", "fold-m3e11", "fold-p9", "fold-m1e10")
+NAMES = ("nr-short", "l2tiny", "qhalfpi", "parallel", "nearpar3") + FOLDS
+SEEDS = range(1, 11)
+PATHS = 16
+#: Distance (in units of scale) of the fold pairs that the core's finalize may still merge.
+PAIR_GAP = {"fold-p12": 5.2e-7, "fold-m12": 5.2e-7}
+
+
+@pytest.fixture(scope="module")
+def cases():
+    return {n: load_case(str(STRESS / f"{n}.toml")) for n in NAMES}
+
+
+@pytest.fixture(scope="module")
+def runs(cases):
+    """{seed: {name: Run}}: one solve_cases call (one worker) per seed."""
+    out = {}
+    for seed in SEEDS:
+        res = solve_cases([cases[n] for n in NAMES], [SolverSpec("homotopy", "homotopy")],
+                          seed=seed)
+        out[seed] = {n: r.run("homotopy") for n, r in zip(NAMES, res, strict=True)}
+    return out
+
+
+def _problems(case, run) -> list[str]:
+    """What is wrong with one run, compared with the case's truth."""
+    want, real = case.expected["solutions"], case.expected["real"]
+    bad = []
+    if run.status != "ok" or run.message:
+        return [f"status {run.status}: {run.message}"]
+    p = run.paths
+    if (p["success"], p["at_infinity"], p["failed"]) != (want, PATHS - want, 0):
+        bad.append(f"paths {p}, want {want} finite and {PATHS - want} at infinity")
+    if run.info["roots"] != want or run.info["real_roots"] != real:
+        bad.append(f"{run.info['roots']} roots ({run.info['real_roots']} real), "
+                   f"want {want} ({real})")
+    merged = int(PAIR_GAP.get(case.name, 1.0) <= DISTINCT_TOL)
+    if run.duplicates > merged or len(run.solutions) + run.duplicates != want:
+        bad.append(f"{len(run.solutions)} solutions, {run.duplicates} duplicates")
+    if not run.duplicates and len(run.real) != real:
+        bad.append(f"{len(run.real)} real solutions, want {real}")
+    for s in run.solutions:
+        size = 1.0 + np.max(np.abs(s.w)) / case.scale
+        if s.residual is None or s.residual / size ** 2 > 1e-13:
+            bad.append(f"residual {s.residual} at |w| = {size:.1e}·scale")
+        if s.real:     # independent check: inverse kinematics gives back the case's inputs
+            q = inverse_kinematics(case.mechanism, s.w.real)
+            err = np.abs(np.angle(np.exp(1j * (q - case.mechanism.q_rad[:, None]))))
+            if err.min(axis=1).max() > 1e-6:
+                bad.append(f"inverse kinematics of a real solution misses the inputs by "
+                           f"{err.min(axis=1).max():.1e} rad")
+    return bad
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_stress_truth_seeds_1_to_10(cases, runs, name):
+    failures = [f"seed {seed}: {why}" for seed in SEEDS
+                for why in _problems(cases[name], runs[seed][name])]
+    assert not failures, "\n".join(failures)
+
+
+def test_at_infinity_reasons(runs):
+    """The half-angle roots t = ±i (qhalfpi) and the parallel planes' points at infinity are
+    reported as such, with the reason."""
+    for name, n in (("qhalfpi", 6), ("parallel", 4)):
+        recs = [p for p in runs[1][name].info["paths"] if p["code"] == "at_infinity"]
+        assert len(recs) == n, name
+        assert all("t = ±i" in p["reason"] for p in recs), recs
+
+
+def _mp_root(system, w: np.ndarray) -> np.ndarray:
+    """An independent 40-digit Newton (mpmath.findroot on the case's exact equations)."""
+    f = sp.lambdify(system.symbols, list(system.equations), "mpmath")
+    jac = sp.lambdify(system.symbols, sp.Matrix(system.equations).jacobian(system.symbols),
+                      "mpmath")
+    with mpmath.workdps(40):
+        r = mpmath.findroot(lambda *x: f(*x), [mpmath.mpc(complex(v)) for v in w],
+                            J=lambda *x: jac(*x), tol=mpmath.mpf(10) ** -60, maxsteps=50)
+        return np.array([complex(v) for v in r])
+
+
+def test_fold_pairs_accurate_to_double():
+    """Both roots of the close pair come back, each within a few ulps of the root that an
+    independent 40-digit Newton reaches from it, and the two are different roots."""
+    from solvers.homotopy import HomotopySolver
+
+    for name in FOLDS:
+        case = load_case(str(STRESS / f"{name}.toml"))
+        system = build_system(case, exact=True)
+        out = HomotopySolver().solve(build_system(case), case, {}, 1)
+        w = np.array([s.w for s in out.solutions])
+        d = np.abs(w[:, None] - w[None]).max(-1)
+        np.fill_diagonal(d, np.inf)
+        i, j = np.unravel_index(np.argmin(d), d.shape)
+        assert 4e-7 * case.scale < d[i, j] < 3e-5 * case.scale, (name, d[i, j] / case.scale)
+        ri, rj = _mp_root(system, w[i]), _mp_root(system, w[j])
+        for a, r in ((w[i], ri), (w[j], rj)):
+            assert np.max(np.abs(a - r)) <= 4e-16 * np.max(np.abs(r)), name
+        assert np.max(np.abs(ri - rj)) > 1e-7 * case.scale, name
