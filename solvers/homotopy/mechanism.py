@@ -55,15 +55,22 @@ class Root:
 
 
 class Pool:
-    """Distinct verified roots. Two are one when they agree within their error estimates."""
+    """Distinct verified roots. Two are one when they agree within their error estimates; two
+    that are close (1e-6, relative) but not that close are both refined at 140 bits first, so
+    that an underestimated error never makes one root count twice."""
 
-    def __init__(self) -> None:
+    def __init__(self, cl: Closure) -> None:
+        self.cl = cl
         self.roots: list[Root] = []
 
     def add(self, r: Root) -> int:
-        size = 1.0 + np.max(np.abs(r.x))
         for k, q in enumerate(self.roots):
-            d = np.max(np.abs(q.x - r.x)) / max(size, 1.0 + np.max(np.abs(q.x)))
+            size = max(1.0 + np.max(np.abs(r.x)), 1.0 + np.max(np.abs(q.x)))
+            d = np.max(np.abs(q.x - r.x)) / size
+            if d > 100 * (q.err + r.err) + 1e-14 and d < 1e-6:
+                r, q = self._sharpen(r), self._sharpen(q)
+                self.roots[k] = q
+                d = np.max(np.abs(q.x - r.x)) / size
             if d <= 100 * (q.err + r.err) + 1e-14:
                 if r.err < q.err:
                     r.source, r.mult = q.source, q.mult
@@ -71,6 +78,16 @@ class Pool:
                 return k
         self.roots.append(r)
         return len(self.roots) - 1
+
+    def _sharpen(self, r: Root) -> Root:
+        """r refined at 140 bits (unchanged if that does not converge)."""
+        if r.err <= 1e-17:
+            return r
+        y, ok, _ = self.cl.mp_newton(r.x)
+        if not ok:
+            return r
+        return Root(y, float(self.cl.residual(y[None])[0]), r.cond, 1e-17, "140-bit Newton",
+                    r.source, r.mult)
 
     def count(self) -> int:
         return sum(r.mult for r in self.roots)
@@ -114,7 +131,10 @@ class MechanismSolve:
 
     def message(self) -> str | None:
         n, inf = self.pool.count(), self.at_infinity
-        if n + inf >= PATHS:
+        if n + inf > PATHS:
+            return (f"found {n} finite solutions and {inf} paths at infinity, more than the "
+                    f"{PATHS} paths: some path counted at infinity is not")
+        if n + inf == PATHS:
             return None
         return (f"found {n} finite solutions, fewer than the {PATHS - inf} that the {PATHS} "
                 f"paths promise ({inf} at infinity): {PATHS - inf - n} missing after re-tracking "
@@ -125,7 +145,7 @@ def solve_mechanism(mech: Mechanism, rng: np.random.Generator, start: str = "str
                     opts: TrackOptions = FAST, radius: float = 0.05) -> MechanismSolve:
     """Charts until the 16 paths are accounted for (or MAX_CHARTS); see the module text."""
     cl = Closure.of(mech)
-    pool = Pool()
+    pool = Pool(cl)
     best: MechanismSolve | None = None
     tries: list[dict[str, Any]] = []
     for chart in range(MAX_CHARTS):
