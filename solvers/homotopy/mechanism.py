@@ -64,20 +64,40 @@ class Pool:
         self.roots: list[Root] = []
 
     def add(self, r: Root) -> int:
-        for k, q in enumerate(self.roots):
-            size = max(1.0 + np.max(np.abs(r.x)), 1.0 + np.max(np.abs(q.x)))
-            d = np.max(np.abs(q.x - r.x)) / size
-            if d > 100 * (q.err + r.err) + 1e-14 and d < 1e-6:
-                r, q = self._sharpen(r), self._sharpen(q)
+        if self.roots:
+            xs = np.array([q.x for q in self.roots])
+            errs = np.array([q.err for q in self.roots])
+            size = np.maximum(1.0 + np.max(np.abs(xs), axis=1), 1.0 + np.max(np.abs(r.x)))
+            d = np.max(np.abs(xs - r.x), axis=1) / size
+            tol = 100 * (errs + r.err) + 1e-14
+            for k in np.flatnonzero((d > tol) & (d < 1e-6)):
+                r, q = self._sharpen(r), self._sharpen(self.roots[k])
                 self.roots[k] = q
-                d = np.max(np.abs(q.x - r.x)) / size
-            if d <= 100 * (q.err + r.err) + 1e-14:
+                d[k] = np.max(np.abs(q.x - r.x)) / size[k]
+                tol[k] = 100 * (q.err + r.err) + 1e-14
+            same = np.flatnonzero(d <= tol)
+            if same.size:
+                k = int(same[np.argmin(d[same])])
+                q = self.roots[k]
                 if r.err < q.err:
                     r.source, r.mult = q.source, q.mult
                     self.roots[k] = r
                 return k
         self.roots.append(r)
         return len(self.roots) - 1
+
+    def add_many(self, rs: list[Root]) -> list[int]:
+        """add() for each; one vectorised test when the pool is empty and the roots are far
+        apart (the common case: the first run's 16 roots)."""
+        if not self.roots and len(rs) > 1:
+            xs = np.array([r.x for r in rs])
+            size = 1.0 + np.max(np.abs(xs), axis=1)
+            d = np.max(np.abs(xs[:, None] - xs[None]), axis=2) / np.maximum.outer(size, size)
+            np.fill_diagonal(d, np.inf)
+            if d.min() >= 1e-6:
+                self.roots.extend(rs)
+                return list(range(len(rs)))
+        return [self.add(r) for r in rs]
 
     def _sharpen(self, r: Root) -> Root:
         """r refined at 140 bits (unchanged if that does not converge)."""
@@ -210,13 +230,15 @@ def judge(cl: Closure, frame: HalfAngle, res: PathResults, pool: Pool, chart: in
     x, step = cl.newton(x_lift, 4)
     resid = cl.residual(x)
     cond = cl.condition(x)
-    for j, k in enumerate(live):
+    good = (resid <= RES_OK) & (cond <= COND_SPLIT) & (step <= 1e-10)
+    idx = pool.add_many([Root(x[j], float(resid[j]), float(cond[j]), 1e-16 * float(cond[j]),
+                              "double Newton", (chart, int(paths[live[j]])))
+                         for j in np.flatnonzero(good)])
+    for j, i in zip(np.flatnonzero(good), idx, strict=True):
+        out[live[j]] = Outcome(PathCode.SUCCESS, i)
+    for j in np.flatnonzero(~good):
+        k = live[j]
         src = (chart, int(paths[k]))
-        if resid[j] <= RES_OK and cond[j] <= COND_SPLIT and step[j] <= 1e-10:
-            out[k] = Outcome(PathCode.SUCCESS, pool.add(Root(
-                x[j], float(resid[j]), float(cond[j]), 1e-16 * float(cond[j]), "double Newton",
-                src)))
-            continue
         size = float(np.max(np.abs(x_lift[j])))
         heading = rel[live[j]] < INF_NEAR and (cond[j] > 1e12 or size > INF_SIZE)
         if not heading and np.isfinite(resid[j]) and (cond[j] > COND_SPLIT or resid[j] < 1e-3):
