@@ -1,7 +1,8 @@
 """The hand-written `homotopy` on the stress cases (cases/stress/), seeds 1–10, against the truth
 in each case's [expected] block: no real pose (nr-short, l2tiny), half-angle roots at infinity
 (qhalfpi), parallel and nearly parallel limb planes, and inputs within 1e-12..1e-9 rad of a fold
-where two real solutions merge. One worker per seed runs all the cases."""
+where two real solutions merge. One worker runs all 110 jobs (the runner's batch API, a seed
+per job)."""
 
 from __future__ import annotations
 
@@ -15,8 +16,8 @@ import sympy as sp
 from rrs3bench.case import load_case
 from rrs3bench.finalize import DISTINCT_TOL
 from rrs3bench.geometry import inverse_kinematics
+from rrs3bench.isolate import Job, run_batch
 from rrs3bench.problem import build_system
-from rrs3bench.runner import SolverSpec, solve_cases
 
 STRESS = Path(__file__).resolve().parent.parent / "cases" / "stress"
 FOLDS = ("fold-p12", "fold-m12", "fold-p3e11", "fold-m3e11", "fold-p9", "fold-m1e10")
@@ -34,12 +35,14 @@ def cases():
 
 @pytest.fixture(scope="module")
 def runs(cases):
-    """{seed: {name: Run}}: one solve_cases call (one worker) per seed."""
-    out = {}
-    for seed in SEEDS:
-        res = solve_cases([cases[n] for n in NAMES], [SolverSpec("homotopy", "homotopy")],
-                          seed=seed)
-        out[seed] = {n: r.run("homotopy") for n, r in zip(NAMES, res, strict=True)}
+    """{seed: {name: Run}}: every case with every seed, in one worker."""
+    keys = [(seed, n) for seed in SEEDS for n in NAMES]
+    jobs = [Job.of(cases[n], "homotopy", {}, seed) for seed, n in keys]
+    done = run_batch("homotopy", jobs)
+    out: dict[int, dict] = {seed: {} for seed in SEEDS}
+    for (seed, n), run in zip(keys, done, strict=True):
+        assert run.seed == seed
+        out[seed][n] = run
     return out
 
 
