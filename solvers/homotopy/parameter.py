@@ -51,7 +51,7 @@ def generic_instance() -> tuple[np.ndarray, np.ndarray]:
     m = rng.normal(size=(3, 3, 3)) + 1j * rng.normal(size=(3, 3, 3))
     hom, x0, _ = structured(m, rng)
     res = run_paths(hom, x0, CAREFUL)
-    x = res.x[res.code == 0]
+    x = res.x[res.code == PathCode.SUCCESS]
     d = np.abs(x[:, None] - x[None]).max(-1) + np.eye(len(x))
     if len(x) != 16 or d.min() < 1e-6:
         raise RuntimeError("the generic instance did not give 16 distinct solutions")

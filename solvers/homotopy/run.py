@@ -11,11 +11,8 @@ import numpy as np
 from .corrector import newton
 from .endgame import cauchy
 from .homotopy import Homotopy
-from .path_result import CODES, PathCode, PathResults
+from .path_result import PathCode, PathResults
 from .tracker import TrackOptions, TrackResult, track
-
-SUCCESS, SINGULAR, AT_INFINITY, FAILED = (PathCode.SUCCESS, PathCode.SINGULAR,
-                                         PathCode.AT_INFINITY, PathCode.FAILED)
 
 
 def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
@@ -27,7 +24,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     projective tracking; None for affine tracking (divergence: |x| > opts.max_norm)."""
     p = starts.shape[0]
     one = np.ones(p, complex)
-    code = np.full(p, int(FAILED))
+    code = np.full(p, int(PathCode.FAILED))
     reason: list[str | None] = [None] * p
     if endgame_radius > 0:
         a = track(hom, starts, 0 * one, (1 - endgame_radius) * one, opts)
@@ -39,7 +36,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     acc, rej = a.accepted.copy(), a.rejected.copy()
     for k in range(p):
         reason[k] = a.reason[k]
-    code[a.diverged] = AT_INFINITY
+    code[a.diverged] = PathCode.AT_INFINITY
     live = np.flatnonzero(a.ok & ~a.diverged)
     b = track(hom, a.x[live], (1 - endgame_radius) * one[live] if endgame_radius > 0
               else 0 * one[live], one[live], opts)
@@ -64,11 +61,11 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         _, h0 = to_affine(xend[live])
         near_inf = h0 < 1e-6
     direct &= ~near_inf
-    code[live[direct]] = SUCCESS
+    code[live[direct]] = PathCode.SUCCESS
     winding[live[direct]] = 1
     eg = live[~direct]
     if b.diverged.any():
-        code[live[b.diverged]] = AT_INFINITY
+        code[live[b.diverged]] = PathCode.AT_INFINITY
         eg = np.setdiff1d(eg, live[b.diverged])
     if endgame and eg.size:
         used_eg[eg] = True
@@ -96,29 +93,28 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         h0 = 1.0 / (1.0 + np.max(np.abs(xend), axis=1))
     for k in eg:
         if not np.all(np.isfinite(xend[k])):
-            code[k] = FAILED
+            code[k] = PathCode.FAILED
             continue
         if h0[k] < infinity_tol or (to_affine is None and 1 / h0[k] > opts.max_norm):
-            code[k] = AT_INFINITY
+            code[k] = PathCode.AT_INFINITY
         elif winding[k] == 0:
             # the endgame could not close its loops (winding above its limit, or tracking
             # failed on the circle): heading to infinity if the chart says so, else failed
             if h0[k] < infinity_guess:
-                code[k] = AT_INFINITY
+                code[k] = PathCode.AT_INFINITY
                 reason[k] = (f"endgame did not close; |X0|/|X| = {h0[k]:.1e} at the end, "
                              f"counted at infinity")
             else:
-                code[k] = FAILED
+                code[k] = PathCode.FAILED
         elif res[k] > 1e-6 * (1 + np.max(np.abs(xend[k]))):
             # the endgame's estimate does not satisfy the system: no solution here
-            code[k] = AT_INFINITY if h0[k] < infinity_guess else FAILED
+            code[k] = PathCode.AT_INFINITY if h0[k] < infinity_guess else PathCode.FAILED
             reason[k] = (reason[k] or "") + f"; endgame estimate has residual {res[k]:.1e}"
         elif winding[k] > 1 or condition[k] > cond_max:
-            code[k] = SINGULAR
+            code[k] = PathCode.SINGULAR
         else:
-            code[k] = SUCCESS
+            code[k] = PathCode.SUCCESS
     for k in range(p):
-        if code[k] == FAILED and not reason[k]:
+        if code[k] == PathCode.FAILED and not reason[k]:
             reason[k] = "did not reach t = 1"
-    assert len(CODES) == 4
     return PathResults(xa, code, reason, acc, rej, accuracy, res, condition, winding, used_eg)
