@@ -10,7 +10,7 @@ over re-runs). While the pool plus the paths at infinity fall short of the 16 pa
 that gave nothing new are re-tracked: careful steps straight to t = 1 (no endgame loop that could
 circle a nearby branch point and return a midpoint), then careful with the endgame, then the
 whole homotopy again in another chart (turns of the limb bases) with another gamma. Easy inputs
-finish after the first run and pay only the judging (about 0.3 ms).
+finish after the first run and pay only the judging (about 0.45 ms).
 """
 
 from __future__ import annotations

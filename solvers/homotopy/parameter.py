@@ -30,8 +30,6 @@ from .tracker import TrackOptions
 GENERIC_SEED = 20261212
 #: |t_i| beyond this: change the turned bases so that the solution is well inside the chart.
 RECHART = 30.0
-#: A solve's chart is redone when a solution has |t_i| beyond this (φ_i within 2e-3 rad of π).
-CHART_MAX = 1e3
 FAST = TrackOptions(step_target=1e-3, step_max_error=1e-2, h_max=1.0, h_init=0.1,
                     max_norm=1e8)
 CAREFUL = TrackOptions(step_target=1e-6, step_max_error=1e-4, h_max=0.1, h_init=0.01,
