@@ -14,7 +14,6 @@ import pytest
 import sympy as sp
 
 from rrs3bench.case import load_case
-from rrs3bench.finalize import DISTINCT_TOL
 from rrs3bench.geometry import inverse_kinematics
 from rrs3bench.isolate import Job, run_batch
 from rrs3bench.problem import build_system
@@ -24,8 +23,6 @@ FOLDS = ("fold-p12", "fold-m12", "fold-p3e11", "fold-m3e11", "fold-p9", "fold-m1
 NAMES = ("nr-short", "l2tiny", "qhalfpi", "parallel", "nearpar3") + FOLDS
 SEEDS = range(1, 11)
 PATHS = 16
-#: Distance (in units of scale) of the fold pairs that the core's finalize may still merge.
-PAIR_GAP = {"fold-p12": 5.2e-7, "fold-m12": 5.2e-7}
 
 
 @pytest.fixture(scope="module")
@@ -58,10 +55,9 @@ def _problems(case, run) -> list[str]:
     if run.info["roots"] != want or run.info["real_roots"] != real:
         bad.append(f"{run.info['roots']} roots ({run.info['real_roots']} real), "
                    f"want {want} ({real})")
-    merged = int(PAIR_GAP.get(case.name, 1.0) <= DISTINCT_TOL)
-    if run.duplicates > merged or len(run.solutions) + run.duplicates != want:
+    if run.duplicates or len(run.solutions) != want:     # the core keeps certified pairs apart
         bad.append(f"{len(run.solutions)} solutions, {run.duplicates} duplicates")
-    if not run.duplicates and len(run.real) != real:
+    if len(run.real) != real:
         bad.append(f"{len(run.real)} real solutions, want {real}")
     for s in run.solutions:
         size = 1.0 + np.max(np.abs(s.w)) / case.scale
