@@ -198,8 +198,8 @@ def newton(isys: IntervalSystem, x0: np.ndarray | list, prec: int, real: bool = 
         prev = math.inf
         for _ in range(MAX_NEWTON):
             fx = isys.value(x, prec)
-            try:
-                dx = isys.jacobian(x, prec).solve(fx)
+            try:    # an approximate solve: Newton needs the midpoint, not enclosures
+                dx = isys.jacobian(x, prec).solve(fx, algorithm="approx")
             except ZeroDivisionError:
                 jm = isys.fjacobian(_to_complex(x))
                 try:
@@ -233,14 +233,16 @@ def krawczyk(isys: IntervalSystem, centre: list, r: float, prec: int) -> tuple[b
     try:
         n = isys.n
         box = [acb(arb(c.real.mid(), r), arb(c.imag.mid(), r)) for c in centre]
-        try:
-            y = isys.jacobian(centre, prec).inv()
+        eye = acb_mat([[acb(1) if i == j else acb(0) for j in range(n)] for i in range(n)])
+        try:    # Y: any approximate inverse (the test uses it as an exact matrix)
+            y = isys.jacobian(centre, prec).solve(eye, algorithm="approx")
         except ZeroDivisionError:
             return False, box
         y = acb_mat([[y[i, j].mid() for j in range(n)] for i in range(n)])
+        if not all(y[i, j].is_finite() for i in range(n) for j in range(n)):
+            return False, box
         fc = isys.value(centre, prec)
         jx = isys.jacobian(box, prec)
-        eye = acb_mat([[acb(1) if i == j else acb(0) for j in range(n)] for i in range(n)])
         dx = acb_mat([[box[i] - centre[i]] for i in range(n)])
         c = acb_mat([[v] for v in centre])
         k = c - y * fc + (eye - y * jx) * dx

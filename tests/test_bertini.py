@@ -14,6 +14,7 @@ import sympy as sp
 
 from conftest import same_solution_set
 from rrs3bench.case import case_from_data, load_case
+from rrs3bench.conditioning import Frame
 from rrs3bench.formats import bertini_input_section, to_bertini
 from rrs3bench.problem import PolynomialSystem, build_system
 from rrs3bench.result import validate
@@ -220,7 +221,9 @@ def test_multiprecision_endpoints_are_read_at_full_precision():
 
 def test_large_length_scale_is_solved_after_rescaling():
     """T3's geometry (lengths 45-85) at generic inputs: unscaled, Bertini 2.0.0 stops with
-    'number of input variables (0)'; the backend's default rescaling to unit size solves it."""
+    'number of input variables (0)'. The core now hands every solver the case in its
+    normalised frame (lengths divided by 64 here), so even the backend's own rescaling switched
+    off solves it; with it on, the backend divides by the local scale."""
     t3 = load_case("t3")
     data = dict(t3.data, name="t3-generic", inputs={"q_rad": [2.8889123984477143, 2.8, 2.9]})
     case = case_from_data(data, "<t3 generic>")
@@ -230,8 +233,10 @@ def test_large_length_scale_is_solved_after_rescaling():
     scaled, raw, ref = rf.runs
     assert ref.status == "ok" and len(ref.solutions) == 16
     assert scaled.status == "ok", scaled.message
-    assert scaled.info["rescaled_by"] == case.scale
+    assert scaled.info["rescaled_by"] == Frame.of(case).local_case.scale
     ok, why = same_solution_set(_points(scaled), _points(ref), 1e-8 * case.scale)
     assert ok, why
-    # unscaled: the upstream failure, as a run with its message, not a crash
-    assert raw.status == "error" and "number of input variables" in raw.message
+    # the backend's rescaling off: the core's frame alone avoids the upstream failure
+    assert raw.status == "ok", raw.message
+    ok, why = same_solution_set(_points(raw), _points(ref), 1e-8 * case.scale)
+    assert ok, why
