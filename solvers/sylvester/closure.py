@@ -19,18 +19,21 @@ EQUATION_NAMES = ("limb-plane equation 1", "limb-plane equation 2", "limb-plane 
 
 def closure_residuals(mech, w: np.ndarray, elbows: np.ndarray | None = None,
                       scale: float | None = None) -> np.ndarray:
-    """|f_k(w)| / scale² for the nine equations at points w (n, 9): shape (n, 9). `elbows`:
+    """|f_k(w)| / scale^deg f_k for the nine equations at points w (n, 9): shape (n, 9) (the
+    limb-plane equations are linear, the others quadratic). `elbows`:
     B_i if already computed (as rrs3bench.geometry.elbow_points does)."""
     c = np.asarray(w, dtype=complex).reshape(-1, 3, 3)
     b = elbow_points(mech) if elbows is None else elbows
     out = np.empty((c.shape[0], 9), dtype=complex)
-    out[:, 0:3] = np.einsum("nik,ik->ni", c - mech.base_points, mech.joint_axes)
+    sc = mech.scale if scale is None else scale
+    # the limb-plane equations are linear: divided by scale, so that /scale² below leaves /scale
+    out[:, 0:3] = np.einsum("nik,ik->ni", c - mech.base_points, mech.joint_axes) * sc
     d = c - b
     out[:, 3:6] = np.sum(d * d, axis=2) - mech.upper_links ** 2
     for k, (i, j) in enumerate(PAIRS):
         e = c[:, i] - c[:, j]
         out[:, 6 + k] = np.sum(e * e, axis=1) - mech.platform_sides[k] ** 2
-    return np.abs(out) / (mech.scale if scale is None else scale) ** 2
+    return np.abs(out) / sc ** 2
 
 
 def worst_failure(res: np.ndarray) -> str | None:
@@ -39,3 +42,15 @@ def worst_failure(res: np.ndarray) -> str | None:
     if np.isfinite(res[k]) and res[k] <= CLOSURE_TOL:
         return None
     return f"fails {EQUATION_NAMES[k]} by {res[k]:.2g}"
+
+
+def size_relative_failures(mech, w: np.ndarray, scale: float) -> list[str | None]:
+    """worst_failure of each point (n, 9), its residuals divided by max(1, |w|/scale)² as well:
+    a genuine solution of size 1e4·scale cannot satisfy |C|²-sized equations to better than
+    1e8·eps·scale² in double precision."""
+    if len(w) == 0:
+        return []
+    w = np.asarray(w, dtype=complex).reshape(-1, 9)
+    res = closure_residuals(mech, w, scale=scale)
+    size = np.maximum(1.0, np.max(np.abs(w), axis=1) / scale)
+    return [worst_failure(r) for r in res / size[:, None] ** 2]

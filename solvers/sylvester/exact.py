@@ -1,5 +1,8 @@
 """The exact path: rational data, shifted half-angle equations, Sylvester eliminations to P,
-certified roots, back-substitution, the nine-equation check. Returns a SolveOutput."""
+certified roots, back-substitution in ball arithmetic (balls.py: every distinct root of P gives
+its own solutions, no clustering), the nine-equation check, and an account of every root:
+solutions with multiplicities, points at infinity, anything not recovered, and whether the
+certified real solutions match the Sturm count. Returns a SolveOutput."""
 
 from __future__ import annotations
 
@@ -8,16 +11,21 @@ from typing import Any
 
 import numpy as np
 
+from rrs3bench.finalize import REAL_TOL
 from rrs3bench.solver import RawSolution, SolveOutput
 
-from .backsub import back_substitute, check_closure
+from .balls import RootOutcome, lift_all
+from .closure import size_relative_failures
 from .halfangle import draw_shifts, half_angle_system
 from .polish import Circles
 from .resultant import NAMES, eliminate
-from .roots import clusters, isolate
+from .roots import isolate
 
 FULL_DEGREE = 16
 MAX_DRAWS = 5
+#: A solution over a multiple root of P whose Jacobian (in the angles) has κ above this is
+#: singular: it carries the root's remaining multiplicity.
+SINGULAR_COND = 1e10
 
 
 def circles_of(h, scale: float) -> Circles:
@@ -57,19 +65,12 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
     if rep.real_distinct != rep.sturm:
         raise ArithmeticError(f"certified isolation found {rep.real_distinct} distinct real "
                               f"roots of P but the Sturm count is {rep.sturm}")
-    groups = clusters(rep.roots)
     circ = circles_of(h, case.scale)
-    bs = back_substitute(h.float_coeffs(), h.alpha, var, groups, circ)
-    kept, failed = check_closure(mech, bs.solutions)
+    outcomes, lift_notes = lift_all(rep.factors, h, var, case.scale, rep.prec)
+    notes.extend(lift_notes)
+    raw, removed, tally = account(mech, circ, h.alpha, outcomes, case.scale)
     t3 = time.perf_counter()
-    total = sum(s.multiplicity for s in kept)
-    if total < deg:
-        notes.append(f"{total} solutions (with multiplicity) for deg P = {deg}")
-    raw = [RawSolution(s.w, s.multiplicity,
-                       {"t": [[float(np.tan((th - al) / 2).real), float(np.tan((th - al) / 2).imag)]
-                              for th, al in zip(s.theta, h.alpha, strict=True)],
-                        "polish": s.precision})
-           for s in kept]
+    notes.extend(tally_notes(tally, deg, rep.sturm))
     info = {
         "method": "exact", "backend": backend, "variable": NAMES[var],
         "eliminated": [NAMES[(var + 2) % 3], NAMES[(var + 1) % 3]],
@@ -80,10 +81,101 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
         "sturm_method": rep.sturm_method,
         "squarefree_factors": [list(x) for x in rep.squarefree],
         "root_multiplicities": sorted((r.multiplicity for r in rep.roots), reverse=True),
-        "clusters": [len(g) for g in groups if len(g) > 1],
-        "candidates": bs.candidates, "pairs_failing_third_equation": bs.pairs_failing,
-        "mp_polished": bs.mp_polished,
+        "min_root_gap": _min_gap([r.value for r in rep.roots]),
+        "certified_real": tally["certified_real"], "at_infinity": tally["at_infinity"],
+        "not_recovered": tally["not_recovered"],
+        "max_bits": max((s.prec for o in outcomes for s in o.solutions), default=rep.prec),
         "time_elimination_s": t1 - t0, "time_isolation_s": t2 - t1, "time_backsub_s": t3 - t2,
     }
-    return SolveOutput(raw, None, seed=int(seed), info=info, removed=bs.removed + failed,
+    return SolveOutput(raw, None, seed=int(seed), info=info, removed=removed,
                        message="; ".join(notes) or None)
+
+
+def _min_gap(values: list[complex]) -> float | None:
+    """The smallest relative distance |r − s| / (1 + |r|) between two distinct roots of P."""
+    v = np.asarray(values, dtype=complex)
+    if v.shape[0] < 2:
+        return None
+    d = np.abs(v[:, None] - v[None, :]) / (1 + np.abs(v[:, None]))
+    np.fill_diagonal(d, np.inf)
+    return float(np.min(d))
+
+
+def _condition(circ: Circles, alpha: np.ndarray, t: np.ndarray) -> float:
+    """κ of the side equations' Jacobian in the angles at t (double precision)."""
+    theta = alpha + 2 * np.arctan(np.asarray(t, dtype=complex))
+    with np.errstate(all="ignore"):
+        _, jac = circ.residual_jacobian(theta[None, :])
+        try:
+            return float(np.linalg.cond(jac[0]))
+        except np.linalg.LinAlgError:
+            return float("inf")
+
+
+def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome], scale: float
+            ) -> tuple[list[RawSolution], list[dict], dict]:
+    """Solutions with multiplicities, removed entries with reasons, and the tally of every
+    root's multiplicity: found, at infinity, not recovered, certified real."""
+    raw: list[RawSolution] = []
+    removed: list[dict] = []
+    tally = {"found": 0, "at_infinity": 0, "not_recovered": 0, "certified_real": 0,
+             "below_real_tol": 0, "closure_failed": 0}
+    for o in outcomes:
+        sols = list(o.solutions)
+        ts = [np.array([complex(x.mid()) for x in s.t]) for s in sols]
+        why = size_relative_failures(mech, np.array([s.w for s in sols]), scale) if sols else []
+        keep = [k for k, y in enumerate(why) if y is None]
+        for k, y in enumerate(why):
+            if y is not None:
+                removed.append({"w9": [float(sols[k].w[8].real), float(sols[k].w[8].imag)],
+                                "reason": y})
+                tally["closure_failed"] += 1
+        mults = [1] * len(keep)
+        rest = o.multiplicity - len(sols) - o.at_infinity
+        if rest > 0 and keep:
+            conds = [_condition(circ, alpha, ts[k]) for k in keep]
+            worst = int(np.argmax(conds))
+            if not conds[worst] <= SINGULAR_COND:
+                mults[worst] += rest
+                rest = 0
+        for m, k in zip(mults, keep, strict=True):
+            s = sols[k]
+            raw.append(RawSolution(s.w, m, {
+                "t": [[float(x.real), float(x.imag)] for x in ts[k]],
+                "polish": f"none: arb balls at {s.prec} bits", "certified_real": s.real,
+                "root": [o.value.real, o.value.imag]}))
+            tally["found"] += m
+            tally["certified_real"] += int(s.real)
+            if not s.real and not o.real and np.max(np.abs(s.w.imag)) <= REAL_TOL * scale:
+                tally["below_real_tol"] += 1
+        tally["at_infinity"] += o.at_infinity
+        tally["not_recovered"] += max(rest, 0)
+        if o.at_infinity or rest > 0:
+            removed.append({"root": [o.value.real, o.value.imag],
+                            "multiplicity": o.multiplicity, "found": len(keep),
+                            "at_infinity": o.at_infinity, "reason": o.reason})
+    return raw, removed, tally
+
+
+def tally_notes(tally: dict, deg: int, sturm: int) -> list[str]:
+    """Sentences for the run's message: fewer solutions than deg P promises, and why; real
+    solutions that do not match the Sturm count, and why."""
+    notes = []
+    if tally["found"] < deg:
+        parts = []
+        if tally["at_infinity"]:
+            parts.append(f"{tally['at_infinity']} at infinity")
+        if tally["not_recovered"]:
+            parts.append(f"{tally['not_recovered']} not recovered (see removed)")
+        if tally["closure_failed"]:
+            parts.append(f"{tally['closure_failed']} failed the closure equations")
+        notes.append(f"{tally['found']} finite solutions (with multiplicity) of deg P = {deg}"
+                     + (": " + ", ".join(parts) if parts else ""))
+    if tally["certified_real"] != sturm:
+        notes.append(f"{tally['certified_real']} certified real solutions for a Sturm count of "
+                     f"{sturm} (a real root of P that is multiple, at infinity or not recovered "
+                     f"has no certified real solution)")
+    if tally["below_real_tol"]:
+        notes.append(f"{tally['below_real_tol']} certified non-real solution(s) have |Im w| "
+                     f"below {REAL_TOL:g}·scale (the real-tolerance would call them real)")
+    return notes

@@ -3,9 +3,12 @@ points on the unit circle (the 4×4 resultant of two quadratics in closed form, 
 Sylvester determinant, batched) and interpolated by an FFT; its roots from the companion matrix;
 back-substitution by the quadratic formula; Newton polish in the angles; the nine-equation check.
 
-Where this cannot vouch for its answer — roots of P clustered, a root with two pairs (t_b, t_c)
-that satisfy the third equation (T3), a Newton failure, two roots giving one solution, a closure
-equation failing — it returns the reason and the solver falls back to the exact path.
+Where this cannot vouch for its answer — two roots of P closer than their conditioning allows
+to tell apart (near a fold a close real pair and a near-real complex pair look the same in
+double precision: the real count would be a guess), a root with two pairs (t_b, t_c) that
+satisfy the third equation (T3), a Newton failure, an ill-conditioned solution, two roots giving
+one solution, a closure equation failing, any exception — it returns the reason and the solver
+falls back to the exact path.
 """
 
 from __future__ import annotations
@@ -24,6 +27,14 @@ N_POINTS = 17
 #: Roots of P closer than this (relative) count as clustered: the exact path takes over.
 CLUSTER_TOL = 1e-6
 ACCEPT_TOL = 1e-10
+#: Relative error assumed for P's interpolated coefficients (round-off of the determinants and
+#: the FFT, relative to Σ|c_k||t|^k), for the roots' conditioning estimate.
+COEFF_ETA = 1e-15
+#: Two roots must be this many times their estimated errors apart (fold cases: at most 1e3;
+#: 200 random geometries: 1.7e3 at the least, 2e4 at the 1% quantile): else fall back.
+SEPARATION = 1e5
+#: A polished solution whose Jacobian (in the angles) has κ above this is near a fold.
+MAX_COND = 1e8
 _T = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 _I = np.array([i for i, _ in PAIRS])
 _J = np.array([j for _, j in PAIRS])
@@ -115,8 +126,31 @@ def eliminant_coeffs(fc: np.ndarray, var: int, phase: float) -> np.ndarray:
     return (c * np.exp(-1j * phase * k)).real     # P has real coefficients
 
 
+def root_separation(coeffs: np.ndarray, roots: np.ndarray) -> float:
+    """min over pairs of |r_i − r_j| / (δ_i + δ_j), δ_i = COEFF_ETA Σ|c_k||r_i|^k / |P'(r_i)|
+    the first-order error of root i under coefficient errors of relative size COEFF_ETA."""
+    k = np.arange(coeffs.shape[0])
+    with np.errstate(all="ignore"):
+        size = np.sum(np.abs(coeffs)[None, :] * np.abs(roots)[:, None] ** k[None, :], axis=1)
+        slope = np.abs(np.polyval(np.polyder(coeffs[::-1]), roots))
+        err = COEFF_ETA * size / slope
+        d = np.abs(roots[:, None] - roots[None, :]) / (err[:, None] + err[None, :])
+    np.fill_diagonal(d, np.inf)
+    out = float(np.min(d))
+    return out if np.isfinite(out) or out == np.inf else 0.0
+
+
 def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, str | None]:
-    """(output, None) when the fast path vouches for its answer, else (None, why not)."""
+    """(output, None) when the fast path vouches for its answer, else (None, why not). Never
+    raises: an exception is a reason to fall back."""
+    try:
+        with np.errstate(all="ignore"):
+            return _solve_fast(case, var, seed)
+    except Exception as exc:  # noqa: BLE001 - any failure means "cannot vouch"
+        return None, f"{type(exc).__name__}: {exc}"
+
+
+def _solve_fast(case, var: int, seed: int) -> tuple[SolveOutput | None, str | None]:
     rng = np.random.default_rng(seed)
     shifts_q = draw_shifts(rng)
     shifts = np.array([float(s) for s in shifts_q])
@@ -131,6 +165,11 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     np.fill_diagonal(dist, np.inf)
     if np.min(dist) < CLUSTER_TOL:
         return None, f"roots of P cluster (relative distance {np.min(dist):.1g})"
+    sep = root_separation(coeffs, roots)
+    if not sep >= SEPARATION:
+        return None, (f"two roots of P are only {sep:.2g} times their estimated errors apart "
+                      f"(double precision cannot tell a close real pair from a near-real "
+                      f"complex pair, as near a fold)")
     a, b, c = elimination_order(var)
     m_ab, m_bc, m_ca = side_matrix(fc, a, b), side_matrix(fc, b, c), side_matrix(fc, c, a)
     ta = roots
@@ -157,10 +196,11 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
     pick = np.arange(nroot) * 4 + best
     t = np.empty((nroot, 3), dtype=complex)
     t[:, a], t[:, b], t[:, c] = ta, tb4[pick], tc4[pick]
-    theta, res, _ = newton(circ, alpha + 2 * np.arctan(t), iterations=6, tol=1e-9,
-                           condition=False)
+    theta, res, cond = newton(circ, alpha + 2 * np.arctan(t), iterations=6, tol=1e-9)
     if not np.all(res <= ACCEPT_TOL):
         return None, f"Newton did not converge on every root (worst residual {np.max(res):.1g})"
+    if not np.max(cond) <= MAX_COND:
+        return None, f"an ill-conditioned solution (κ = {np.max(cond):.2g}, near a fold)"
     w = to_w(circ, theta)
     dw = np.max(np.abs(w[:, None, :] - w[None, :, :]), axis=2)
     np.fill_diagonal(dw, np.inf)
@@ -174,7 +214,8 @@ def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, s
             "eliminated": [NAMES[c], NAMES[b]], "shifts": [str(s) for s in shifts_q],
             "degree": int(len(coeffs) - 1),
             "coefficients_float": [float(x) for x in coeffs],
-            "min_root_distance": float(np.min(dist))}
+            "min_root_distance": float(np.min(dist)), "root_separation": sep,
+            "max_condition": float(np.max(cond))}
     return SolveOutput(raw, None, seed=int(seed), info=info), None
 
 

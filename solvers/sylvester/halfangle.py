@@ -70,6 +70,9 @@ class HalfAngleSystem:
     f: np.ndarray              # (3, 3) f_i
     upper: np.ndarray          # (3,) l2_i
     sides: np.ndarray          # (3,) s12, s23, s31
+    exact_elbows: tuple = ()   # B_i as exact rationals (fmpq triples)
+    exact_a: tuple = ()        # a_i = l2_i (cos α_i e_i + sin α_i f_i), exact
+    exact_b: tuple = ()        # b_i = l2_i (−sin α_i e_i + cos α_i f_i), exact
 
     def float_coeffs(self) -> np.ndarray:
         """(3, 3, 3) float coefficients, each equation scaled to a largest entry of 1."""
@@ -157,7 +160,8 @@ def half_angle_system(mech: Mechanism, shifts: tuple[Fraction, Fraction, Fractio
     alpha = np.array([2.0 * math.atan(float(x)) for x in shifts])
     return HalfAngleSystem(tuple(coeffs), tuple(shifts), alpha, elbows, e_f, f_f,
                            np.asarray(mech.upper_links, dtype=float),
-                           np.asarray(mech.platform_sides, dtype=float))
+                           np.asarray(mech.platform_sides, dtype=float),
+                           tuple(b), tuple(a_vec), tuple(b_vec))
 
 
 def draw_shifts(rng: np.random.Generator) -> tuple[Fraction, Fraction, Fraction]:

@@ -5,7 +5,7 @@ real roots that the isolation must agree with.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass(frozen=True)
@@ -27,6 +27,8 @@ class RootReport:
     real_distinct: int                     # certified real roots, distinct
     sturm: int                             # Sturm count of distinct real roots
     sturm_method: str                      # how the Sturm sequence's signs were certified
+    factors: list = field(default_factory=list)   # (fmpz_poly factor, multiplicity, root balls)
+    prec: int = 53                         # bits the root balls were computed to
 
 
 def sturm_count(coeffs: list[int]) -> tuple[int, str]:
@@ -106,42 +108,36 @@ def _changes(signs: list[int]) -> int:
     return sum(1 for u, v in zip(s, s[1:], strict=False) if u != v)
 
 
-def isolate(coeffs: list[int]) -> RootReport:
-    """Square-free factorisation of P, then certified isolation of each factor's roots."""
+def isolate(coeffs: list[int], prec: int = 128) -> RootReport:
+    """Square-free factorisation of P, then certified isolation of each factor's roots (balls
+    accurate to at least `prec` bits)."""
     import flint
 
     p = flint.fmpz_poly(coeffs)
     _, factors = p.factor_squarefree()
     roots: list[Root] = []
-    for fac, mult in factors:
-        for ball, _m in fac.complex_roots():
-            re, im = ball.real, ball.imag
-            real = bool(im == 0)
-            rad = max(float(re.rad()), float(im.rad()))
-            roots.append(Root(complex(float(re.mid()), 0.0 if real else float(im.mid())),
-                              rad, real, int(mult)))
+    kept = []
+    old = flint.ctx.prec
+    flint.ctx.prec = prec
+    try:
+        for fac, mult in factors:
+            balls = [ball for ball, _m in fac.complex_roots()]
+            kept.append((fac, int(mult), balls))
+            for ball in balls:
+                re, im = ball.real, ball.imag
+                real = bool(im == 0)
+                rad = max(float(re.rad()), float(im.rad()))
+                roots.append(Root(complex(float(re.mid()), 0.0 if real else float(im.mid())),
+                                  rad, real, int(mult)))
+    finally:
+        flint.ctx.prec = old
     real_distinct = sum(1 for r in roots if r.real)
     sqf = flint.fmpz_poly([1])
     for fac, _m in factors:
         sqf *= fac
     sturm, how = sturm_count([int(c) for c in sqf.coeffs()])
     return RootReport(roots, p.degree(), [(f.degree(), int(m)) for f, m in factors],
-                      real_distinct, sturm, how)
-
-
-def clusters(roots: list[Root], tol: float = 1e-7) -> list[list[Root]]:
-    """Roots within tol·(1 + |t|) of each other, grouped (single linkage): a double-precision
-    back-substitution cannot tell them apart, so it recovers their solutions together."""
-    groups: list[list[Root]] = []
-    for r in roots:
-        hit = [g for g in groups if any(abs(r.value - x.value) <= tol * (1 + abs(x.value))
-                                        for x in g)]
-        merged = [r]
-        for g in hit:
-            merged.extend(g)
-            groups.remove(g)
-        groups.append(merged)
-    return groups
+                      real_distinct, sturm, how, kept, prec)
 
 
 def _sign(x) -> int:
