@@ -65,8 +65,9 @@ def test_t3_sixteen_real_distinct_with_the_generating_pose(shipped, shipped_runs
         gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2) + np.eye(16) * 1e9
         assert gaps.min() > 1e-3 * case.scale, f"{label}: two solutions coincide"
         assert np.min(np.max(np.abs(w - pose), axis=1)) < TOL * case.scale, label
-    # P has clusters of three roots: three solutions share C1 (degenerate for elimination).
-    assert 3 in shipped_runs["t3"].run("exact").info["clusters"]
+    # P's roots come in triples that differ only by the rounding of the data (three solutions
+    # share C1 up to it: degenerate for elimination); each root still gives its own solution.
+    assert shipped_runs["t3"].run("exact").info["min_root_gap"] < 1e-12
 
 
 def test_default_case_six_real(shipped, shipped_runs, phcpy_shipped):

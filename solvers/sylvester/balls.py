@@ -113,14 +113,15 @@ def lift_root(r, mult: int, sides, pts, var: int, scale: float, prec: int, index
                       "circle, not a finite solution")
         return out, None
     consistent = []
+    r2 = r * r
+    d = [m_ca[p][0] + m_ca[p][1] * r + m_ca[p][2] * r2 for p in range(3)]   # F_ca(·, r)
     for tb in _quadratic(_poly_in_second(m_ab, r)):
         if not _finite(tb):
             return None, "t_b ball not finite"
         for tc in _quadratic(_poly_in_second(m_bc, tb)):
             if not _finite(tc):
                 return None, "t_c ball not finite"
-            val = sum(m_ca[p][q] * tc ** p * r ** q for p in range(3) for q in range(3))
-            if val.contains(0):
+            if (d[0] + (d[1] + d[2] * tc) * tc).contains(0):
                 if not any(tb.overlaps(x[0]) and tc.overlaps(x[1]) for x in consistent):
                     consistent.append((tb, tc))
     if not consistent:

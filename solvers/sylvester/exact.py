@@ -82,6 +82,8 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
         "squarefree_factors": [list(x) for x in rep.squarefree],
         "root_multiplicities": sorted((r.multiplicity for r in rep.roots), reverse=True),
         "min_root_gap": _min_gap([r.value for r in rep.roots]),
+        "solutions_returned": len(raw),
+        "real_returned": sum(1 for r in raw if r.extra["certified_real"]),
         "certified_real": tally["certified_real"], "at_infinity": tally["at_infinity"],
         "not_recovered": tally["not_recovered"],
         "max_bits": max((s.prec for o in outcomes for s in o.solutions), default=rep.prec),
@@ -120,10 +122,12 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
     removed: list[dict] = []
     tally = {"found": 0, "at_infinity": 0, "not_recovered": 0, "certified_real": 0,
              "below_real_tol": 0, "closure_failed": 0}
+    every = [s.w for o in outcomes for s in o.solutions]
+    fails = iter(size_relative_failures(mech, np.array(every), scale) if every else [])
     for o in outcomes:
         sols = list(o.solutions)
         ts = [np.array([complex(x.mid()) for x in s.t]) for s in sols]
-        why = size_relative_failures(mech, np.array([s.w for s in sols]), scale) if sols else []
+        why = [next(fails) for _ in sols]
         keep = [k for k, y in enumerate(why) if y is None]
         for k, y in enumerate(why):
             if y is not None:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rrs3bench.finalize import REAL_TOL
 from rrs3bench.solver import RawSolution, SolveOutput
 
 from .backsub import PAIR_TOL, side_matrix
@@ -28,11 +29,15 @@ N_POINTS = 17
 CLUSTER_TOL = 1e-6
 ACCEPT_TOL = 1e-10
 #: Relative error assumed for P's interpolated coefficients (round-off of the determinants and
-#: the FFT, relative to Σ|c_k||t|^k), for the roots' conditioning estimate.
+#: the FFT, relative to Σ|c_k||t|^k), a floor under the measured error below.
 COEFF_ETA = 1e-15
-#: Two roots must be this many times their estimated errors apart (fold cases: at most 1e3;
-#: 200 random geometries: 1.7e3 at the least, 2e4 at the 1% quantile): else fall back.
-SEPARATION = 1e5
+#: Two roots must be this many times their estimated errors apart, else fall back. With the
+#: error measured by interpolating at a second set of points: the fold cases (seeds 1-10) are at
+#: most 5.6; of 200 random geometries about 2% fall below 100 (and fall back).
+SEPARATION = 100.0
+#: A complex solution with |Im w| between REAL_TOL and this (relative to the scale) is near a
+#: fold: its conjugate pair could be a close real pair.
+NEAR_REAL = 1e-6
 #: A polished solution whose Jacobian (in the angles) has κ above this is near a fold.
 MAX_COND = 1e8
 _T = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
@@ -126,18 +131,21 @@ def eliminant_coeffs(fc: np.ndarray, var: int, phase: float) -> np.ndarray:
     return (c * np.exp(-1j * phase * k)).real     # P has real coefficients
 
 
-def root_separation(coeffs: np.ndarray, roots: np.ndarray) -> float:
-    """min over pairs of |r_i − r_j| / (δ_i + δ_j), δ_i = COEFF_ETA Σ|c_k||r_i|^k / |P'(r_i)|
-    the first-order error of root i under coefficient errors of relative size COEFF_ETA."""
+def root_separation(coeffs: np.ndarray, other: np.ndarray, roots: np.ndarray) -> float:
+    """min over pairs of |r_i − r_j| / (δ_i + δ_j): δ_i = Σ δc_k |r_i|^k / |P'(r_i)|, the
+    first-order error of root i, with δc_k the larger of |c_k − c'_k| (c' interpolated at the
+    17 points rotated by half a step: a measure of the round-off actually made) and
+    COEFF_ETA |c_k|."""
     k = np.arange(coeffs.shape[0])
+    dc = np.maximum(np.abs(coeffs - other), COEFF_ETA * np.abs(coeffs))
     with np.errstate(all="ignore"):
-        size = np.sum(np.abs(coeffs)[None, :] * np.abs(roots)[:, None] ** k[None, :], axis=1)
+        size = np.sum(dc[None, :] * np.abs(roots)[:, None] ** k[None, :], axis=1)
         slope = np.abs(np.polyval(np.polyder(coeffs[::-1]), roots))
-        err = COEFF_ETA * size / slope
+        err = size / slope
         d = np.abs(roots[:, None] - roots[None, :]) / (err[:, None] + err[None, :])
     np.fill_diagonal(d, np.inf)
     out = float(np.min(d))
-    return out if np.isfinite(out) or out == np.inf else 0.0
+    return out if not np.isnan(out) else 0.0
 
 
 def solve_fast(system, case, var: int, seed: int) -> tuple[SolveOutput | None, str | None]:
@@ -165,7 +173,8 @@ def _solve_fast(case, var: int, seed: int) -> tuple[SolveOutput | None, str | No
     np.fill_diagonal(dist, np.inf)
     if np.min(dist) < CLUSTER_TOL:
         return None, f"roots of P cluster (relative distance {np.min(dist):.1g})"
-    sep = root_separation(coeffs, roots)
+    sep = root_separation(coeffs, eliminant_coeffs(fc, var, phase=0.5 + np.pi / N_POINTS),
+                          roots)
     if not sep >= SEPARATION:
         return None, (f"two roots of P are only {sep:.2g} times their estimated errors apart "
                       f"(double precision cannot tell a close real pair from a near-real "
@@ -202,6 +211,10 @@ def _solve_fast(case, var: int, seed: int) -> tuple[SolveOutput | None, str | No
     if not np.max(cond) <= MAX_COND:
         return None, f"an ill-conditioned solution (κ = {np.max(cond):.2g}, near a fold)"
     w = to_w(circ, theta)
+    im = np.max(np.abs(w.imag), axis=1) / circ.scale
+    if np.any((im > REAL_TOL) & (im < NEAR_REAL)):
+        return None, (f"a near-real complex solution (|Im w| = {np.min(im[im > REAL_TOL]):.1g}"
+                      f"·scale): real or not is not decided in double precision")
     dw = np.max(np.abs(w[:, None, :] - w[None, :, :]), axis=2)
     np.fill_diagonal(dw, np.inf)
     if np.min(dw) < 1e-6 * circ.scale:
@@ -214,6 +227,8 @@ def _solve_fast(case, var: int, seed: int) -> tuple[SolveOutput | None, str | No
             "eliminated": [NAMES[c], NAMES[b]], "shifts": [str(s) for s in shifts_q],
             "degree": int(len(coeffs) - 1),
             "coefficients_float": [float(x) for x in coeffs],
+            "solutions_returned": nroot,
+            "real_returned": int(np.sum(np.max(np.abs(w.imag), axis=1) <= REAL_TOL * case.scale)),
             "min_root_distance": float(np.min(dist)), "root_separation": sep,
             "max_condition": float(np.max(cond))}
     return SolveOutput(raw, None, seed=int(seed), info=info), None
