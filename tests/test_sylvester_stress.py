@@ -94,7 +94,7 @@ def test_counts_match_the_certified_truth(runs, cases):
     assert not bad, f"{len(bad)} bad runs: {bad[:6]}"
 
 
-def test_exact_path_certificates(runs):
+def test_exact_path_certificates(runs, cases):
     """The certified real solutions equal the Sturm count (and the truth); a case with fewer
     than deg P finite solutions says so, with points at infinity accounted for."""
     for name, seed in all_keys():
@@ -104,6 +104,17 @@ def test_exact_path_certificates(runs):
         assert run.info["certified_real"] == exp["real"], (name, seed, run.message)
         assert run.info["solutions_returned"] == exp["solutions"], (name, seed)
         assert sum(s.multiplicity for s in run.solutions) + run.duplicates == exp["solutions"]
+        # each point is the midpoint of balls enclosing the exact solution, far narrower than
+        # the gaps between solutions: pairwise disjoint enclosures, so all distinct; the
+        # certified real flag agrees with the core's tolerance
+        w = np.array([s.w for s in run.solutions])
+        rad = np.array([s.extra["enclosure_radius"] for s in run.solutions])
+        size = cases[name].scale + np.max(np.abs(w), axis=1)
+        assert np.all(rad < 1e-20 * size), (name, seed, rad.max())
+        gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2)
+        np.fill_diagonal(gaps, np.inf)
+        assert np.all(gaps > 1e6 * (rad[:, None] + rad[None, :])), (name, seed)
+        assert all(s.extra["certified_real"] == s.real for s in run.solutions), (name, seed)
         if exp["solutions"] < run.info["degree"]:
             assert f"of deg P = {run.info['degree']}" in run.message, (name, run.message)
             assert "at infinity" in run.message, (name, run.message)

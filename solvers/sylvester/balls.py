@@ -38,11 +38,13 @@ TIGHT = 2.0 ** -70
 
 @dataclass
 class Lifted:
-    """One solution over a root of P: t (three acb balls), w (nine complex doubles), whether it
-    is certified real, the bits used, the index of the root it came from."""
+    """One solution over a root of P: t (three acb balls), w (nine complex doubles: the balls'
+    midpoints), the largest radius of the coordinate balls (each encloses the exact solution of
+    the case's data), whether it is certified real, the bits used, the root's index."""
 
     t: list
     w: np.ndarray
+    radius: float
     real: bool
     prec: int
     root: int
@@ -146,7 +148,7 @@ def lift_root(r, mult: int, sides, pts, var: int, scale: float, prec: int, index
             return None, f"coordinate balls too wide ({rad:.1g})"
         real = real_root and mult == 1 and len(consistent) == 1
         w = mids.real.astype(complex) if real else mids
-        out.solutions.append(Lifted(t, w, real, prec, index))
+        out.solutions.append(Lifted(t, w, rad, real, prec, index))
     if out.at_infinity and out.reason is None:
         out.reason = (f"{out.at_infinity} solution(s) over this root lie at infinity (|w| > "
                       f"{INFINITY_SIZE:.0e}·scale, or 1 + t² = 0: the circle's point at "

@@ -147,6 +147,7 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
             raw.append(RawSolution(s.w, m, {
                 "t": [[float(x.real), float(x.imag)] for x in ts[k]],
                 "polish": f"none: arb balls at {s.prec} bits", "certified_real": s.real,
+                "enclosure_radius": s.radius,
                 "root": [o.value.real, o.value.imag]}))
             tally["found"] += m
             tally["certified_real"] += int(s.real)
