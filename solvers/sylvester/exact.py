@@ -137,11 +137,12 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
         mults = [1] * len(keep)
         rest = o.multiplicity - len(sols) - o.at_infinity
         if rest > 0 and keep:
+            # the singular solutions share what is left, the worst-conditioned first
             conds = [_condition(circ, alpha, ts[k]) for k in keep]
-            worst = int(np.argmax(conds))
-            if not conds[worst] <= SINGULAR_COND:
-                mults[worst] += rest
-                rest = 0
+            singular = [j for j in np.argsort(conds)[::-1] if not conds[j] <= SINGULAR_COND]
+            for n in range(rest if singular else 0):
+                mults[singular[n % len(singular)]] += 1
+            rest = 0 if singular else rest
         for m, k in zip(mults, keep, strict=True):
             s = sols[k]
             raw.append(RawSolution(s.w, m, {
