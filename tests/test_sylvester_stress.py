@@ -22,8 +22,10 @@ from rrs3bench.runner import SolverSpec, solve_cases
 STRESS = Path(__file__).resolve().parents[1] / "cases" / "stress"
 FOLDS = ("fold-p12", "fold-m12", "fold-p3e11", "fold-m3e11", "fold-p9", "fold-m1e10")
 NO_REAL = ("nr-short", "nr-big-short", "l2tiny", "flat3")
-OTHERS = ("sylvester-svd", "l1tiny", "qhalfpi", "parallel", "nearpar3", "pico", "s1e-5",
-          "s1e8")
+#: every other stress case with an [expected] block (sylvester-svd, l1tiny, qhalfpi, parallel,
+#: nearpar3, pico, s1e-5, s1e8, and any added later), at seed 1
+OTHERS = tuple(sorted(p.stem for p in STRESS.glob("*.toml")
+                      if p.stem not in FOLDS + NO_REAL and "[expected]" in p.read_text()))
 SEEDS = range(1, 11)
 LABELS = ("exact", "float")
 SPECS = [SolverSpec("exact", "sylvester", {"method": "exact"}),

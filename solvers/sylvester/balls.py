@@ -28,7 +28,7 @@ from .resultant import elimination_order, side_index
 
 START_PREC = 128
 MAX_PREC = 1024
-#: A solution farther than this from the origin (relative to the scale) is reported as at
+#: A solution farther than this from the base centroid (relative to the scale) is reported as at
 #: infinity: its position is decided by the last bits of the data (qhalfpi: t = ±i up to the
 #: rounding of π/2 puts six solutions at |w| ≈ 1e16·scale) and no double can hold it usefully.
 INFINITY_SIZE = 1e10
@@ -102,10 +102,11 @@ def _circle_point(t, base, av, bv) -> list:
 
 
 def lift_root(r, mult: int, sides, pts, var: int, scale: float, prec: int, index: int,
-              real_root: bool) -> tuple[RootOutcome | None, str | None]:
+              real_root: bool, centre: np.ndarray | None = None
+              ) -> tuple[RootOutcome | None, str | None]:
     """The solutions over root ball r of multiplicity `mult`, or (None, why) when the balls at
     `prec` bits cannot decide. `sides`: (M_ab, M_bc, M_ca) integer matrices; `pts`: exact
-    (B_i, a_i, b_i) per limb."""
+    (B_i, a_i, b_i) per limb; `centre`: where sizes are measured from (the base centroid)."""
     a, b, c = elimination_order(var)
     m_ab, m_bc, m_ca = sides
     out = RootOutcome(complex(r.mid()), mult, real_root)
@@ -139,12 +140,13 @@ def lift_root(r, mult: int, sides, pts, var: int, scale: float, prec: int, index
         pt = [_circle_point(t[i], *pts[i]) for i in range(3)]
         coords = [x for p in pt for x in p]
         mids = np.array([complex(x.mid()) for x in coords])
-        size = float(np.max(np.abs(mids)))
+        off = np.tile(centre, 3) if centre is not None else 0.0
+        size = float(np.max(np.abs(mids - off)))
         if not np.isfinite(size) or size > INFINITY_SIZE * scale:
             out.at_infinity += 1
             continue
         rad = max(float(x.rad()) for x in coords)
-        if not rad <= TIGHT * (size + scale):
+        if not rad <= TIGHT * float(np.max(np.abs(mids)) + scale):
             return None, f"coordinate balls too wide ({rad:.1g})"
         real = real_root and mult == 1 and len(consistent) == 1
         w = mids.real.astype(complex) if real else mids
@@ -164,8 +166,8 @@ def exact_points(h) -> list[tuple]:
     return [(h.exact_elbows[i], h.exact_a[i], h.exact_b[i]) for i in range(3)]
 
 
-def lift_all(factors, h, var: int, scale: float, start: int = START_PREC
-             ) -> tuple[list[RootOutcome], list[str]]:
+def lift_all(factors, h, var: int, scale: float, start: int = START_PREC,
+             centre: np.ndarray | None = None) -> tuple[list[RootOutcome], list[str]]:
     """Every distinct root of every square-free factor (fmpz_poly, multiplicity, root balls at
     `start` bits), lifted; the notes say which factors needed more bits and which roots stayed
     undecided."""
@@ -185,7 +187,7 @@ def lift_all(factors, h, var: int, scale: float, start: int = START_PREC
                 flint.ctx.prec = prec
                 balls = first if prec == start else [x for x, _ in fac.complex_roots()]
                 got = [lift_root(r, int(mult), sides, pts, var, scale, prec, index + k,
-                                 bool(r.imag == 0)) for k, r in enumerate(balls)]
+                                 bool(r.imag == 0), centre) for k, r in enumerate(balls)]
                 why = next((y for o, y in got if o is None), None)
                 if why is None or prec >= MAX_PREC:
                     break

@@ -44,13 +44,14 @@ def worst_failure(res: np.ndarray) -> str | None:
     return f"fails {EQUATION_NAMES[k]} by {res[k]:.2g}"
 
 
-def size_relative_failures(mech, w: np.ndarray, scale: float) -> list[str | None]:
-    """worst_failure of each point (n, 9), its residuals divided by max(1, |w|/scale)² as well:
-    a genuine solution of size 1e4·scale cannot satisfy |C|²-sized equations to better than
-    1e8·eps·scale² in double precision."""
+def size_relative_failures(mech, w: np.ndarray, scale: float, centre: np.ndarray
+                           ) -> list[str | None]:
+    """worst_failure of each point (n, 9), its residuals divided by max(1, |w − centre|/scale)²
+    as well: a genuine solution of size 1e4·scale cannot satisfy |C|²-sized equations to better
+    than 1e8·eps·scale² in double precision."""
     if len(w) == 0:
         return []
     w = np.asarray(w, dtype=complex).reshape(-1, 9)
     res = closure_residuals(mech, w, scale=scale)
-    size = np.maximum(1.0, np.max(np.abs(w), axis=1) / scale)
+    size = np.maximum(1.0, np.max(np.abs(w - np.tile(centre, 3)), axis=1) / scale)
     return [worst_failure(r) for r in res / size[:, None] ** 2]

@@ -66,9 +66,10 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
         raise ArithmeticError(f"certified isolation found {rep.real_distinct} distinct real "
                               f"roots of P but the Sturm count is {rep.sturm}")
     circ = circles_of(h, case.scale)
-    outcomes, lift_notes = lift_all(rep.factors, h, var, case.scale, rep.prec)
+    centre = np.mean(mech.base_points, axis=0)
+    outcomes, lift_notes = lift_all(rep.factors, h, var, case.scale, rep.prec, centre)
     notes.extend(lift_notes)
-    raw, removed, tally = account(mech, circ, h.alpha, outcomes, case.scale)
+    raw, removed, tally = account(mech, circ, h.alpha, outcomes, case.scale, centre)
     t3 = time.perf_counter()
     notes.extend(tally_notes(tally, deg, rep.sturm))
     info = {
@@ -114,8 +115,8 @@ def _condition(circ: Circles, alpha: np.ndarray, t: np.ndarray) -> float:
             return float("inf")
 
 
-def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome], scale: float
-            ) -> tuple[list[RawSolution], list[dict], dict]:
+def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome], scale: float,
+            centre: np.ndarray) -> tuple[list[RawSolution], list[dict], dict]:
     """Solutions with multiplicities, removed entries with reasons, and the tally of every
     root's multiplicity: found, at infinity, not recovered, certified real."""
     raw: list[RawSolution] = []
@@ -123,7 +124,7 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
     tally = {"found": 0, "at_infinity": 0, "not_recovered": 0, "certified_real": 0,
              "below_real_tol": 0, "closure_failed": 0}
     every = [s.w for o in outcomes for s in o.solutions]
-    fails = iter(size_relative_failures(mech, np.array(every), scale) if every else [])
+    fails = iter(size_relative_failures(mech, np.array(every), scale, centre) if every else [])
     for o in outcomes:
         sols = list(o.solutions)
         ts = [np.array([complex(x.mid()) for x in s.t]) for s in sols]
