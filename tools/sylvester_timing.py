@@ -3,7 +3,10 @@ core's SymPy set-up) of the sylvester backend per FKP, exact and float paths, on
 geometries batched through one worker each; and whether both give the same solution sets.
 
     .venv/bin/python tools/sylvester_timing.py [N] [SEED]     (defaults: 50 cases, seed 2026)
+    .venv/bin/python tools/sylvester_timing.py --cpu [N] [SEED]
 
+With --cpu: in this process, the CPU time (time.process_time) of the backend's solve alone, less
+sensitive to other jobs on a shared machine than the wall-clock time_s of a worker.
 A stop-gap until `rrs3bench bench` exists.
 """
 
@@ -30,10 +33,32 @@ def same(a, b, tol: float) -> bool:
     return True
 
 
+def cpu_times(cases) -> None:
+    """Median and p90 CPU time of SylvesterSolver.solve per case, exact and float."""
+    import time
+
+    from solvers.sylvester import SylvesterSolver
+
+    solver = SylvesterSolver()
+    for method in ("exact", "float"):
+        ts = []
+        for case in cases:
+            t = time.process_time()
+            solver.solve(None, case, {"method": method}, 1)
+            ts.append(time.process_time() - t)
+        ts.sort()
+        print(f"{method}: median CPU {statistics.median(ts) * 1e3:.2f} ms, "
+              f"p90 {ts[int(0.9 * (len(ts) - 1))] * 1e3:.2f} ms over {len(ts)} cases")
+
+
 def main() -> None:
-    n = int(sys.argv[1]) if len(sys.argv) > 1 else 50
-    seed = int(sys.argv[2]) if len(sys.argv) > 2 else 2026
+    args = [a for a in sys.argv[1:] if a != "--cpu"]
+    n = int(args[0]) if args else 50
+    seed = int(args[1]) if len(args) > 1 else 2026
     cases = random_cases(n, seed=seed)
+    if "--cpu" in sys.argv:
+        cpu_times(cases)
+        return
     specs = [SolverSpec("exact", "sylvester", {"method": "exact"}),
              SolverSpec("float", "sylvester", {"method": "float"})]
     res = solve_cases(cases, specs, seed=1)

@@ -33,7 +33,7 @@ ACCEPT_TOL = 1e-10
 COEFF_ETA = 1e-15
 #: Two roots must be this many times their estimated errors apart, else fall back. With the
 #: error measured by interpolating at a second set of points: the fold cases (seeds 1-10) are at
-#: most 5.6; of 200 random geometries about 2% fall below 100 (and fall back).
+#: most 10; 3 of 200 random geometries fall below 100 (and fall back).
 SEPARATION = 100.0
 #: A complex solution with |Im w| between REAL_TOL and this (relative to the scale) is near a
 #: fold: its conjugate pair could be a close real pair.
