@@ -1,12 +1,13 @@
 """`sylvester`: the 3-RRS FKP by Sylvester dialytic elimination to one univariate polynomial of
 degree 16, exactly (python-flint, or SymPy as the reference), with certified root isolation,
-a Sturm count, back-substitution with Newton polish and a check of all nine closure equations;
-and a floating-point fast path (fast.py) that falls back to the exact one where roots cluster.
+a Sturm count, back-substitution in ball arithmetic and a check of all nine closure equations;
+and a floating-point fast path (fast.py) that falls back to the exact one where it cannot vouch.
 
 Modules: halfangle (exact platform equations), resultant (eliminations), roots (isolation,
-Sturm), backsub (recovering t_b, t_c), polish (Newton in the angles), closure (the nine closure
-equations in numpy), exact (the exact pipeline), fast (the float pipeline). The case's SymPy
-system is not used: the backend works from the mechanism's numbers.
+Sturm), balls (the exact back-substitution in arb ball arithmetic), backsub (the side matrices
+in float), polish (Newton in the angles, float path), closure (the nine closure equations in
+numpy), exact (the exact pipeline and its account of every root), fast (the float pipeline).
+The case's SymPy system is not used: the backend works from the mechanism's numbers.
 """
 
 from __future__ import annotations
