@@ -75,18 +75,13 @@ def test_counts_match_the_certified_truth(runs, cases):
             mine = (run.info["solutions_returned"], run.info["real_returned"])
             if mine != truth:
                 bad.append(f"{what}: the backend returned {mine} for {truth}")
-            # The core's duplicate rule (finalize.DISTINCT_TOL·scale, issue 9's core part) may
-            # merge the fold pair 5.2e-7·scale apart; what it merged is counted in duplicates.
-            if len(run.solutions) + run.duplicates != truth[0]:
+            # the core keeps a certified pair apart (finalize's certified duplicate rule)
+            if run.duplicates or len(run.solutions) != truth[0]:
                 bad.append(f"{what}: {len(run.solutions)} + {run.duplicates} duplicates")
-            if run.duplicates == 0 and len(run.real) != truth[1]:
+            if len(run.real) != truth[1]:
                 bad.append(f"{what}: {len(run.real)} real for {truth[1]}")
-            if run.duplicates and name not in ("fold-p12", "fold-m12"):
-                bad.append(f"{what}: {run.duplicates} duplicates")
             res = max(s.residual for s in run.solutions)
-            # pico: the core divides the linear limb-plane equations by scale², so 1e-28 m
-            # shows as 1e-4 (the core's normalisation, issue 9, fixes that): not checked here.
-            if not res < 1e-9 and name != "pico":
+            if not res < 1e-9:
                 bad.append(f"{what}: residual {res:.1g}")
             w = np.array([s.w for s in run.solutions])
             gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2)
