@@ -8,8 +8,9 @@ CASE   ?= default
 setup:
 	@VENV=$(VENV) bash tools/setup.sh
 
+# Two workers (the machines have 2 cores); tests sharing the 200 phcpy solves stay in one.
 test: setup
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadgroup
 
 report: setup
 	$(PY) -m rrs3bench report $(CASE) -o reports/$(CASE).md

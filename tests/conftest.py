@@ -51,3 +51,11 @@ def same_solution_set(a: list[np.ndarray], b: list[np.ndarray], tol: float) -> t
             return False, f"no match for {x} (nearest {min(d) if d else None})"
         left.pop(int(np.argmin(d)))
     return True, ""
+
+
+def pytest_collection_modifyitems(config, items) -> None:
+    """Under pytest-xdist (`--dist loadgroup`), every test that needs the 200 phcpy solves runs
+    in one worker, so that the session fixture is computed once, not once per worker."""
+    for item in items:
+        if "phcpy_random" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.xdist_group("phcpy_random"))
