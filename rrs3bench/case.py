@@ -128,18 +128,33 @@ def _short(p: Path) -> Path:
 
 
 def load_case(arg: str | Path) -> Case:
-    """Read a TOML case file (a path or a shipped name) and validate it."""
+    """Read a case file (a path or a shipped name) and validate it: TOML, or a PHCpack file
+    (any other file whose first non-blank line is one or two integers; rrs3bench.phcfile)."""
     path = resolve_case_path(arg)
     try:
         raw = path.read_bytes()
     except OSError as exc:
         raise InputError(str(path), None, f"cannot read file: {exc.strerror or exc}") from None
+    from .phcfile import looks_like_phc
+    if looks_like_phc(path):
+        return load_phc_case(path, raw)
     try:
         data = tomllib.loads(raw.decode("utf-8"))
     except UnicodeDecodeError:
         raise InputError(str(path), None, "not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(path), None, f"not valid TOML: {exc}") from None
+    return case_from_data(data, file=str(path), sha256=hashlib.sha256(raw).hexdigest())
+
+
+def load_phc_case(path: Path, raw: bytes | None = None) -> Case:
+    """A PHCpack file as a case named after the file (rrs3bench.phccase)."""
+    from .phccase import case_data
+    from .phcfile import read_phc
+
+    raw = path.read_bytes() if raw is None else raw
+    pf = read_phc(path, str(path))
+    data = case_data(pf, path.name, f"PHCpack file {path.name}")
     return case_from_data(data, file=str(path), sha256=hashlib.sha256(raw).hexdigest())
 
 
@@ -234,19 +249,23 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
     expected = _expected(v, d["expected"]) if "expected" in d else None
 
     if "system" in d:
-        for key in ("geometry", "inputs", "published"):
+        for key in ("geometry", "inputs"):
             if key in d:
                 raise v.fail(key, "a [system] case takes no mechanism keys")
         system = _system(v, d["system"])
+        published = (published_generic(v, d["published"], len(system.variables))
+                     if "published" in d else None)
         canon = {"name": name, "description": description, "length_unit": unit,
                  "system": {"variables": list(system.variables),
                             "equations": list(system.equations)}}
         if source is not None:
             canon["source"] = source
+        if published is not None:
+            canon["published"] = published
         if expected is not None:
             canon["expected"] = expected
         return Case(name, description, source, unit, file, sha256, system=system,
-                    expected=expected, data=canon)
+                    published=published, expected=expected, data=canon)
 
     geometry = v.table(v.require(d, "geometry", ""), "geometry")
     inputs = v.table(v.require(d, "inputs", ""), "inputs")
@@ -394,6 +413,60 @@ def _published(v: _V, p: Any) -> dict[str, Any]:
             near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
             hint = f" (did you mean '{near[0]}'?)" if near else ""
             raise v.fail(fld, f"unknown key{hint}")
+    return out
+
+
+GENERIC_PUBLISHED_KEYS = ("source", "note", "generating", "solutions", "rco", "counts")
+COUNT_KEYS = ("n", "D", "bz", "bs", "mv", "sols", "note")
+
+
+def published_generic(v: _V, p: Any, n: int) -> dict[str, Any]:
+    """`[published]` of a generic system: `solutions = [[[re, im], ...], ...]` (n pairs each, in
+    the case's variable order), optional `rco` (one inverse condition number per solution, as
+    the source prints it), `generating = true` when the listed solutions are only generators
+    (the rest follow by a symmetry), `source`, `note`, and `[published.counts]` with n, D, bz,
+    bs, mv, sols (integers as the source prints them) and a `note`."""
+    p = v.table(p, "published")
+    v.known_keys(p, GENERIC_PUBLISHED_KEYS, "published")
+    out: dict[str, Any] = {}
+    for key in ("source", "note"):
+        if key in p:
+            out[key] = v.string(p[key], f"published.{key}")
+    if "generating" in p:
+        if not isinstance(p["generating"], bool):
+            raise v.fail("published.generating", f"must be true or false, got "
+                                                 f"{_typename(p['generating'])}")
+        out["generating"] = p["generating"]
+    if "solutions" in p:
+        sols = p["solutions"]
+        if not isinstance(sols, list):
+            raise v.fail("published.solutions", "must be a list of solutions, each a list of "
+                                                f"{n} [re, im] pairs")
+        out["solutions"] = []
+        for i, sol in enumerate(sols):
+            fld = f"published.solutions[{i}]"
+            if not isinstance(sol, list) or len(sol) != n:
+                got = f"{len(sol)} entries" if isinstance(sol, list) else _typename(sol)
+                raise v.fail(fld, f"must be a list of {n} [re, im] pairs (one per variable), "
+                                  f"got {got}")
+            out["solutions"].append([v.vector(c, f"{fld}[{j}]", 2).tolist()
+                                     for j, c in enumerate(sol)])
+    if "rco" in p:
+        rco = p["rco"]
+        m = len(out.get("solutions", []))
+        if not isinstance(rco, list) or len(rco) != m:
+            raise v.fail("published.rco", f"must be a list of {m} numbers (one per published "
+                                          f"solution)")
+        out["rco"] = [v.number(x, f"published.rco[{i}]") for i, x in enumerate(rco)]
+    if "counts" in p:
+        c = v.table(p["counts"], "published.counts")
+        v.known_keys(c, COUNT_KEYS, "published.counts")
+        out["counts"] = {k: (v.string(c[k], f"published.counts.{k}") if k == "note"
+                             else v.integer(c[k], f"published.counts.{k}"))
+                         for k in COUNT_KEYS if k in c}
+        if "n" in out["counts"] and out["counts"]["n"] != n:
+            raise v.fail("published.counts.n", f"is {out['counts']['n']}, the system has {n} "
+                                               f"variables")
     return out
 
 

@@ -72,8 +72,10 @@ class IntervalSystem:
             poly = sp.Poly(expr, *syms)
             out = []
             for exps, c in poly.terms():
-                q = sp.Rational(c) if not isinstance(c, sp.Float) else sp.Rational(str(c))
-                out.append((acb(fmpq(int(q.p), int(q.q))), tuple(int(e) for e in exps)))
+                re_, im_ = (_exact(x) for x in sp.sympify(c).as_real_imag())
+                val = (acb(fmpq(int(re_.p), int(re_.q))) if im_ == 0 else
+                       acb(fmpq(int(re_.p), int(re_.q)), fmpq(int(im_.p), int(im_.q))))
+                out.append((val, tuple(int(e) for e in exps)))
             return out
 
         self.f = [terms(e) for e in system.equations]
@@ -169,6 +171,11 @@ def krawczyk(isys: IntervalSystem, x: np.ndarray, r: float) -> tuple[bool, list]
         return ok, box
     finally:
         ctx.prec = old
+
+
+def _exact(x: sp.Expr) -> sp.Rational:
+    """A real coefficient as the exact rational (a Float as the decimal it prints)."""
+    return sp.Rational(str(x)) if isinstance(x, sp.Float) else sp.Rational(x)
 
 
 def certify_point(isys: IntervalSystem, w: np.ndarray, scale: float = 1.0,

@@ -13,6 +13,8 @@ import numpy as np
 import sympy as sp
 from sympy.parsing.sympy_parser import (
     NAME,
+    NUMBER,
+    OP,
     convert_xor,
     implicit_multiplication,
     parse_expr,
@@ -173,9 +175,25 @@ def _renamer(table: dict[str, str]):
     return rename
 
 
+_IMAG = "_rrs3imaginary_unit"
+
+
+def _imaginary(tokens, local_dict, global_dict):
+    """Python-style imaginary literals (`2.5j`, `1e-3J`) as (2.5*I): `i` and `I` stay variable
+    names, so complex coefficients are written the way Python writes them."""
+    out = []
+    for t, v in tokens:
+        if t == NUMBER and v[-1] in "jJ":
+            out += [(OP, "("), (NUMBER, v[:-1]), (OP, "*"), (NAME, _IMAG), (OP, ")")]
+        else:
+            out.append((t, v))
+    return out
+
+
 def parse_equations(names: Sequence[str], equations: Sequence[str],
                     file: str) -> tuple[tuple[sp.Symbol, ...], list[sp.Expr]]:
     """Parse equations (SymPy syntax, ^ as power) in the named variables; any name is allowed.
+    Complex constants are Python imaginary literals: `(1 - 0.5j)*x`.
 
     Errors name the equation: a syntax error, an unknown symbol or function, a non-polynomial
     expression, an equation that is identically zero or a non-zero constant; or the variable
@@ -184,7 +202,7 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
     syms = tuple(sp.Symbol(n) for n in names)
     table = _placeholders(names)
     local = {table[n]: s for n, s in zip(names, syms, strict=True)}
-    transforms = (_renamer(table),) + _BASE_TRANSFORMS
+    transforms = (_renamer(table), _imaginary) + _BASE_TRANSFORMS
     out: list[sp.Expr] = []
     for k, text in enumerate(equations):
         fld = f"system.equations[{k}]"
@@ -232,6 +250,7 @@ def _globals() -> dict:
     only (no functions like exp or sin: they would not make a polynomial)."""
     g: dict = {}
     exec("from sympy import Integer, Float, Rational, Symbol", g)   # what parse_expr emits
+    g[_IMAG] = sp.I
     return g
 
 

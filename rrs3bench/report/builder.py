@@ -236,7 +236,7 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
 
 def _published_solutions(cv: CrossValidation) -> tuple[str, list[str]]:
     pub = (cv.case.published or {}).get("solutions")
-    if not pub:
+    if not pub or not cv.case.is_mechanism:
         return "", []
     real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
     ms = match_vectors(pub, [d.w.real for _, d in real], cv.scale)
@@ -256,7 +256,7 @@ def _published_solutions(cv: CrossValidation) -> tuple[str, list[str]]:
 
 def _published_other(cv: CrossValidation) -> tuple[str, list[str]]:
     """Published columns of coordinates other than the last one, and published poses."""
-    pub = cv.case.published or {}
+    pub = (cv.case.published or {}) if cv.case.is_mechanism else {}
     real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
     out, warns = [], []
     for var in cv.case.variables[:-1]:
@@ -448,6 +448,10 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     ps, w2 = _published_solutions(cv)
     po, w3 = _published_other(cv)
     warnings += w2 + w3
+    if not case.is_mechanism and case.published:
+        from .corpus import published_section
+        ps, w2 = published_section(case, result.runs)
+        warnings += w2
     parts += [t4, ps, po, _distinct_table(cv), "## Solvers\n", _solver_table(cv, result)]
     if figure_names:
         parts.append("## Figures\n")
@@ -505,7 +509,8 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
             else:
                 series = [(r.label, np.array([s.w[-1] for s in r.solutions]))
                           for r in result.runs if r.status == "ok"]
-                pub = (case.published or {}).get(var) if case.published else None
+                pub = ((case.published or {}).get(var) if case.published and case.is_mechanism
+                       else None)
                 figures.draw_complex_plane(case, var, series, tmp, pub)
         text, warnings = render(result, names, tol, cv)
         tmp_md = _tmp_in(folder, ".md")

@@ -22,7 +22,8 @@ def add_command(subparsers) -> None:
     r = subparsers.add_parser("report", help="run the solvers (or read results) and write a "
                               "Markdown report with tables, certificates and figures")
     r.add_argument("case", nargs="*", help="case files or names of files in cases/ "
-                   "(optional with --from)")
+                   "(optional with --from), or one folder of cases (then -o OUT/ is a folder "
+                   "with one report per case and index.md)")
     r.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME",
                    help="a solver to run (repeatable; default: every available one)")
     r.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
@@ -59,6 +60,9 @@ def cmd_report(args: argparse.Namespace) -> int:
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
         raise InputError("command line", "--tol", "must be positive")
+    if len(args.case) == 1 and Path(args.case[0]).is_dir() and not args.from_:
+        from .corpus import report_dir
+        return report_dir(args, tol)
     if args.from_:
         if args.solver or args.option:
             raise InputError("command line", "--from", "takes no --solver or --option "

@@ -1,0 +1,350 @@
+"""`rrs3bench report DIR [-o OUT/]`: every case in a folder (not recursive), one report per case
+written as soon as its runs are in, and OUT/index.md: the published table (n, D, bz, mv, #sols,
+as PHCpack's Demo READ_ME prints them) side by side with the toolkit's numbers (D and an
+m-homogeneous Bézout number computed here, phcpy's mixed volume) and, per solver, the finite
+solutions found, the real ones, how many published solutions it matched and to how many digits,
+and its time; a count that differs from the published one is flagged with the reason found.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..case import Case, load_case
+from ..errors import InputError
+from ..phcfile import looks_like_phc
+from ..result import ResultFile, Run, case_block, provenance
+from .markdown import table
+
+#: A published solution is matched by a computed one within this max-norm distance relative to
+#: max(1, |published|).
+PUBLISHED_TOL = 1e-6
+#: Published solutions with PHCpack's rco at or below this are singular (not required).
+RCO_REGULAR = 1e-8
+ZERO_TOL = 1e-8
+
+
+# ----------------------------------------------------------------------------- the folder
+
+def case_files(folder: Path) -> list[Path]:
+    """The regular files of the folder that are cases: *.toml, or PHCpack files."""
+    if not folder.is_dir():
+        raise InputError(str(folder), None, "not a folder")
+    out = []
+    for p in sorted(folder.iterdir()):
+        if p.is_file() and not p.name.startswith(".") and (
+                p.suffix.lower() == ".toml" or looks_like_phc(p)):
+            out.append(p)
+    if not out:
+        raise InputError(str(folder), None, "no case files (*.toml or PHCpack files) in it")
+    return out
+
+
+def output_folder(folder: Path, output: str | None) -> Path:
+    """OUT (created when its parent exists), default reports/DIRNAME/."""
+    out = Path(output) if output else Path("reports") / folder.resolve().name
+    if out.exists() and not out.is_dir():
+        raise InputError("command line", "-o", f"{str(out)!r} exists and is not a folder")
+    if not out.exists():
+        if not out.parent.is_dir():
+            raise InputError("command line", "-o", f"no folder {str(out.parent)!r} to create "
+                                                   f"{out.name!r} in")
+        out.mkdir()
+    return out
+
+
+# ----------------------------------------------------------------------------- matching
+
+@dataclass
+class Match:
+    """How one run reproduces a case's published solutions."""
+
+    required: int            # published regular solutions (rco above RCO_REGULAR, or no rco)
+    matched: int             # of those, found within PUBLISHED_TOL
+    digits: float | None     # worst agreement over the matched ones (significant digits)
+    missed: list[int]        # indices of the required ones not found
+
+
+def published_points(case: Case) -> tuple[list[np.ndarray], list[bool]]:
+    """Published solutions of a generic case as complex vectors, and whether each is regular."""
+    pub = case.published or {}
+    sols = [np.array([complex(re, im) for re, im in s]) for s in pub.get("solutions", [])]
+    rco = pub.get("rco")
+    regular = [True] * len(sols) if rco is None else [r > RCO_REGULAR for r in rco]
+    return sols, regular
+
+
+def match_run(case: Case, run: Run) -> Match | None:
+    sols, regular = published_points(case)
+    if not sols or run.status != "ok":
+        return None
+    found = [np.asarray(s.w, dtype=complex) for s in run.solutions]
+    worst, matched, missed = math.inf, 0, []
+    for k, (p, reg) in enumerate(zip(sols, regular, strict=True)):
+        if not reg:
+            continue
+        rel = min((float(np.max(np.abs(f - p))) for f in found), default=math.inf)
+        rel /= max(1.0, float(np.max(np.abs(p))))
+        if rel <= PUBLISHED_TOL:
+            matched += 1
+            worst = min(worst, 16.0 if rel == 0 else min(16.0, -math.log10(rel)))
+        else:
+            missed.append(k)
+    return Match(sum(regular), matched, None if matched == 0 else worst, missed)
+
+
+def distinct_published(case: Case) -> int:
+    """The number of distinct published points (within PUBLISHED_TOL relative)."""
+    sols, _ = published_points(case)
+    reps: list[np.ndarray] = []
+    for p in sols:
+        scale = max(1.0, float(np.max(np.abs(p))))
+        if not any(float(np.max(np.abs(p - q))) <= PUBLISHED_TOL * scale for q in reps):
+            reps.append(p)
+    return len(reps)
+
+
+def zero_coordinate_count(run: Run) -> int:
+    """Solutions with a coordinate that is zero (outside (C*)^n)."""
+    return sum(1 for s in run.solutions
+               if np.min(np.abs(np.asarray(s.w, dtype=complex))) <= ZERO_TOL)
+
+
+# ----------------------------------------------------------------------------- index
+
+def _published_count(case: Case) -> int | None:
+    c = (case.published or {}).get("counts", {})
+    return c.get("sols")
+
+
+def _ours(case: Case) -> dict[str, Any]:
+    from ..bezout import best_partition
+    from ..problem import build_system
+
+    system = build_system(case)
+    bz, part = best_partition(system.polys, system.n)
+    return {"n": system.n, "D": system.total_degree, "bz": bz,
+            "partition": [[system.variables[k] for k in g] for g in part]}
+
+
+def flags(case: Case, runs: list[Run]) -> list[str]:
+    """Differences between the published counts and each run's, with the reasons found."""
+    out: list[str] = []
+    pub = case.published or {}
+    sols = _published_count(case)
+    generating = bool(pub.get("generating"))
+    for r in runs:
+        if r.status != "ok":
+            if r.status in ("error", "timeout"):
+                out.append(f"{r.label}: {r.status}: {(r.message or '').strip()[:100]}")
+            continue
+        n = len(r.solutions)
+        m = match_run(case, r)
+        if m is not None and m.matched < m.required:
+            out.append(f"{r.label}: missed {m.required - m.matched} of the {m.required} "
+                       f"published regular solutions (a path failure)")
+        if sols is None or generating:
+            continue
+        if n > sols:
+            z = zero_coordinate_count(r)
+            if z and n - z == sols:
+                out.append(f"{r.label}: {n} = {sols} + {z} affine solutions with zero "
+                           f"coordinates (outside (C*)^n, not counted in #sols)")
+            elif z:
+                out.append(f"{r.label}: {n} found, {z} with zero coordinates; {n - z} in (C*)^n "
+                           f"against {sols} published")
+            else:
+                out.append(f"{r.label}: {n} found, {sols} published (extra solutions: "
+                           f"singular or on a positive-dimensional piece?)")
+        elif n < sols:
+            d = distinct_published(case)
+            if m is not None and m.matched == m.required and n == d:
+                out.append(f"{r.label}: {n} found, {sols} published: the published list "
+                           f"holds only {d} distinct points (a multiple root listed once per "
+                           f"path)")
+            else:
+                out.append(f"{r.label}: {n} found, {sols} published (a path failure)")
+    return out
+
+
+def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dict]],
+                   labels: list[str]) -> str:
+    """OUT/index.md."""
+    head = ["case", "n", "D", "bz (published)", "bz (ours)", "mv (published)", "mv (phcpy)",
+            "#sols (published)"]
+    for lab in labels:
+        head += [f"{lab} found", f"{lab} real", f"{lab} matched", f"{lab} digits",
+                 f"{lab} time_s"]
+    head += ["verdict"]
+    rows, notes = [], []
+    for case, runs, ours in entries:
+        pub = (case.published or {}).get("counts", {})
+        mv = None
+        by = {r.label: r for r in runs or []}
+        ph = by.get("phcpy")
+        if ph is not None and ph.info:
+            mv = (ph.info.get("root_counts") or {}).get("mixed_volume")
+        gen = (case.published or {}).get("generating")
+        sols = pub.get("sols")
+        row = [f"[{case.name}]({case.name}.md)", ours.get("n", "–"), ours.get("D", "–"),
+               pub.get("bz", "–"), ours.get("bz", "–"), pub.get("mv", "–"),
+               "–" if mv is None else mv,
+               ("–" if sols is None else sols) if not gen else
+               f"{sols if sols is not None else '?'} ({len(case.published['solutions'])} "
+               f"generating listed)"]
+        for lab in labels:
+            r = by.get(lab)
+            if r is None or r.status != "ok":
+                row += [r.status if r is not None else "–", "", "", "", ""]
+                continue
+            m = match_run(case, r)
+            row += [len(r.solutions), len(r.real),
+                    "–" if m is None else f"{m.matched}/{m.required}",
+                    "–" if m is None or m.digits is None else f"{m.digits:.1f}",
+                    "–" if r.time_s is None else f"{r.time_s:.2f}"]
+        row.append(verdict_text(case, runs or []))
+        rows.append(row)
+        fl = flags(case, runs or [])
+        note = (case.published or {}).get("note")
+        if note or fl or ("bz" in pub and "bz" in ours and ours["bz"] < pub["bz"]):
+            lines = [f"- **{case.name}**:"]
+            if note:
+                lines.append(f"  - source: {note}")
+            if "bz" in pub and "bz" in ours and ours["bz"] < pub["bz"]:
+                lines.append(f"  - our m-homogeneous Bézout number {ours['bz']} (partition "
+                             f"{_part(ours['partition'])}) is below the published {pub['bz']} "
+                             f"(PHCpack's heuristic)")
+            lines += [f"  - ⚠ {f}" for f in fl]
+            notes.append("\n".join(lines))
+    text = [f"# {folder.name}: published counts and solutions reproduced\n",
+            "n, D (total degree) and bz (m-homogeneous Bézout number, the smallest over every "
+            "partition of the variables, for n ≤ 8) are computed here; mv is the mixed volume "
+            "phcpy reports; the published columns are the source's table (PHCpack's Demo "
+            "READ_ME) — #sols counts isolated solutions in (C*)^n. Per solver: distinct finite "
+            "solutions found, real ones, published regular solutions (PHCpack's rco > "
+            f"{RCO_REGULAR:g}) matched within {PUBLISHED_TOL:g} relative, the worst agreement "
+            "of the matched ones in significant digits, and the solve time.\n",
+            table(head, rows), ""]
+    if notes:
+        text += ["## Differences and notes\n", "\n".join(notes), ""]
+    return "\n".join(text)
+
+
+def _part(groups: list[list[str]]) -> str:
+    return "".join("{" + " ".join(g) + "}" for g in groups)
+
+
+def verdict_text(case: Case, runs: list[Run]) -> str:
+    """The lead's per-case verdict (rrs3bench.verdict) when it is installed, else '–'.
+
+    TODO(merge): rrs3bench/verdict.py (verdict_of(case, runs) -> Verdict with .status,
+    .solutions, .reason) is not on this branch yet; this hook shows it once it is."""
+    try:
+        from ..verdict import verdict_of  # type: ignore[import-not-found]
+    except ImportError:
+        return "–"
+    try:
+        v = verdict_of(case, runs)
+    except Exception as exc:                    # a verdict bug must not lose the reports
+        return f"error: {type(exc).__name__}"
+    extra = f" ({v.reason})" if getattr(v, "reason", None) else ""
+    return f"{v.status}{extra}"
+
+
+# ----------------------------------------------------------------------------- the command
+
+def report_dir(args, tol: float) -> int:
+    """Load every case of the folder (any bad one: exit 2 before solving), solve them with one
+    worker per solver, write each case's report when its last run is in, then the index."""
+    from ..runner import parse_specs, solve_cases
+    from .builder import write_report
+
+    folder = Path(args.case[0])
+    files = case_files(folder)
+    cases = [load_case(p) for p in files]
+    names = [c.name for c in cases]
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise InputError(str(folder), None, f"two cases named {dup[0]!r}")
+    if args.timeout <= 0:
+        raise InputError("command line", "--timeout", "must be positive")
+    specs = parse_specs(args.solver, args.option)
+    if not specs:
+        raise InputError("command line", "--solver", "no solver is available "
+                         "(see `rrs3bench solvers`)")
+    out = output_folder(folder, args.output)
+    meta = dict(provenance(), seed=args.seed)
+    got: dict[str, dict[str, Run]] = {c.name: {} for c in cases}
+    done_runs: dict[str, list[Run]] = {}
+
+    def on_done(case: Case, run: Run) -> None:
+        got[case.name][run.label] = run
+        t = f", {run.time_s:.2f} s" if run.time_s is not None else ""
+        what = (f"{len(run.solutions)} solutions{t}" if run.status == "ok"
+                else f"{run.status}: {(run.message or '').strip()[:120]}")
+        print(f"report: {case.name}: {run.label}: {what}", file=sys.stderr)
+        if len(got[case.name]) == len(specs):
+            runs = [got[case.name][s.label] for s in specs]
+            done_runs[case.name] = runs
+            res = ResultFile(case_block(case), runs, meta)
+            written, warnings = write_report(res, out / f"{case.name}.md", tol)
+            for w in warnings:
+                print(f"report: {case.name}: warning: {w}", file=sys.stderr)
+            print(f"wrote {written.markdown}", file=sys.stderr)
+
+    solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=on_done)
+    entries = [(c, done_runs.get(c.name), _ours(c) if not c.is_mechanism else {})
+               for c in cases]
+    index = out / "index.md"
+    index.write_text(index_markdown(folder, entries, [s.label for s in specs]),
+                     encoding="utf-8")
+    print(f"wrote {index}", file=sys.stderr)
+    return 0
+
+
+def published_section(case: Case, runs: list[Run]) -> tuple[str, list[str]]:
+    """A generic case's report: the published counts and, per run, its published solutions."""
+    pub = case.published or {}
+    warns: list[str] = []
+    parts = []
+    counts = pub.get("counts")
+    if counts:
+        cols = [k for k in ("n", "D", "bz", "bs", "mv", "sols") if k in counts]
+        parts.append("**Published counts**" + (f" ({pub['source']})" if pub.get("source")
+                                               else "") + ":\n\n"
+                     + table(cols, [[counts[k] for k in cols]]))
+    for key in ("note",):
+        if pub.get(key):
+            parts.append(f"Note (source): {pub[key]}.\n")
+    if counts and counts.get("note"):
+        parts.append(f"Note (counts): {counts['note']}.\n")
+    sols, regular = published_points(case)
+    if sols:
+        what = ("generating solutions (a subset: the rest follow by symmetry)"
+                if pub.get("generating") else "solutions")
+        rows = []
+        for r in runs:
+            m = match_run(case, r)
+            if m is None:
+                rows.append([r.label, r.status, "–", "–", "–"])
+                continue
+            missed = ", ".join(str(k + 1) for k in m.missed[:12]) + (
+                " …" if len(m.missed) > 12 else "")
+            rows.append([r.label, len(r.solutions), f"{m.matched}/{m.required}",
+                         "–" if m.digits is None else f"{m.digits:.1f}", missed or "none"])
+            if m.missed:
+                warns.append(f"{r.label} missed published solution(s) {missed}")
+        parts.append(f"**Published {what}**: {len(sols)} listed, {sum(regular)} regular "
+                     f"(rco > {RCO_REGULAR:g}); matched within {PUBLISHED_TOL:g} relative "
+                     f"(max-norm / max(1, |published|)):\n\n"
+                     + table(["run", "found", "matched", "digits (worst)", "missed (index)"],
+                             rows))
+    for f in flags(case, list(runs)):
+        warns.append(f)
+    return "\n".join(parts), warns
