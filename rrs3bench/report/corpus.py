@@ -28,6 +28,9 @@ PUBLISHED_TOL = 1e-6
 #: Published solutions with PHCpack's rco at or below this are singular (not required).
 RCO_REGULAR = 1e-8
 ZERO_TOL = 1e-8
+#: A reported solution whose relative residual (`relative_residual`) is above this is not a
+#: solution.
+RESIDUAL_BAD = 1e-8
 
 
 # ----------------------------------------------------------------------------- the folder
@@ -99,6 +102,33 @@ def match_run(case: Case, run: Run) -> Match | None:
     return Match(sum(regular), matched, None if matched == 0 else worst, missed)
 
 
+_TERMS: dict[tuple, list[tuple[np.ndarray, np.ndarray]]] = {}
+
+
+def relative_residual(case: Case, w) -> float:
+    """max_k |f_k(x)| / Σ |terms of f_k| (the terms at moduli max(|x_i|, 1)): the residual
+    relative to the size of the terms, so that systems with large coefficients or large
+    solutions are judged alike (and a solution with zero coordinates is not penalised)."""
+    key = (case.name, case.file, case.sha256, case.system)
+    if key not in _TERMS:
+        from ..problem import build_system
+        system = build_system(case)
+        _TERMS[key] = [(np.array([complex(c) for c in p.coeffs()]),
+                        np.array(p.monoms(), dtype=int)) for p in system.polys]
+    x = np.asarray(w, dtype=complex)
+    if x.ndim == 2:                      # [[re, im], ...] pairs
+        x = x[:, 0] + 1j * x[:, 1]
+    big = np.maximum(np.abs(x), 1.0)
+    worst = 0.0
+    for coeffs, exps in _TERMS[key]:
+        terms = coeffs * np.prod(x[None, :] ** exps, axis=1)
+        denom = float(np.sum(np.abs(coeffs) * np.prod(big[None, :] ** exps, axis=1)))
+        if denom == 0:
+            continue
+        worst = max(worst, abs(complex(np.sum(terms))) / denom)
+    return worst
+
+
 def distinct_published(case: Case) -> int:
     """The number of distinct published points (within PUBLISHED_TOL relative)."""
     sols, _ = published_points(case)
@@ -110,10 +140,11 @@ def distinct_published(case: Case) -> int:
     return len(reps)
 
 
-def zero_coordinate_count(run: Run) -> int:
+def zero_coordinate_count(run: Run, exclude: list | None = None) -> int:
     """Solutions with a coordinate that is zero (outside (C*)^n)."""
-    return sum(1 for s in run.solutions
-               if np.min(np.abs(np.asarray(s.w, dtype=complex))) <= ZERO_TOL)
+    skip = {id(x) for x in exclude or []}
+    return sum(1 for s in run.solutions if id(s) not in skip
+               and np.min(np.abs(np.asarray(s.w, dtype=complex))) <= ZERO_TOL)
 
 
 # ----------------------------------------------------------------------------- index
@@ -136,9 +167,7 @@ def _ours(case: Case) -> dict[str, Any]:
 def flags(case: Case, runs: list[Run]) -> list[str]:
     """Differences between the published counts and each run's, with the reasons found."""
     out: list[str] = []
-    pub = case.published or {}
     sols = _published_count(case)
-    generating = bool(pub.get("generating"))
     for r in runs:
         if r.status != "ok":
             if r.status in ("error", "timeout"):
@@ -149,27 +178,34 @@ def flags(case: Case, runs: list[Run]) -> list[str]:
         if m is not None and m.matched < m.required:
             out.append(f"{r.label}: missed {m.required - m.matched} of the {m.required} "
                        f"published regular solutions (a path failure)")
-        if sols is None or generating:
+        if sols is None:
             continue
-        if n > sols:
-            z = zero_coordinate_count(r)
-            if z and n - z == sols:
-                out.append(f"{r.label}: {n} = {sols} + {z} affine solutions with zero "
-                           f"coordinates (outside (C*)^n, not counted in #sols)")
-            elif z:
-                out.append(f"{r.label}: {n} found, {z} with zero coordinates; {n - z} in (C*)^n "
-                           f"against {sols} published")
-            else:
-                out.append(f"{r.label}: {n} found, {sols} published (extra solutions: "
-                           f"singular or on a positive-dimensional piece?)")
-        elif n < sols:
+        bad = [x for x in r.solutions if relative_residual(case, x.w) > RESIDUAL_BAD]
+        good = n - len(bad)
+        z = zero_coordinate_count(r, exclude=bad)
+        parts = []
+        if bad:
+            parts.append(f"{len(bad)} with residual above {RESIDUAL_BAD:g} (not solutions: "
+                         f"diverging or failed paths reported as finite)")
+        if z:
+            parts.append(f"{z} affine solutions with zero coordinates (outside (C*)^n, not "
+                         f"counted in #sols)")
+        inside = good - z
+        if inside == sols:
+            if parts:
+                out.append(f"{r.label}: {n} found = {sols} + " + " + ".join(parts))
+            continue
+        if inside < sols:
             d = distinct_published(case)
-            if m is not None and m.matched == m.required and n == d:
-                out.append(f"{r.label}: {n} found, {sols} published: the published list "
-                           f"holds only {d} distinct points (a multiple root listed once per "
-                           f"path)")
+            if m is not None and m.matched == m.required and inside == d:
+                parts.append(f"the published list holds only {d} distinct points (a multiple "
+                             f"root listed once per path)")
             else:
-                out.append(f"{r.label}: {n} found, {sols} published (a path failure)")
+                parts.append("a path failure")
+        else:
+            parts.append(f"{inside - sols} more in (C*)^n than published (singular, or on a "
+                         f"positive-dimensional piece?)")
+        out.append(f"{r.label}: {n} found, {sols} published: " + "; ".join(parts))
     return out
 
 
