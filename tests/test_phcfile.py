@@ -246,3 +246,36 @@ def test_import_refuses_bad_output(tmp_path):
     assert r.returncode == 2 and "-o" in r.stderr
     r = cli("import", str(DATA / "mickey"), "-o", str(tmp_path / "m.txt"), timeout=120)
     assert r.returncode == 2 and not (tmp_path / "m.txt").exists()
+
+
+def test_report_dir_bad_file_exits_2_before_solving(tmp_path):
+    cases = tmp_path / "cases"
+    cases.mkdir()
+    shutil.copy(DATA / "mickey", cases / "mickey")
+    (cases / "broken").write_text(BAD["unknown-symbol"][0])
+    (cases / "README.md").write_text("not a case\n")
+    out = tmp_path / "out"
+    r = cli("report", str(cases), "--solver", "phcpy", "-o", str(out), timeout=120)
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "broken" in r.stderr and "line 2" in r.stderr and not out.exists()
+    r = cli("report", str(cases), "-o", str(tmp_path / "no" / "out"), timeout=120)
+    assert r.returncode == 2 and not (tmp_path / "no").exists()
+
+
+def test_report_dir_writes_reports_and_index(tmp_path):
+    cases = tmp_path / "demo"
+    cases.mkdir()
+    shutil.copy(DATA / "mickey", cases / "mickey")
+    shutil.copy(ROOT / "cases" / "phcpack-demo" / "rediff3.toml", cases / "rediff3.toml")
+    out = tmp_path / "out"
+    r = cli("report", str(cases), "--solver", "phcpy", "-o", str(out), timeout=300)
+    assert r.returncode == 0, r.stderr
+    assert sorted(p.name for p in out.iterdir() if p.suffix in (".md", ".json")) == [
+        "index.md", "mickey.json", "mickey.md", "rediff3.json", "rediff3.md"]
+    index = (out / "index.md").read_text()
+    row = next(ln for ln in index.splitlines() if ln.startswith("| [rediff3]"))
+    # n, D, bz (published), bz (ours), mv (published), mv (phcpy), #sols, found; matched
+    # (published: PHCpack's READ_ME; found: the 7 in (C*)^3 and (0, 0, 0))
+    cells = [c.strip() for c in row.strip("|").split("|")]
+    assert cells[1:9] == ["3", "8", "8", "8", "7", "7", "7", "8"] and cells[10] == "7/7"
+    assert "1 affine solutions with zero coordinates" in index

@@ -60,7 +60,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
         raise InputError("command line", "--tol", "must be positive")
-    if len(args.case) == 1 and Path(args.case[0]).is_dir() and not args.from_:
+    if len(args.case) == 1 and Path(args.case[0]).is_dir():
         from .corpus import report_dir
         return report_dir(args, tol)
     if args.from_:

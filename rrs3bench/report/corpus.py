@@ -297,7 +297,9 @@ def verdict_text(case: Case, runs: list[Run]) -> str:
 
 def report_dir(args, tol: float) -> int:
     """Load every case of the folder (any bad one: exit 2 before solving), solve them with one
-    worker per solver, write each case's report when its last run is in, then the index."""
+    worker per solver, write each case's report when its last run is in, then the index.
+    With `--from OUT/` (a folder of NAME.json from an earlier run) nothing is solved: the
+    reports and the index are written again from those results."""
     from ..runner import parse_specs, solve_cases
     from .builder import write_report
 
@@ -308,6 +310,8 @@ def report_dir(args, tol: float) -> int:
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise InputError(str(folder), None, f"two cases named {dup[0]!r}")
+    if args.from_:
+        return _from_results(folder, cases, args, tol)
     if args.timeout <= 0:
         raise InputError("command line", "--timeout", "must be positive")
     specs = parse_specs(args.solver, args.option)
@@ -384,3 +388,39 @@ def published_section(case: Case, runs: list[Run]) -> tuple[str, list[str]]:
     for f in flags(case, list(runs)):
         warns.append(f)
     return "\n".join(parts), warns
+
+
+def _from_results(folder: Path, cases: list[Case], args, tol: float) -> int:
+    from ..result import ResultFile
+    from .builder import write_report
+
+    if len(args.from_) != 1 or not Path(args.from_[0]).is_dir():
+        raise InputError("command line", "--from", "with a folder of cases, give one folder of "
+                                                   "results (OUT/ of an earlier run)")
+    if args.solver or args.option:
+        raise InputError("command line", "--from", "takes no --solver or --option")
+    src = Path(args.from_[0])
+    out = output_folder(folder, args.output or str(src))
+    results = {}
+    for c in cases:
+        p = src / f"{c.name}.json"
+        if not p.is_file():
+            raise InputError(str(p), None, f"no results for case {c.name!r}")
+        res = ResultFile.read(p)
+        if res.case.get("name") != c.name:
+            raise InputError(str(p), "case.name", f"is {res.case.get('name')!r}, not {c.name!r}")
+        results[c.name] = res
+    labels: list[str] = []
+    for c in cases:
+        res = results[c.name]
+        for r in res.runs:
+            if r.label not in labels:
+                labels.append(r.label)
+        same = (out / f"{c.name}.json").resolve() == (src / f"{c.name}.json").resolve()
+        write_report(res, out / f"{c.name}.md", tol, write_json=not same)
+        print(f"wrote {out / (c.name + '.md')}", file=sys.stderr)
+    entries = [(c, results[c.name].runs, _ours(c) if not c.is_mechanism else {}) for c in cases]
+    index = out / "index.md"
+    index.write_text(index_markdown(folder, entries, labels), encoding="utf-8")
+    print(f"wrote {index}", file=sys.stderr)
+    return 0
