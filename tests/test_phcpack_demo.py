@@ -1,6 +1,6 @@
 """PHCpack's demo database reproduced (cases/phcpack-demo, converted from PHCpack's src/Demo):
 every published regular solution (PHCpack's rco above 1e-8) is found by phcpy and by the
-homotopy within 1e-6 relative, and the number of solutions is the published one or differs for
+homotopy (total-degree and multi-homogeneous starts) within 1e-6 relative, and the number of solutions is the published one or differs for
 a flagged, identified reason. The published solutions and counts are PHCpack's, not ours.
 
 The cheap systems run here (one worker per solver for all); the rest of the corpus is in
@@ -26,7 +26,8 @@ EXPLAINED = ("affine solutions with zero coordinates", "multiple root listed onc
 @pytest.fixture(scope="module")
 def demo_runs():
     cases = [load_case(DEMO / f"{n}.toml") for n in CHEAP]
-    specs = [SolverSpec("phcpy", "phcpy"), SolverSpec("homotopy", "homotopy")]
+    specs = [SolverSpec("phcpy", "phcpy"), SolverSpec("homotopy", "homotopy"),
+             SolverSpec("homotopy-mh", "homotopy", {"start": "multihomogeneous"})]
     res = solve_cases(cases, specs, seed=1, timeout=120)
     return {c.name: (c, r) for c, r in zip(cases, res, strict=True)}
 
@@ -69,7 +70,7 @@ def test_zero_coordinates_flagged(demo_runs):
     case, result = demo_runs["rediff3"]
     assert {len(r.solutions) for r in result.runs} == {8}
     fl = flags(case, result.runs)
-    assert len(fl) == 2 and all("1 affine solutions with zero coordinates" in f for f in fl)
+    assert len(fl) == 3 and all("1 affine solutions with zero coordinates" in f for f in fl)
 
 
 def test_bertini_on_the_smallest(demo_runs):

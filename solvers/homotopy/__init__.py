@@ -17,7 +17,7 @@ import numpy as np
 
 from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
-START_CHOICES = ("auto", "structured", "linear-product", "total-degree")
+START_CHOICES = ("auto", "structured", "linear-product", "total-degree", "multihomogeneous")
 
 
 
@@ -27,7 +27,9 @@ class HomotopySolver(Solver):
                "FKP, total degree for any system; gamma trick, RK4, Newton, Cauchy endgame")
     options = {
         "start": Option("auto", "start system: auto (structured for mechanisms, total-degree "
-                                "otherwise), structured, linear-product, total-degree",
+                                "otherwise), structured, linear-product, total-degree, "
+                                "multihomogeneous (any system: the partition of the variables "
+                                "with the fewest paths, compiled evaluator)",
                         START_CHOICES),
         "step_target": Option(0.0, "wanted relative predictor error per step (0: the start's "
                                    "default, 1e-3 structured, 1e-5 total degree)"),
@@ -46,9 +48,9 @@ class HomotopySolver(Solver):
         start = options.get("start", "auto")
         if start == "auto":
             start = "structured" if case.is_mechanism else "total-degree"
-        if start != "total-degree" and not case.is_mechanism:
+        if start not in ("total-degree", "multihomogeneous") and not case.is_mechanism:
             raise ValueError(f"start {start!r} needs a mechanism case")
-        fast = start != "total-degree"
+        fast = start not in ("total-degree", "multihomogeneous")
         opts = TrackOptions(
             step_target=options.get("step_target") or (1e-3 if fast else 1e-5),
             step_max_error=1e-2 if fast else 1e-3,
@@ -66,6 +68,9 @@ class HomotopySolver(Solver):
         try:
             if start == "total-degree":
                 return _total_degree(system, rng, opts, radius, seed)
+            if start == "multihomogeneous":
+                from .multihomogeneous import solve_multihomogeneous
+                return solve_multihomogeneous(system, rng, opts, radius, seed)
             return _mechanism(case, start, rng, opts, radius, seed)
         finally:
             if was:
