@@ -1,7 +1,8 @@
 """PHCpack's demo database reproduced (cases/phcpack-demo, converted from PHCpack's src/Demo):
 every published regular solution (PHCpack's rco above 1e-8) is found by phcpy and by the
-homotopy (total-degree and multi-homogeneous starts) within 1e-6 relative, and the number of solutions is the published one or differs for
-a flagged, identified reason. The published solutions and counts are PHCpack's, not ours.
+homotopy (total-degree and multi-homogeneous starts) within 1e-6 relative, and the number of
+solutions is the published one or differs for a flagged, identified reason. The published
+solutions and counts are PHCpack's, not ours.
 
 The cheap systems run here (one worker per solver for all); the rest of the corpus is in
 `rrs3bench report cases/phcpack-demo` (reports/phcpack-demo/index.md) and `make bench`.
