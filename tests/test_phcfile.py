@@ -14,7 +14,7 @@ import sympy as sp
 
 from helpers import ROOT, cli
 from rrs3bench.case import case_from_data, load_case
-from rrs3bench.certify import IntervalSystem, certify_point
+from rrs3bench.certify import IntervalSystem, certify_start
 from rrs3bench.errors import InputError
 from rrs3bench.phcfile import looks_like_phc, parse_phc, read_phc
 from rrs3bench.problem import build_system
@@ -185,12 +185,12 @@ def test_no_certified_real_claim_for_complex_coefficients():
     data = {"name": "c", "system": {"variables": ["x"], "equations": ["x**2 - (1 + 2j)*x + 2j"]}}
     isys = IntervalSystem(build_system(case_from_data(data, "c.toml")))
     assert not isys.real_coefficients
-    cert = certify_point(isys, np.array([1.0 + 0j]))
-    assert cert.certified and not cert.real
+    root = certify_start(isys, np.array([1.0 + 0j]))
+    assert root is not None and not root.real and abs(root.x[0] - 1) < 1e-12
     real = {"name": "r", "system": {"variables": ["x"], "equations": ["x**2 - 3*x + 2"]}}
-    cert = certify_point(IntervalSystem(build_system(case_from_data(real, "r.toml"))),
+    root = certify_start(IntervalSystem(build_system(case_from_data(real, "r.toml"))),
                          np.array([1.0 + 0j]))
-    assert cert.certified and cert.real
+    assert root is not None and root.real
 
 
 def test_published_generic_validated():

@@ -277,20 +277,13 @@ def _part(groups: list[list[str]]) -> str:
 
 
 def verdict_text(case: Case, runs: list[Run]) -> str:
-    """The lead's per-case verdict (rrs3bench.verdict) when it is installed, else '–'.
+    """The per-case verdict (rrs3bench.verdict): verified or not, certified roots / bound."""
+    from ..verdict import verdict_of
 
-    TODO(merge): rrs3bench/verdict.py (verdict_of(case, runs) -> Verdict with .status,
-    .solutions, .reason) is not on this branch yet; this hook shows it once it is."""
-    try:
-        from ..verdict import verdict_of  # type: ignore[import-not-found]
-    except ImportError:
+    if not any(r.status == "ok" for r in runs):
         return "–"
-    try:
-        v = verdict_of(case, runs)
-    except Exception as exc:                    # a verdict bug must not lose the reports
-        return f"error: {type(exc).__name__}"
-    extra = f" ({v.reason})" if getattr(v, "reason", None) else ""
-    return f"{v.status}{extra}"
+    v = verdict_of(case, runs)
+    return f"{v.status} ({v.solutions} certified; bound {v.bound})"
 
 
 # ----------------------------------------------------------------------------- the command
