@@ -20,7 +20,7 @@ golden: setup
 	$(PY) -m rrs3bench golden $(GOLDEN_CASES) -o tests/golden
 
 bench: setup
-	$(PY) -m rrs3bench bench
+	$(PY) -m rrs3bench bench --corpus
 
 lint: setup
 	$(PY) -m ruff check rrs3bench solvers tests

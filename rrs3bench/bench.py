@@ -41,6 +41,9 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--families", action="store_true",
                    help="also total-degree homotopy vs phcpy on cases/benchmarks (cyclic-6 "
                         "included: slow)")
+    b.add_argument("--corpus", action="store_true",
+                   help="also the homotopy (multi-homogeneous start) against phcpy on "
+                        "cases/phcpack-demo: per system paths, solutions, time, and the total")
     b.set_defaults(func=cmd_bench)
 
 
@@ -117,6 +120,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         _parameter_bench(cases, args)
     if args.families:
         _families(args)
+    if args.corpus:
+        _corpus(args)
     return 0
 
 
@@ -184,3 +189,35 @@ def _families(args: argparse.Namespace) -> None:
         hc, ht = cell(h)
         pc, pt = cell(p)
         print(f"{case.name:<12}{paths or '-':>7}{hc:>10}{ht:>9}{pc:>8}{pt:>9}")
+
+
+def _corpus(args: argparse.Namespace) -> None:
+    """PHCpack's demo systems: the multi-homogeneous homotopy next to phcpy, and the totals."""
+    from .case import CASES_DIR, load_case
+    from .runner import SolverSpec, solve_cases
+
+    cases = [load_case(p) for p in sorted((CASES_DIR / "phcpack-demo").glob("*.toml"))]
+    specs = [SolverSpec("homotopy", "homotopy", {"start": "multihomogeneous"}),
+             SolverSpec("phcpy", "phcpy")]
+    res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0))
+    print()
+    print("PHCpack demo corpus (homotopy: multi-homogeneous start, compiled; phcpy: blackbox)")
+    print(f"{'case':<11}{'D':>6}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}"
+          f"{'time s':>9}{'published':>10}")
+    tot_h = tot_p = 0.0
+    for case, rf in zip(cases, res, strict=True):
+        h, p = rf.run("homotopy"), rf.run("phcpy")
+        paths = (h.paths or {}).get("tracked") if h.status == "ok" else None
+        deg = (h.info or {}).get("total_degree", "-")
+        hc = str(len(h.solutions)) if h.status == "ok" else h.status
+        pc = str(len(p.solutions)) if p.status == "ok" else p.status
+        ht = h.time_s if h.time_s is not None else float("nan")
+        pt = p.time_s if p.time_s is not None else float("nan")
+        tot_h += 0.0 if ht != ht else ht
+        tot_p += 0.0 if pt != pt else pt
+        sols = ((case.published or {}).get("counts") or {}).get("sols", "-")
+        print(f"{case.name:<11}{deg:>6}{paths or '-':>7}{hc:>10}{ht:>9.2f}{pc:>8}{pt:>9.2f}"
+              f"{sols:>10}")
+    ratio = tot_h / tot_p if tot_p else float("nan")
+    print(f"{'total':<11}{'':>6}{'':>7}{'':>10}{tot_h:>9.2f}{'':>8}{tot_p:>9.2f}"
+          f"   homotopy/phcpy = {ratio:.1f}")
