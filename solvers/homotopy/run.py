@@ -50,7 +50,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     xend[live] = fin.x
     _, hx = hom.evaluate_h(xend[live], one[live])
     with np.errstate(all="ignore"):
-        cond = np.linalg.cond(hx) if live.size else np.zeros(0)
+        cond = _cond(hx) if live.size else np.zeros(0)
     cond = np.where(np.isfinite(cond), cond, np.inf)
     direct = b.ok & fin.converged & (cond < cond_max)
     winding = np.zeros(p, int)
@@ -82,7 +82,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     h, hx = hom.evaluate_h(xend, one)
     with np.errstate(all="ignore"):
         res = np.max(np.abs(h), axis=1)
-        condition = np.linalg.cond(hx)
+        condition = _cond(hx)
     accuracy = np.full(p, np.nan)
     accuracy[live] = fin.last / (1.0 + np.max(np.abs(fin.x), axis=1))
     if to_affine is not None:
@@ -118,3 +118,13 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             reason[k] = "did not reach t = 1"
     assert len(CODES) == 4
     return PathResults(xa, code, reason, acc, rej, accuracy, res, condition, winding, used_eg)
+
+
+def _cond(a: np.ndarray) -> np.ndarray:
+    """κ₂ of each matrix of a stack; inf where a matrix has non-finite entries (a path that
+    broke down), which would make the SVD raise "did not converge" for the whole stack."""
+    out = np.full(a.shape[0], np.inf)
+    good = np.all(np.isfinite(a), axis=(1, 2))
+    if good.any():
+        out[good] = np.linalg.cond(a[good])
+    return out
