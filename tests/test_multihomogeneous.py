@@ -69,3 +69,11 @@ def test_compiled_kernels_match_numpy():
     xc, first, last, ok = hom.newton(a, t + 0.01, 3, 1e-9)
     ref = newton(hom, a, t + 0.01, 3, 1e-9)
     assert np.max(np.abs(xc - ref.x)) <= 1e-10 and np.array_equal(ok, ref.converged)
+
+
+def test_condition_numbers_of_broken_paths_do_not_stop_the_run():
+    """A path whose Jacobian holds NaN (a breakdown) gets κ = inf; the others their κ₂."""
+    from solvers.homotopy.run import _cond
+
+    a = np.array([np.eye(2), [[1.0, 0.0], [0.0, np.nan]], [[2.0, 0.0], [0.0, 0.5]]])
+    assert np.allclose(_cond(a), [1.0, np.inf, 4.0])
