@@ -15,16 +15,23 @@ from numba import njit
 
 
 @njit(cache=True)
-def _eval(x, t, teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, want_t):
+def _work(n_eq, nv, fmax):
+    """Scratch arrays of _eval, allocated once per kernel call (not once per evaluation)."""
+    return (np.zeros(n_eq, np.complex128), np.zeros((n_eq, nv), np.complex128),
+            np.empty(nv + 1, np.complex128), np.empty(nv + 1, np.complex128),
+            np.empty(nv, np.complex128), np.empty(fmax, np.complex128),
+            np.empty(fmax + 1, np.complex128), np.empty(fmax + 1, np.complex128))
+
+
+@njit(cache=True)
+def _eval(x, t, teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, want_t, work):
     """H (N,), ∂H/∂X (N, N) and, if want_t, ∂H/∂t (N,) at one point x (N,)."""
     n_eq = forms.shape[0]
     nv = x.shape[0]
     m = chart.shape[0]
-    f = np.zeros(n_eq, np.complex128)
-    jf = np.zeros((n_eq, nv), np.complex128)
-    pre = np.empty(nv + 1, np.complex128)
-    suf = np.empty(nv + 1, np.complex128)
-    fac = np.empty(nv, np.complex128)
+    f, jf, pre, suf, fac, lv, lpre, lsuf = work
+    f[:] = 0.0
+    jf[:, :] = 0.0
     for q in range(teq.shape[0]):
         i = teq[q]
         for v in range(nv):
@@ -49,10 +56,6 @@ def _eval(x, t, teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, want_t):
                     d *= x[v]
                 jf[i, v] += c * pre[v] * d * suf[v + 1]
     s = gam * (1.0 - t)
-    fmax = forms.shape[1]
-    lv = np.empty(fmax, np.complex128)
-    lpre = np.empty(fmax + 1, np.complex128)
-    lsuf = np.empty(fmax + 1, np.complex128)
     for i in range(n_eq):
         nf = nforms[i]
         for k in range(nf):
@@ -120,8 +123,8 @@ def _solve(a, b, out):
 
 
 @njit(cache=True)
-def _tangent(x, t, dt, teq, tcoef, texp, forms, nforms, chart, gam, out, h, hx, ht):
-    _eval(x, t, teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, True)
+def _tangent(x, t, dt, teq, tcoef, texp, forms, nforms, chart, gam, out, h, hx, ht, work):
+    _eval(x, t, teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, True, work)
     for k in range(x.shape[0]):
         ht[k] = -ht[k] * dt
     if not _solve(hx, ht, out):
@@ -144,21 +147,23 @@ def rk4(x, t0, dt, hs, teq, tcoef, texp, forms, nforms, chart, gam):
     k3 = np.empty(nv, np.complex128)
     k4 = np.empty(nv, np.complex128)
     y = np.empty(nv, np.complex128)
+    work = _work(forms.shape[0], nv, forms.shape[1])
     for q in range(n_pts):
         hh = hs[q]
-        _tangent(x[q], t0[q], dt[q], teq, tcoef, texp, forms, nforms, chart, gam, k1, h, hx, ht)
+        _tangent(x[q], t0[q], dt[q], teq, tcoef, texp, forms, nforms, chart, gam, k1, h, hx, ht,
+                 work)
         for c in range(nv):
             y[c] = x[q, c] + 0.5 * hh * k1[c]
         _tangent(y, t0[q] + 0.5 * hh * dt[q], dt[q], teq, tcoef, texp, forms, nforms, chart,
-                 gam, k2, h, hx, ht)
+                 gam, k2, h, hx, ht, work)
         for c in range(nv):
             y[c] = x[q, c] + 0.5 * hh * k2[c]
         _tangent(y, t0[q] + 0.5 * hh * dt[q], dt[q], teq, tcoef, texp, forms, nforms, chart,
-                 gam, k3, h, hx, ht)
+                 gam, k3, h, hx, ht, work)
         for c in range(nv):
             y[c] = x[q, c] + hh * k3[c]
         _tangent(y, t0[q] + hh * dt[q], dt[q], teq, tcoef, texp, forms, nforms, chart, gam,
-                 k4, h, hx, ht)
+                 k4, h, hx, ht, work)
         for c in range(nv):
             out[q, c] = x[q, c] + hh / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c])
     return out
@@ -176,11 +181,13 @@ def newton(x, t, teq, tcoef, texp, forms, nforms, chart, gam, iters, tol):
     hx = np.empty((nv, nv), np.complex128)
     ht = np.empty(nv, np.complex128)
     dx = np.empty(nv, np.complex128)
+    work = _work(forms.shape[0], nv, forms.shape[1])
     for q in range(n_pts):
         good = False
         prev = 0.0
         for k in range(iters):
-            _eval(xo[q], t[q], teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, False)
+            _eval(xo[q], t[q], teq, tcoef, texp, forms, nforms, chart, gam, h, hx, ht, False,
+                  work)
             if not _solve(hx, h, dx):
                 good = False
                 for c in range(nv):
