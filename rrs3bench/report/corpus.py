@@ -129,6 +129,10 @@ def relative_residual(case: Case, w) -> float:
     return worst
 
 
+def pub_generating(case: Case) -> bool:
+    return bool((case.published or {}).get("generating"))
+
+
 def distinct_published(case: Case) -> int:
     """The number of distinct published points (within PUBLISHED_TOL relative)."""
     sols, _ = published_points(case)
@@ -183,28 +187,39 @@ def flags(case: Case, runs: list[Run]) -> list[str]:
         bad = [x for x in r.solutions if relative_residual(case, x.w) > RESIDUAL_BAD]
         good = n - len(bad)
         z = zero_coordinate_count(r, exclude=bad)
+        listed = len((case.published or {}).get("solutions", []))
         parts = []
         if bad:
             parts.append(f"{len(bad)} with residual above {RESIDUAL_BAD:g} (not solutions: "
                          f"diverging or failed paths reported as finite)")
-        if z:
-            parts.append(f"{z} affine solutions with zero coordinates (outside (C*)^n, not "
-                         f"counted in #sols)")
-        inside = good - z
-        if inside == sols:
+        if good == sols:
             if parts:
                 out.append(f"{r.label}: {n} found = {sols} + " + " + ".join(parts))
             continue
-        if inside < sols:
+        if z and good - z == sols:
+            parts.append(f"{z} affine solutions with zero coordinates (outside (C*)^n, not "
+                         f"counted in #sols)")
+            out.append(f"{r.label}: {n} found = {sols} + " + " + ".join(parts))
+            continue
+        if z:
+            parts.append(f"{z} with zero coordinates")
+        all_found = m is not None and m.matched == m.required
+        if (not pub_generating(case) and listed and listed != sols and all_found
+                and good == distinct_published(case)):
+            parts.append(f"all {listed} solutions the source lists, which disagrees with its "
+                         f"own count {sols} (see the note)")
+        elif good < sols:
             d = distinct_published(case)
-            if m is not None and m.matched == m.required and inside == d:
+            if all_found and good == d:
                 parts.append(f"the published list holds only {d} distinct points (a multiple "
                              f"root listed once per path)")
             else:
                 parts.append("a path failure")
-        else:
-            parts.append(f"{inside - sols} more in (C*)^n than published (singular, or on a "
+        elif good - z > sols:
+            parts.append(f"{good - z - sols} more in (C*)^n than published (singular, or on a "
                          f"positive-dimensional piece?)")
+        else:
+            parts.append("fewer in (C*)^n than published (a path failure)")
         out.append(f"{r.label}: {n} found, {sols} published: " + "; ".join(parts))
     return out
 
