@@ -263,8 +263,13 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
         rows.append(row)
         fl = flags(case, runs or [])
         note = (case.published or {}).get("note")
-        if note or fl or ("bz" in pub and "bz" in ours and ours["bz"] < pub["bz"]):
+        far = mv is not None and "bz" in ours and ours["bz"] >= 2 * mv
+        if note or fl or far or ("bz" in pub and "bz" in ours and ours["bz"] < pub["bz"]):
             lines = [f"- **{case.name}**:"]
+            if far:
+                lines.append(f"  - the multi-homogeneous start tracks {ours['bz']} paths, "
+                             f"{ours['bz'] / mv:.1f}× the mixed volume {mv} (a polyhedral "
+                             f"start would track {mv})")
             if note:
                 lines.append(f"  - source: {note}")
             if "bz" in pub and "bz" in ours and ours["bz"] < pub["bz"]:
