@@ -9,7 +9,9 @@ pair), and keeps the roots whose boxes are pairwise disjoint.
 number of isolated solutions, each certified real or certified non-real (real coefficients), so
 that no isolated solution is missing and the real count is exact. The bound: 16 for a 3-RRS
 mechanism (the multihomogeneous Bézout number of its half-angle formulation, three biquadratics
-in (P¹)³), the total degree for a generic system. Anything less is `unverified`, with the reason.
+in (P¹)³); for a generic system the smallest m-homogeneous Bézout number over the partitions of
+its variables (rrs3bench.bezout), which is at most the total degree. Anything less is
+`unverified`, with the reason.
 
 A run's point matches a certified root when it lies within `tol` · max(scale, |root|) of it and
 the nearest other certified root is at least `AMBIGUITY` times farther: the midpoint of a close
@@ -71,10 +73,23 @@ class Verdict:
 
 
 def bound_of(case: Case, isys: IntervalSystem) -> tuple[int, str]:
+    """A proven bound on the number of isolated solutions in C^n, and where it comes from."""
     if case.is_mechanism:
         return MECHANISM_BOUND, ("the multihomogeneous Bézout number of the half-angle "
                                  "formulation: three biquadratics in (P¹)³")
-    return int(math.prod(isys.degrees)), "the total degree (Bézout)"
+    total = int(math.prod(isys.degrees))
+    from .bezout import best_partition
+
+    polys = isys.system.polys
+    try:
+        mh, part = best_partition(polys, isys.n)
+    except Exception:          # a bound we cannot compute is no reason to fail the verdict
+        mh, part = total, []
+    if 0 < mh < total:
+        names = isys.system.variables
+        groups = " | ".join(", ".join(names[k] for k in g) for g in part)
+        return mh, f"the {len(part)}-homogeneous Bézout number for the partition {{{groups}}}"
+    return total, "the total degree (Bézout)"
 
 
 def _size(x: np.ndarray, scale: float) -> float:
