@@ -105,6 +105,9 @@ def resolve_case_path(arg: str | Path) -> Path:
     p = Path(arg)
     if p.is_file():
         return p
+    if p.is_dir():
+        raise InputError(str(arg), None, "is a folder, not a case file (give a .toml file "
+                         "or the name of a shipped case)")
     for base in (CASES_DIR, Path.cwd() / "cases"):
         for cand in (base / f"{arg}.toml", base / str(arg)):
             if cand.is_file():
@@ -140,6 +143,9 @@ def load_case(arg: str | Path) -> Case:
         raise InputError(str(path), None, "not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(path), None, f"not valid TOML: {exc}") from None
+    if not data:
+        raise InputError(str(path), None, "the file is empty: a case needs `name` and "
+                         "[geometry] + [inputs] (a mechanism) or [system] (see README, Case files)")
     return case_from_data(data, file=str(path), sha256=hashlib.sha256(raw).hexdigest())
 
 

@@ -36,6 +36,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--timeout", type=float, default=300.0, metavar="S",
                    help="wall-clock limit per solver run in seconds (default 300)")
     s.add_argument("--json", metavar="FILE", help="write the result JSON here ('-': stdout)")
+    s.add_argument("--all", action="store_true",
+                   help="list the complex solutions too (default: the real ones)")
+    s.add_argument("--csv", metavar="FILE",
+                   help="write the listed solutions as CSV (one row each; '-': stdout)")
     s.set_defaults(func=cmd_solve)
 
     y = sub.add_parser("system", help="print the case's equations for another tool")
@@ -98,8 +102,15 @@ def _load_extra_commands() -> None:
 
 def cmd_solve(args: argparse.Namespace) -> int:
     from .case import load_case
+    from .listing import csv_text, format_solutions, merged
+    from .outpath import output_file
     from .runner import parse_specs, solve_case
 
+    if args.json == "-" and args.csv == "-":
+        raise InputError("command line", "--csv", "--json and --csv cannot both go to stdout")
+    for flag, val in (("--json", args.json), ("--csv", args.csv)):
+        if val and val != "-":
+            output_file(val, flag)
     case = load_case(args.case)
     specs = parse_specs(args.solver, args.option)
     if args.timeout <= 0:
@@ -107,9 +118,17 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if not specs:
         raise InputError("command line", "--solver", "no solver is available "
                          "(see `rrs3bench solvers`)")
-    table_out = sys.stderr if args.json == "-" else sys.stdout
+    table_out = sys.stderr if "-" in (args.json, args.csv) else sys.stdout
     result = solve_case(case, specs, seed=args.seed, timeout=args.timeout)
     print(format_runs(case.name, result.runs, case.expected), file=table_out)
+    cv = merged(result)
+    print("\n" + format_solutions(result, cv, args.all), file=table_out)
+    if args.csv == "-":
+        sys.stdout.write(csv_text(result, cv, args.all))
+    elif args.csv:
+        from .result import write_text_atomic
+        write_text_atomic(args.csv, csv_text(result, cv, args.all))
+        print(f"wrote {args.csv}", file=sys.stderr)
     if args.json == "-":
         json.dump(result.to_json(), sys.stdout, indent=1, allow_nan=False)
         sys.stdout.write("\n")
@@ -119,6 +138,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}", file=sys.stderr)
     bad = [r for r in result.runs if r.status in ("error", "timeout")]
     return 1 if bad else 0
+
+
+MESSAGE_WIDTH = 100     # a longer run message is cut, with an ellipsis; the JSON has it whole
 
 
 def format_runs(name: str, runs, expected=None) -> str:
@@ -131,8 +153,10 @@ def format_runs(name: str, runs, expected=None) -> str:
         t = f"{r.time_s:.3f}" if r.time_s is not None else "-"
         n = str(len(r.solutions)) if r.status == "ok" else "-"
         real = str(len(r.real)) if r.status == "ok" else "-"
-        msg = (r.message or "").replace("\n", " ")
-        lines.append(f"{r.label:<18} {r.status:<15} {n:>9} {real:>5} {t:>9}  {msg[:100]}")
+        msg = " ".join((r.message or "").split())
+        if len(msg) > MESSAGE_WIDTH:
+            msg = msg[:MESSAGE_WIDTH - 1].rstrip() + "…"
+        lines.append(f"{r.label:<18} {r.status:<15} {n:>9} {real:>5} {t:>9}  {msg}")
     return "\n".join(lines)
 
 

@@ -74,8 +74,6 @@ def cmd_compare(args: argparse.Namespace) -> int:
 
 
 def cmd_golden(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from .case import load_case
     from .compare import MATCH_TOL
     from .golden import GoldenRefused, check_solvers, make_golden
@@ -84,6 +82,9 @@ def cmd_golden(args: argparse.Namespace) -> int:
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
         raise InputError("command line", "--tol", "must be positive")
+    from .outpath import output_dir
+
+    out = output_dir(args.output, "-o")
     cases = [load_case(c) for c in args.case]
     specs = parse_specs(args.solver, args.option)
     try:
@@ -92,7 +93,7 @@ def cmd_golden(args: argparse.Namespace) -> int:
         print(f"golden: refused: {exc}", file=sys.stderr)
         return 1
     results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout)
-    out = Path(args.output)
+    out.mkdir(exist_ok=True)
     refused = 0
     for res in results:
         name = res.case["name"]

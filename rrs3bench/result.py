@@ -155,13 +155,21 @@ def provenance() -> dict[str, Any]:
 
 
 def write_json_atomic(path: str | Path, data: Any) -> None:
+    """Write JSON whole or not at all (see write_text_atomic)."""
+    write_text_atomic(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
+
+
+def write_text_atomic(path: str | Path, text: str) -> None:
+    """Write a file whole or not at all (a temporary file, then rename), mode 0666 less the
+    umask; the folder must exist (the commands check it first, rrs3bench.outpath)."""
+    from .outpath import ordinary_mode
+
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
     try:
+        ordinary_mode(tmp)
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            json.dump(data, fh, indent=1, allow_nan=False)
-            fh.write("\n")
+            fh.write(text)
         os.replace(tmp, p)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -482,7 +482,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     so a failure leaves no partial report."""
     md = Path(md_path)
     folder = md.parent
-    folder.mkdir(parents=True, exist_ok=True)
+    folder.mkdir(exist_ok=True)     # its parent exists: the command checked (rrs3bench.outpath)
     cv = cross_validate(result, tol)
     case = cv.case
     var = case.variables[-1]

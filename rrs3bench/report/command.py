@@ -38,16 +38,17 @@ def add_command(subparsers) -> None:
 
 
 def _targets(names: list[str], output: str | None) -> list[Path]:
+    from ..outpath import output_dir, output_file
+
     if output is None:
         return [DEFAULT_DIR / f"{n}.md" for n in names]
     out = Path(output)
     if len(names) == 1 and out.suffix.lower() == ".md":
-        return [out]
+        return [output_file(output, "-o")]
     if out.suffix.lower() == ".md":
         raise InputError("command line", "-o", f"{len(names)} cases need a folder, not "
                          f"the file {output!r}")
-    if out.exists() and not out.is_dir():
-        raise InputError("command line", "-o", f"{output!r} exists and is not a folder")
+    output_dir(output, "-o")
     return [out / f"{n}.md" for n in names]
 
 
@@ -84,6 +85,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         from ..runner import parse_specs, solve_cases
 
         cases = [load_case(c) for c in args.case]
+        _targets([c.name for c in cases], args.output)     # bad -o: refuse before solving
         specs = parse_specs(args.solver, args.option)
         if not specs:
             raise InputError("command line", "--solver", "no solver is available "
