@@ -10,7 +10,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import math
-import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -403,7 +402,8 @@ def _published(v: _V, p: Any) -> dict[str, Any]:
     return out
 
 
-_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+def _n(k: int, noun: str) -> str:
+    return f"{k} {noun}" + ("" if k == 1 else "s")
 
 
 def _system(v: _V, s: Any) -> GenericSystem:
@@ -414,7 +414,7 @@ def _system(v: _V, s: Any) -> GenericSystem:
     if not isinstance(names, list) or not names:
         raise v.fail("system.variables", "must be a non-empty list of names")
     for i, n in enumerate(names):
-        if not isinstance(n, str) or not _IDENT.match(n):
+        if not isinstance(n, str) or not n.isidentifier():
             raise v.fail(f"system.variables[{i}]", f"not a valid variable name: {n!r}")
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
@@ -425,7 +425,8 @@ def _system(v: _V, s: Any) -> GenericSystem:
         v.string(e, f"system.equations[{i}]")
     if len(eqs) != len(names):
         raise v.fail("system.equations",
-                     f"{len(eqs)} equations in {len(names)} variables: only square systems")
+                     f"{_n(len(eqs), 'equation')} in {_n(len(names), 'variable')}: "
+                     "only square systems")
     # Parse now, so that bad equations fail at load time with the field named.
     from .problem import parse_equations
     parse_equations(names, eqs, v.file)

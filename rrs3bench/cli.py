@@ -21,9 +21,15 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _version() -> str:
+    from . import __version__
+    return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rrs3bench", description="Cross-validate solvers of the 3-RRS forward "
                 "kinematic problem (and of any square polynomial system).")
+    p.add_argument("--version", action="version", version=f"rrs3bench {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("solve", help="solve a case with one or more solvers")
@@ -58,6 +64,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(func=cmd_ik)
 
     v = sub.add_parser("solvers", help="list the solvers, available or not, and why")
+    v.add_argument("--all", action="store_true",
+                   help="also the test-only solvers (they exercise the worker isolation)")
     v.set_defaults(func=cmd_solvers)
 
     for extra in _EXTRA_COMMANDS:
@@ -165,12 +173,15 @@ def format_runs(name: str, runs, expected=None) -> str:
 def cmd_system(args: argparse.Namespace) -> int:
     from . import formats
     from .case import load_case
-    from .problem import build_system
+    from .tidy import eliminated, tidy_system
 
     case = load_case(args.case)
     if args.reduced and not case.is_mechanism:
         raise InputError(case.file, "system", "--reduced applies to mechanism cases only")
-    system = build_system(case, reduced=args.reduced)
+    system = tidy_system(case, reduced=args.reduced)
+    if args.reduced:
+        print(f"rrs3bench: --reduced: eliminated {', '.join(eliminated(case))} (solved from "
+              "the three linear limb-plane equations)", file=sys.stderr)
     writer = {"phc": formats.to_phc, "bertini": formats.to_bertini,
               "latex": formats.to_latex, "sympy": formats.to_sympy}[args.format]
     sys.stdout.write(writer(system))
@@ -227,7 +238,11 @@ def cmd_ik(args: argparse.Namespace) -> int:
 def cmd_solvers(args: argparse.Namespace) -> int:
     from . import registry
 
+    hidden = 0
     for e in registry.entries().values():
+        if e.cls is not None and e.cls.test_only and not args.all:
+            hidden += 1
+            continue
         why = e.availability()
         state = "available" if why is None else "unavailable"
         role = "" if e.default else " [not in the default set]"
@@ -238,4 +253,6 @@ def cmd_solvers(args: argparse.Namespace) -> int:
         elif e.cls is not None and e.cls.options:
             opts = ", ".join(f"{k}={o.default!r}" for k, o in e.cls.options.items())
             print(f"{'':<18} options: {opts}")
+    if hidden:
+        print(f"({hidden} test-only solvers not shown: `rrs3bench solvers --all`)")
     return 0

@@ -8,9 +8,11 @@ can be mapped back.
 
 from __future__ import annotations
 
+import keyword
 import re
 
 import sympy as sp
+from sympy.printing.latex import LatexPrinter
 from sympy.printing.str import StrPrinter
 
 from .problem import PolynomialSystem
@@ -151,18 +153,65 @@ def renamed(mapping: dict[str, str]) -> str | None:
     return ", ".join(pairs) if pairs else None
 
 
-def to_latex(system: PolynomialSystem) -> str:
-    """The equations as a LaTeX `aligned` block (for GitHub's math rendering)."""
-    rows = [f"f_{{{k + 1}}} &= {sp.latex(e)} = 0" for k, e in enumerate(system.equations)]
+class _LatexNumbers(LatexPrinter):
+    """Floats shortest (`repr`, or `sig` significant digits), exponents as ·10^k."""
+
+    def __init__(self, sig: int | None = None) -> None:
+        super().__init__()
+        self.sig = sig
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        x = float(expr)
+        r = repr(x) if self.sig is None else f"{x:.{self.sig}g}"
+        if "e" not in r:
+            return r
+        mant, exp = r.split("e")
+        return f"{mant} \\cdot 10^{{{int(exp)}}}"
+
+
+def to_latex(system: PolynomialSystem, sig: int | None = None) -> str:
+    """The equations as a LaTeX `aligned` block (for GitHub's math rendering); floats shortest
+    round-trip, or rounded to `sig` significant digits."""
+    pr = _LatexNumbers(sig)
+    rows = [f"f_{{{k + 1}}} &= {pr.doprint(e)} = 0" for k, e in enumerate(system.equations)]
     return "\\begin{aligned}\n" + " \\\\\n".join(rows) + "\n\\end{aligned}\n"
 
 
+_PY_TAKEN = {"symbols", "Rational", "equations"}
+
+
+def python_names(names: tuple[str, ...]) -> dict[str, str]:
+    """A Python name for each variable: keywords and the script's own names get a trailing _."""
+    out: dict[str, str] = {}
+    for n in names:
+        cand = n
+        while keyword.iskeyword(cand) or cand in _PY_TAKEN or cand in out.values() or \
+                (cand != n and cand in names):
+            cand += "_"
+        out[n] = cand
+    return out
+
+
+class _SympyPrinter(StrPrinter):
+    """Python source: floats shortest (`repr`), rationals as Rational(p, q)."""
+
+    def _print_Float(self, expr: sp.Float) -> str:
+        return repr(float(expr))
+
+    def _print_Rational(self, expr: sp.Rational) -> str:
+        return str(expr.p) if expr.q == 1 else f"Rational({expr.p}, {expr.q})"
+
+
 def to_sympy(system: PolynomialSystem) -> str:
-    """Python text that rebuilds the system in SymPy."""
-    names = ", ".join(system.variables)
-    lines = ["from sympy import symbols, Float, Rational",
-             f"{names}{',' if system.n == 1 else ''} = symbols({' '.join(system.variables)!r})",
-             "equations = ["]
-    lines += [f"    {e}," for e in system.equations]
-    lines.append("]")
+    """Python text that rebuilds the system in SymPy (symbols keep their names; Python keywords
+    such as `lambda` get a Python name with a trailing _)."""
+    py = python_names(system.variables)
+    ren = {s: sp.Symbol(py[s.name]) for s in system.symbols}
+    pr = _SympyPrinter()
+    body = [f"    {pr.doprint(e.xreplace(ren))}," for e in system.equations]
+    uses_rational = any("Rational(" in b for b in body)    # y/3 needs none: Symbol/int is exact
+    lines = ["from sympy import " + ("Rational, symbols" if uses_rational else "symbols"),
+             f"{', '.join(py[n] for n in system.variables)}{',' if system.n == 1 else ''} = "
+             f"symbols({' '.join(system.variables)!r})",
+             "equations = ["] + body + ["]"]
     return "\n".join(lines) + "\n"

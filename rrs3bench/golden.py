@@ -30,10 +30,13 @@ def check_solvers(specs: Sequence) -> None:
     names = sorted({s.name for s in specs
                     if s.name in entries and entries[s.name].availability() is None})
     if len(names) < 2:
+        others = [n for n in registry.default_names() if n not in names]
+        fix = (f"Name a second one with --solver (available here: {', '.join(others)})."
+               if others else "Install or merge another solver and run `make golden` again.")
         raise GoldenRefused(
-            f"golden results need runs of at least two distinct solvers; available here: "
+            f"golden results need runs of at least two distinct solvers; given: "
             f"{', '.join(names) or 'none'} (two labels of one solver are not independent). "
-            "Install or merge another solver and run `make golden` again.")
+            + fix)
 
 
 def make_golden(result: ResultFile, tol: float = MATCH_TOL) -> tuple[ResultFile, str]:

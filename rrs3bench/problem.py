@@ -203,7 +203,9 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
                                         f"(equations are polynomials: numbers, variables, "
                                         f"+ - * / ^ and parentheses)") from None
         except Exception as exc:     # SymPy raises many kinds for bad syntax
-            raise InputError(file, fld, f"cannot parse {text!r}: {type(exc).__name__}") from None
+            from .syntax import describe
+            why = describe(text) or type(exc).__name__
+            raise InputError(file, fld, f"cannot parse {text!r}: {why}") from None
         if not isinstance(expr, sp.Expr):
             raise InputError(file, fld, f"{text!r} is not an expression")
         unknown = sorted(str(s) for s in expr.free_symbols if s not in syms)

@@ -71,6 +71,7 @@ class Solver:
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     default: ClassVar[bool] = True          # joins the default set of `solve` (test solvers: False)
+    test_only: ClassVar[bool] = False       # `rrs3bench solvers` lists it only with --all
     mechanism_only: ClassVar[bool] = False  # not_applicable to generic systems
     fresh_worker_per_solve: ClassVar[bool] = False   # Bertini: repeatable only in a new process
     options: ClassVar[dict[str, Option]] = {}
@@ -93,6 +94,9 @@ class Solver:
         raise NotImplementedError
 
 
+_KIND = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
 def coerce_option(solver: type[Solver] | Solver, key: str, text: str) -> Any:
     """Parse VALUE of `--option NAME.KEY=VALUE` to the option's type; ValueError says why."""
     spec = solver.options.get(key)
@@ -113,7 +117,7 @@ def coerce_option(solver: type[Solver] | Solver, key: str, text: str) -> Any:
         else:
             value = text
     except ValueError:
-        raise ValueError(f"option {solver.name}.{key} takes a {type(d).__name__}, "
+        raise ValueError(f"option {solver.name}.{key} takes {_KIND[type(d)]}, "
                          f"got {text!r}") from None
     if spec.choices is not None and value not in spec.choices:
         raise ValueError(f"option {solver.name}.{key} must be one of "

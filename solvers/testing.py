@@ -12,6 +12,7 @@ class HangSolver(Solver):
     name = "test-hang"
     summary = "test only: never returns"
     default = False
+    test_only = True
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         while True:
@@ -22,6 +23,7 @@ class RaiseSolver(Solver):
     name = "test-raise"
     summary = "test only: raises an exception"
     default = False
+    test_only = True
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         raise RuntimeError("test-raise was asked to fail")
@@ -31,6 +33,7 @@ class AbortSolver(Solver):
     name = "test-abort"
     summary = "test only: aborts its process, as a C library may"
     default = False
+    test_only = True
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         os.abort()
@@ -42,6 +45,7 @@ class MissingDependencySolver(Solver):
     name = "test-missing"
     summary = "test only: its dependency is never installed"
     default = False
+    test_only = True
 
     def availability(self) -> str | None:
         import importlib.util

@@ -235,3 +235,18 @@ def test_large_length_scale_is_solved_after_rescaling():
     assert ok, why
     # unscaled: the upstream failure, as a run with its message, not a crash
     assert raw.status == "error" and "number of input variables" in raw.message
+
+
+def test_endgame_stop_is_worked_around_by_rotating_the_equations():
+    """["x^2 + y - 2", "y*z - 1", "x - z + 1"] stopped Bertini 2.0.0's Cauchy endgame ("number
+    of input variables (0)"); eliminating, x^3 + x^2 - 2x - 1 = 0, roots 2cos(2πk/7)."""
+    case = case_from_data({"name": "cubic7", "system": {
+        "variables": ["x", "y", "z"], "equations": ["x^2 + y - 2", "y*z - 1", "x - z + 1"]}},
+        "cubic7.toml")
+    (res,) = solve_cases([case], [BERTINI], seed=1)
+    run = res.runs[0]
+    assert run.status == "ok", run.message
+    xs = sorted(float(s.w[0].real) for s in run.solutions)
+    want = sorted(2 * np.cos(2 * np.pi * k / 7) for k in (1, 2, 3))
+    assert np.allclose(xs, want, atol=1e-9)
+    assert run.info["equations_rotated_by"] >= 1 and "rotated" in run.message

@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import sympy as sp
 
 from .. import formats
 from ..compare import (
@@ -23,8 +22,9 @@ from ..compare import (
     cross_validate,
 )
 from ..finalize import REAL_TOL
-from ..problem import PolynomialSystem, build_system
+from ..problem import build_system
 from ..result import ResultFile
+from ..tidy import tidy_system
 from . import figures
 from .markdown import cnum, count, dig, num, sci, secs, table, yes
 from .published import ACCEPT_ULPS, MIN_DIGITS, match_column, match_vectors
@@ -37,20 +37,6 @@ class Written:
     markdown: Path
     json: Path | None
     figures: list[Path]
-
-
-def _display_system(system: PolynomialSystem, sig: int = 8) -> PolynomialSystem:
-    """The equations with float coefficients rounded for display and round-off terms (below
-    1e-12·scale²) dropped."""
-    tiny = 1e-12 * system.scale ** 2
-    eqs = []
-    for e in system.equations:
-        terms = [t for t in sp.Add.make_args(sp.expand(e))
-                 if not (t.is_Number and abs(float(t)) < tiny)
-                 and not (t.as_coeff_Mul()[0].is_Float and abs(float(t.as_coeff_Mul()[0])) < tiny)]
-        e2 = sp.Add(*terms)
-        eqs.append(e2.xreplace({f: sp.Float(f, sig) for f in e2.atoms(sp.Float)}))
-    return PolynomialSystem(system.name, system.symbols, tuple(eqs), system.scale, system.kind)
 
 
 # ----------------------------------------------------------------------------- sections
@@ -97,14 +83,16 @@ def _equations(cv: CrossValidation) -> str:
                    "\\lVert C_i - C_j\\rVert^2 &= s_{ij}^2, & (i, j) &= (1,2), (2,3), (3,1)\n"
                    "\\end{aligned}\n```\n")
         out.append("With this case's numbers (coefficients rounded to 8 significant digits "
-                   "for display, round-off terms below 1e-12 dropped; the solvers and the "
-                   "certificates use the full values):\n")
+                   "for display, round-off terms of the case's doubles dropped; the solvers and "
+                   "the certificates use the full values; `rrs3bench system` prints them "
+                   "whole):\n")
     else:
-        out.append("The equations:\n")
-    out.append("```math\n" + formats.to_latex(_display_system(sysm)).rstrip() + "\n```\n")
+        out.append("The equations (float coefficients rounded to 8 significant digits for "
+                   "display; the solvers use the full values):\n")
+    out.append("```math\n" + formats.to_latex(tidy_system(case), sig=8).rstrip() + "\n```\n")
     out.append(f"Total degree {sysm.total_degree}. "
                + ("The six quadratics of the source paper (the three linear equations solved): "
-                  f"`rrs3bench system {case.name} --format latex --reduced`.\n"
+                  f"`rrs3bench system {_case_arg(case)} --format latex --reduced`.\n"
                   if case.is_mechanism else "\n"))
     return "\n".join(out)
 
@@ -392,6 +380,21 @@ def _expected(cv: CrossValidation) -> str:
                                                                    else " — **differs**"))
     src = f" (expected counts: {e['source']})" if e.get("source") else ""
     return "Expected: " + "; ".join(parts) + src + ".\n"
+
+
+def _case_arg(case) -> str:
+    """How to name the case on a command line: its name when that finds this very file in
+    cases/, else its path (quoted for the shell)."""
+    import shlex
+
+    from ..case import resolve_case_path
+    from ..errors import InputError
+
+    try:
+        same = resolve_case_path(case.name).resolve() == Path(case.file).resolve()
+    except (InputError, OSError):
+        same = False
+    return case.name if same else shlex.quote(_shown_path(case.file))
 
 
 def _shown_path(file: str | None) -> str:

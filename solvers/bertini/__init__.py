@@ -43,6 +43,21 @@ def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
     return PolynomialSystem(system.name, system.symbols, eqs, 1.0, system.kind)
 
 
+#: Bertini 2.0.0's Cauchy endgame stops with "trying to evaluate system, but number of input
+#: variables (0) doesn't match ..." on some paths; the trigger is the path, not the text (it
+#: parses and evaluates correctly): ["x^2 + y - 2", "y*z - 1", "x - z + 1"] stops, the same
+#: equations in another order solve, and so does "x - 2*z + 1" for the last. Another order of
+#: the equations changes the start system's pairing (the solutions are the same), so the solve
+#: is retried with the equations rotated.
+ENDGAME_BUG = "number of input variables (0)"
+
+
+def rotated(system: PolynomialSystem, turn: int) -> PolynomialSystem:
+    """The same system with its equations rotated left by `turn` places."""
+    eqs = system.equations[turn:] + system.equations[:turn]
+    return PolynomialSystem(system.name, system.symbols, eqs, system.scale, system.kind)
+
+
 class BertiniSolver(Solver):
     name = "bertini"
     summary = "Bertini 2 zero-dimensional total-degree homotopy (Python bindings)"
@@ -81,12 +96,19 @@ class BertiniSolver(Solver):
         algo = ALGORITHMS[(options["precision"], options["endgame"])]
         scale = float(system.scale) if options["rescale"] else 1.0
         target = unit_scaled(system) if scale != 1.0 else system
-        text, mapping = system_text(target)
-        parsed, check = parse_checked(text, target, seed)
-        solver = getattr(bertini.nag_algorithm, algo)(parsed)
-        with captured_fds() as out:
-            solver.solve()
-            points = list(solver.solutions())
+        for turn in range(target.n):       # see ENDGAME_BUG: rotate the equations and retry
+            order = rotated(target, turn)
+            text, mapping = system_text(order)
+            parsed, check = parse_checked(text, order, seed)
+            solver = getattr(bertini.nag_algorithm, algo)(parsed)
+            try:
+                with captured_fds() as out:
+                    solver.solve()
+                    points = list(solver.solutions())
+                break
+            except RuntimeError as exc:
+                if ENDGAME_BUG not in str(exc) or turn == target.n - 1:
+                    raise
         ends = classify(points, target, float(options["infinity_tol"]),
                         float(options["residual_tol"]))
         raw = [RawSolution(e.x * scale, 1, {"bertini_path": e.index, "bertini_eta": e.eta})
@@ -97,13 +119,19 @@ class BertiniSolver(Solver):
                     else "path failed: non-finite endpoint"}
                    for e in ends if e.kind == "failed"]
         info: dict[str, Any] = {
-            "algorithm": algo, "total_degree": system.total_degree, "rescaled_by": scale, **check,
+            "algorithm": algo, "equations_rotated_by": turn,
+            "total_degree": system.total_degree, "rescaled_by": scale, **check,
             "renamed": {k: v for k, v in mapping.items() if k != v},
             "solver_output": out.text.strip()[-300:] or None,
         }
-        msg = None
+        notes = []
+        if turn:
+            notes.append(f"equations rotated by {turn} (Bertini 2.0.0's endgame stopped with "
+                         f"'{ENDGAME_BUG}' in the given order)")
         if len(points) != system.total_degree:
-            msg = f"Bertini returned {len(points)} endpoints for total degree {system.total_degree}"
+            notes.append(f"Bertini returned {len(points)} endpoints for total degree "
+                         f"{system.total_degree}")
+        msg = "; ".join(notes) or None
         paths = PathStats(tracked=len(points), success=count["finite"],
                           at_infinity=count["infinity"], failed=count["failed"])
         return SolveOutput(raw, paths, seed=None, seed_note=SEED_NOTE, info=info,
