@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 
@@ -86,7 +87,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"rrs3bench: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        # Workers are killed and temporary files removed on the way here (isolate, the atomic
+        # writers); the interpreter's own shutdown with SymPy and matplotlib loaded takes 1-2 s
+        # on a busy machine, so the command itself (argv None) leaves at once.
         print("rrs3bench: interrupted", file=sys.stderr)
+        if argv is None:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(130)
         return 130
 
 
@@ -112,6 +120,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from .case import load_case
     from .listing import csv_text, format_solutions, merged
     from .outpath import output_file
+    from .progress import Progress
     from .runner import parse_specs, solve_case
 
     if args.json == "-" and args.csv == "-":
@@ -127,7 +136,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
         raise InputError("command line", "--solver", "no solver is available "
                          "(see `rrs3bench solvers`)")
     table_out = sys.stderr if "-" in (args.json, args.csv) else sys.stdout
-    result = solve_case(case, specs, seed=args.seed, timeout=args.timeout)
+    progress = Progress("solve", len(specs))
+    try:
+        result = solve_case(case, specs, seed=args.seed, timeout=args.timeout,
+                            on_done=lambda c, r: progress.done(c.name, r))
+    finally:
+        progress.close()
     print(format_runs(case.name, result.runs, case.expected), file=table_out)
     cv = merged(result)
     print("\n" + format_solutions(result, cv, args.all), file=table_out)

@@ -197,6 +197,11 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                 emit(Run(solver_name, job.label, status, msg, job.seed, job.options,
                          worker.version, wall_s=wall))
                 worker = None
+        except BaseException:      # Ctrl-C or a failing callback: no wait for a busy worker
+            if worker is not None:
+                worker.kill()
+                worker = None
+            raise
         finally:
             if worker is not None:
                 worker.stop()

@@ -84,6 +84,12 @@ class Solver:
     def version(self) -> str | None:
         return None
 
+    def warm_up(self) -> None:
+        """One-time work of a worker before its first solve (importing and compiling a backend,
+        a cached start instance). The worker calls it once, before the first job, and counts its
+        time in that job's `info.setup_s` (and `info.warm_up_s`), not in `time_s`, so that no
+        one solve carries the worker's start-up. Default: nothing."""
+
     def check_applicable(self, case: Case) -> None:
         if self.mechanism_only and not case.is_mechanism:
             raise NotApplicable(f"{self.name} solves 3-RRS mechanism cases only; "

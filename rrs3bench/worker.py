@@ -28,16 +28,32 @@ def main(solver_name: str, fd: int) -> None:
     except Exception as exc:
         version = f"unknown ({type(exc).__name__})"
     conn.send(("ready", version))
+    warm: float | None = None        # seconds of solver.warm_up(), on the first job only
     while True:
         job = conn.recv()
         if job is None:
             return
-        conn.send(("done", _solve_one(solver, solver_name, version, job)))
+        if warm is None:
+            warm = _warm_up(solver)
+            conn.send(("done", _solve_one(solver, solver_name, version, job, warm)))
+        else:
+            conn.send(("done", _solve_one(solver, solver_name, version, job)))
 
 
-def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any]
-               ) -> dict[str, Any]:
-    """One job (an isolate.Job as a dict) to a Run as JSON; exceptions become status error."""
+def _warm_up(solver: Any) -> float:
+    """Run the solver's one-time warm-up; an exception here resurfaces in the first solve."""
+    t0 = time.perf_counter()
+    try:
+        solver.warm_up()
+    except Exception:       # noqa: BLE001 - the solve that follows reports the real error
+        pass
+    return time.perf_counter() - t0
+
+
+def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any],
+               warm_up_s: float | None = None) -> dict[str, Any]:
+    """One job (an isolate.Job as a dict) to a Run as JSON; exceptions become status error.
+    `warm_up_s`: the worker's warm-up before this (first) job, counted in `info.setup_s`."""
     from .case import case_from_data
     from .finalize import finalize
     from .problem import build_system
@@ -57,7 +73,9 @@ def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any]
         time_s = time.perf_counter() - t0
         sols, dups, removed = finalize(system, case, out.solutions)
         info = dict(out.info)
-        info["setup_s"] = setup_s
+        info["setup_s"] = setup_s + (warm_up_s or 0.0)
+        if warm_up_s is not None:
+            info["warm_up_s"] = warm_up_s
         run = Run(status="ok", message=out.message, time_s=time_s,
                   paths=out.paths.to_json() if out.paths else None, solutions=sols,
                   seed_note=out.seed_note, duplicates=dups, removed=out.removed + removed,

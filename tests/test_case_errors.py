@@ -116,7 +116,7 @@ def test_unknown_case_name_suggests():
     (["--solver", "nosuch"], "unknown solver 'nosuch'"),
     (["--solver", "phcpy", "--option", "phcpy.precision=oct"], "must be one of"),
     (["--solver", "phcpy", "--option", "phcpy.nosuch=1"], "unknown option 'nosuch'"),
-    (["--solver", "phcpy", "--option", "phcpy.tasks=two"], "takes a int"),
+    (["--solver", "phcpy", "--option", "phcpy.tasks=two"], "takes an integer"),
     (["--solver", "phcpy", "--option", "other.tasks=1"], "no solver labelled 'other'"),
     (["--solver", "phcpy", "--timeout", "0"], "must be positive"),
 ])

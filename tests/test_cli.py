@@ -66,8 +66,8 @@ def test_json_to_stdout_is_pure_json():
 
 
 def test_python_dash_m_and_solvers_listing():
-    p = subprocess.run([sys.executable, "-m", "rrs3bench", "solvers"], capture_output=True,
-                       text=True, cwd=ROOT)
+    p = subprocess.run([sys.executable, "-m", "rrs3bench", "solvers", "--all"],
+                       capture_output=True, text=True, cwd=ROOT)
     assert p.returncode == 0
     assert "phcpy" in p.stdout and "available" in p.stdout
     line = next(ln for ln in p.stdout.splitlines() if ln.startswith("test-missing"))

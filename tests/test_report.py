@@ -171,6 +171,8 @@ def test_generic_case_report(tmp_path):
 
 def test_command_line_report_and_regenerate(tmp_path, capsys):
     a = tmp_path / "a" / "t2.md"
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
     assert main(["report", "t2", "--solver", "phcpy", "-o", str(a)]) == 0
     text = a.read_text()
     check_wellformed(text)
@@ -195,7 +197,15 @@ def test_several_cases_into_a_folder(phcpy_shipped, tmp_path):
     for n in ("default", "t3"):
         check_wellformed((out / f"{n}.md").read_text())
         check_png(out / f"{n}-poses.png")
-    assert "mm" in (out / "t3.md").read_text()
+    t3 = (out / "t3.md").read_text()
+    d = (out / "default.md").read_text()
+    # each report is its own case's: T3 in mm (A_1 = (0, 45, 0), l2 = 85, 16 real, the
+    # level pose among them); default in m with 6 real of 16 (cases/*.toml, design notes)
+    assert t3.startswith("# t3") and d.startswith("# default")
+    assert "| base joint A_i | A_i | (0, 45, 0) |" in t3 and "| 85 | 85 | 85 | mm |" in t3
+    assert "(16, of which 16 real; 16 certified)" in t3
+    assert "(16, of which 6 real; 16 certified)" in d
+    assert "| 0.25 | 0.25 | 0.25 | m |" in d and "| mm |" not in d
 
 
 def test_bad_input_exit_2(phcpy_shipped, tmp_path, capsys):

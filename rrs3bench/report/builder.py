@@ -322,7 +322,10 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
             "solutions found by other runs (or certified) but not by this one; spurious = found "
             "only by this run and failing the closure equations (residual above "
             f"{RESIDUAL_TOL:g}·scale²) or the certificate; duplicates = the run's own repeated "
-            "solutions; time = the solve itself in the worker.\n\n")
+            "solutions; time = one run of the solve itself in the worker (a single timing on "
+            "this machine, not a median: `rrs3bench bench` measures speed), without the "
+            "worker's start, its one-time warm-up (imports, compiled kernels, start instances) "
+            "and the SymPy set-up, which are `info.setup_s` in the result JSON.\n\n")
     text += table(head, rows)
     if notes:
         text += "\n" + "\n".join(notes) + "\n"

@@ -55,7 +55,6 @@ def _targets(names: list[str], output: str | None) -> list[Path]:
 def cmd_report(args: argparse.Namespace) -> int:
     from ..compare import MATCH_TOL
     from ..result import ResultFile
-    from .builder import write_report
 
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
@@ -82,33 +81,53 @@ def cmd_report(args: argparse.Namespace) -> int:
         if args.timeout <= 0:
             raise InputError("command line", "--timeout", "must be positive")
         from ..case import load_case
+        from ..progress import Progress
+        from ..result import case_block, provenance
         from ..runner import parse_specs, solve_cases
 
         cases = [load_case(c) for c in args.case]
-        _targets([c.name for c in cases], args.output)     # bad -o: refuse before solving
+        names = [c.name for c in cases]
+        if len(set(names)) != len(names):
+            raise InputError("command line", "case", "the same case twice: " + ", ".join(names))
+        targets = dict(zip(names, _targets(names, args.output), strict=True))  # before solving
         specs = parse_specs(args.solver, args.option)
         if not specs:
             raise InputError("command line", "--solver", "no solver is available "
                              "(see `rrs3bench solvers`)")
 
-        def done(case, run) -> None:
-            if run.status == "ok":
-                t = f", {run.time_s:.2f} s" if run.time_s is not None else ""
-                what = f"{len(run.solutions)} solutions{t}"
-            else:
-                what = f"{run.status}: {(run.message or '').strip()[:120]}"
-            print(f"report: {case.name}: {run.label}: {what}", file=sys.stderr)
+        progress = Progress("report", len(cases) * len(specs))
+        pending: dict[str, dict[str, object]] = {n: {} for n in names}
+        meta = dict(provenance(), seed=args.seed)
 
-        results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=done)
-        sources = [None] * len(results)
+        def done(case, run) -> None:
+            progress.done(case.name, run)
+            runs = pending[case.name]
+            runs[run.label] = run
+            if len(runs) == len(specs):        # the case is complete: its report now
+                res = ResultFile(case_block(case), [runs[s.label] for s in specs], meta)
+                progress.close()
+                _write_one(res, targets[case.name], None, tol)
+
+        try:
+            solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=done)
+        finally:
+            progress.close()
+        return 0
     names = [str(r.case.get("name")) for r in results]
     if len(set(names)) != len(names):
         raise InputError("command line", "case", "the same case twice: " + ", ".join(names))
     for res, target, src in zip(results, _targets(names, args.output), sources, strict=True):
-        same = src is not None and target.with_suffix(".json").resolve() == src
-        written, warnings = write_report(res, target, tol, write_json=not same)
-        for w in warnings:
-            print(f"report: {res.case.get('name')}: warning: {w}", file=sys.stderr)
-        extra = [str(p) for p in written.figures] + ([str(written.json)] if written.json else [])
-        print(f"wrote {written.markdown} ({', '.join(extra)})", file=sys.stderr)
+        _write_one(res, target, src, tol)
     return 0
+
+
+def _write_one(res, target: Path, src: Path | None, tol: float) -> None:
+    """One case's report, figures and JSON (the JSON not when it is the --from file itself)."""
+    from .builder import write_report
+
+    same = src is not None and target.with_suffix(".json").resolve() == src
+    written, warnings = write_report(res, target, tol, write_json=not same)
+    for w in warnings:
+        print(f"report: {res.case.get('name')}: warning: {w}", file=sys.stderr)
+    extra = [str(p) for p in written.figures] + ([str(written.json)] if written.json else [])
+    print(f"wrote {written.markdown} ({', '.join(extra)})", file=sys.stderr)

@@ -40,6 +40,13 @@ class HomotopySolver(Solver):
     def version(self) -> str | None:
         return "0.1"
 
+    def warm_up(self) -> None:
+        """numba's kernels (loaded, or compiled once) and the generic start instance, solved
+        once per process: the worker's start-up, not any one solve's."""
+        from .parameter import generic_instance
+
+        generic_instance()
+
     def solve(self, system, case, options, seed) -> SolveOutput:
         from .tracker import TrackOptions
 
