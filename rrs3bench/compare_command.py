@@ -76,7 +76,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
 def cmd_golden(args: argparse.Namespace) -> int:
     from .case import load_case
     from .compare import MATCH_TOL
-    from .golden import GoldenRefused, check_solvers, make_golden
+    from .golden import GoldenRefused, check_solvers, golden_solver_names, make_golden
     from .runner import parse_specs, solve_cases
 
     tol = MATCH_TOL if args.tol is None else args.tol
@@ -86,7 +86,10 @@ def cmd_golden(args: argparse.Namespace) -> int:
 
     out = output_dir(args.output, "-o")
     cases = [load_case(c) for c in args.case]
-    specs = parse_specs(args.solver, args.option)
+    specs = parse_specs(golden_solver_names(args.solver), args.option)
+    print("golden: solvers: " + ", ".join(s.label for s in specs)
+          + ("" if args.solver else " (the default set; bertini only with --solver bertini)"),
+          file=sys.stderr)
     try:
         check_solvers(specs)
     except GoldenRefused as exc:

@@ -22,6 +22,22 @@ class GoldenRefused(Exception):
     """The runs do not justify a golden result; the message says why."""
 
 
+#: Default solvers that make golden files only when named with --solver, and why: the set of
+#: solvers behind a golden file must follow from the command, not from the machine's speed.
+ONLY_WHEN_NAMED = {"bertini": "its time on T3 is close to the default timeout (300 s), so "
+                              "whether it finishes depends on the machine"}
+
+
+def golden_solver_names(named: Sequence[str]) -> list[str]:
+    """The solvers of `golden`: those named, else every available default solver except
+    ONLY_WHEN_NAMED."""
+    from . import registry
+
+    if named:
+        return list(named)
+    return [n for n in registry.default_names() if n not in ONLY_WHEN_NAMED]
+
+
 def check_solvers(specs: Sequence) -> None:
     """Refuse before running anything when fewer than two distinct solvers are available."""
     from . import registry
@@ -42,6 +58,13 @@ def check_solvers(specs: Sequence) -> None:
 def make_golden(result: ResultFile, tol: float = MATCH_TOL) -> tuple[ResultFile, str]:
     """The golden result file for one case, and a one-line note; GoldenRefused says why not."""
     name = result.case.get("name")
+    failed = [r for r in result.runs if r.status in ("timeout", "error")]
+    if failed:
+        r = failed[0]
+        why = (r.message or "")[:120]
+        raise GoldenRefused(f"{name}: run {r.label!r} ended in {r.status} ({why}); a golden "
+                            "file's solvers are fixed by the command, not by how a run went: "
+                            "raise --timeout, or leave the solver out")
     ok = [r for r in result.runs if r.status == "ok"]
     solvers = sorted({r.solver for r in ok})
     if len(solvers) < 2:
