@@ -3,9 +3,9 @@ solver, so that every test file that needs them pays once."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
 
+from helpers import same_solution_set  # noqa: F401 - re-exported for older imports
 from rrs3bench.case import Case, load_case
 from rrs3bench.randomcase import random_cases
 from rrs3bench.result import ResultFile
@@ -38,16 +38,3 @@ def random_cases_200() -> list[Case]:
 def phcpy_random(random_cases_200) -> list[ResultFile]:
     """phcpy's answers on the 200 random geometries (one worker, about 200 s)."""
     return solve_cases(random_cases_200, [SolverSpec("phcpy", "phcpy")], seed=1)
-
-
-def same_solution_set(a: list[np.ndarray], b: list[np.ndarray], tol: float) -> tuple[bool, str]:
-    """Whether two lists of complex points match one to one within tol (max-norm)."""
-    if len(a) != len(b):
-        return False, f"{len(a)} vs {len(b)} solutions"
-    left = list(b)
-    for x in a:
-        d = [float(np.max(np.abs(x - y))) for y in left]
-        if not d or min(d) > tol:
-            return False, f"no match for {x} (nearest {min(d) if d else None})"
-        left.pop(int(np.argmin(d)))
-    return True, ""

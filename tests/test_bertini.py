@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from conftest import same_solution_set
+from helpers import same_solution_set
 from rrs3bench.case import case_from_data, load_case
 from rrs3bench.formats import bertini_input_section, to_bertini
 from rrs3bench.problem import PolynomialSystem, build_system

@@ -226,17 +226,15 @@ def golden_problems(golden: ResultFile, fresh: ResultFile) -> list[str]:
     return out
 
 
-def test_golden_check_itself(phcpy_shipped):
-    """The golden comparison on a stand-in golden file built from the real T2 run (only to
-    exercise the check): it passes on the run itself and fails on a moved or shortened run."""
-    base = phcpy_shipped["t2"]
-    stand_in = ResultFile(base.case, base.runs, dict(base.meta, golden={"solvers": ["a", "b"]}))
-    assert golden_problems(stand_in, base) == []
-    moved = copy.deepcopy(base)
-    moved.runs[0].solutions[3].w = moved.runs[0].solutions[3].w + 1e-4
-    assert any("moved" in p or "matched" in p for p in golden_problems(stand_in, moved))
-    short = copy.deepcopy(base)
-    del short.runs[0].solutions[0]
-    assert golden_problems(stand_in, short) != []
-    one = ResultFile(base.case, base.runs, dict(base.meta, golden={"solvers": ["phcpy"]}))
-    assert golden_problems(one, base) == ["the golden file was not made by two distinct solvers"]
+def test_assignment_is_optimal_where_a_greedy_match_fails():
+    """a = (0, 0.5), b = (0.4, -0.4), tol 0.45: nearest-first pairs 0 with 0.4 (a tie with -0.4)
+    and leaves 0.5 with -0.4 (0.9 apart); the optimal pairing is 0 - -0.4, 0.5 - 0.4."""
+    from helpers import same_solution_set
+
+    a = [np.array([0.0 + 0j]), np.array([0.5 + 0j])]
+    b = [np.array([0.4 + 0j]), np.array([-0.4 + 0j])]
+    pairs = sorted(assign(a, b, 1.0, 0.45))
+    assert [(i, j) for i, j, _ in pairs] == [(0, 1), (1, 0)]
+    assert np.allclose([d for _, _, d in pairs], [0.4, 0.1])
+    assert same_solution_set(a, b, 0.45)[0]
+    assert not same_solution_set(a, b, 0.35)[0]

@@ -11,8 +11,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import same_solution_set
-from helpers import cli
+from helpers import cli, same_solution_set
 from rrs3bench.runner import SolverSpec, solve_cases
 from solvers.phcpack import parse_solution
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import same_solution_set
+from helpers import same_solution_set
 from rrs3bench.case import load_case, mechanism_case
 from rrs3bench.runner import SolverSpec, solve_cases
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest import same_solution_set
+from helpers import same_solution_set
 from rrs3bench.case import Mechanism, mechanism_case
 from rrs3bench.geometry import inverse_kinematics, limb_frames, platform_points
 from rrs3bench.runner import SolverSpec, solve_cases
