@@ -83,10 +83,19 @@ def cmd_bench(args: argparse.Namespace) -> int:
     print(f"bench: {len(cases)} FKP cases (default, t2, {args.random} random geometries, "
           f"seed {args.random_seed}); solver seed {args.seed}", flush=True)
     rows: list[dict[str, Any]] = []
+    from .progress import Progress
+
+    total = sum(len(cases) if limits[s.label] is None else min(limits[s.label], len(cases))
+                for s in specs)
+    progress = Progress("bench", total)
     for spec in specs:
         todo = cases[:limits[spec.label]] if limits[spec.label] is not None else cases
         t0 = time.perf_counter()
-        res = solve_cases(todo, [spec], seed=args.seed, timeout=args.timeout)
+        try:
+            res = solve_cases(todo, [spec], seed=args.seed, timeout=args.timeout,
+                              on_done=lambda c, r: progress.done(c.name, r))
+        finally:
+            progress.close()
         runs = [r.runs[0] for r in res]
         ok = [r for r in runs if r.status == "ok"]
         times = [r.time_s for r in ok if r.time_s is not None]
@@ -168,7 +177,14 @@ def _families(args: argparse.Namespace) -> None:
 
     cases = [load_case(p) for p in list_cases() if p.parent.name == "benchmarks"]
     specs = [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy")]
-    res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 900.0))
+    from .progress import Progress
+
+    progress = Progress("bench", len(cases) * len(specs))
+    try:
+        res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 900.0),
+                          on_done=lambda c, r: progress.done(c.name, r))
+    finally:
+        progress.close()
     print()
     print("benchmark families (homotopy: total degree, projective; phcpy: blackbox)")
     print(f"{'case':<12}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}{'time s':>9}")

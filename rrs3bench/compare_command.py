@@ -95,7 +95,14 @@ def cmd_golden(args: argparse.Namespace) -> int:
     except GoldenRefused as exc:
         print(f"golden: refused: {exc}", file=sys.stderr)
         return 1
-    results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout)
+    from .progress import Progress
+
+    progress = Progress("golden", len(cases) * len(specs))
+    try:
+        results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout,
+                              on_done=lambda c, r: progress.done(c.name, r))
+    finally:
+        progress.close()
     out.mkdir(exist_ok=True)
     refused = 0
     for res in results:
