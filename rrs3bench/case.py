@@ -29,7 +29,7 @@ SYMMETRIC_KEYS = ("base_circumradius", "base_side", "platform_side", "platform_c
                   "lower_link", "upper_link", "leg_azimuths_deg")
 INPUT_KEYS = ("q_deg", "q_rad")
 EXPECTED_KEYS = ("solutions", "real", "source")
-SYSTEM_KEYS = ("variables", "equations")
+SYSTEM_KEYS = ("variables", "equations", "report_variable")
 MECHANISM_VARIABLES = tuple(f"w{i}" for i in range(1, 10))
 K = np.array([0.0, 0.0, 1.0])
 
@@ -65,6 +65,7 @@ class GenericSystem:
 
     variables: tuple[str, ...]
     equations: tuple[str, ...]
+    report_variable: str | None = None     # the coordinate of the report's Table 3 and figure
 
 
 @dataclass(frozen=True)
@@ -90,6 +91,14 @@ class Case:
     @property
     def variables(self) -> tuple[str, ...]:
         return MECHANISM_VARIABLES if self.mechanism is not None else self.system.variables
+
+    @property
+    def report_variable(self) -> str:
+        """The coordinate the report tabulates and plots: w9 (the source paper's Table 4), or
+        the generic system's `report_variable` (default: its last variable)."""
+        if self.mechanism is not None:
+            return MECHANISM_VARIABLES[-1]
+        return self.system.report_variable or self.system.variables[-1]
 
     @property
     def scale(self) -> float:
@@ -246,6 +255,8 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
         canon = {"name": name, "description": description, "length_unit": unit,
                  "system": {"variables": list(system.variables),
                             "equations": list(system.equations)}}
+        if system.report_variable is not None:
+            canon["system"]["report_variable"] = system.report_variable
         if source is not None:
             canon["source"] = source
         if expected is not None:
@@ -430,4 +441,7 @@ def _system(v: _V, s: Any) -> GenericSystem:
     # Parse now, so that bad equations fail at load time with the field named.
     from .problem import parse_equations
     parse_equations(names, eqs, v.file)
-    return GenericSystem(tuple(names), tuple(eqs))
+    shown = s.get("report_variable")
+    if shown is not None and shown not in names:
+        raise v.fail("system.report_variable", f"{shown!r} is not one of system.variables")
+    return GenericSystem(tuple(names), tuple(eqs), shown)

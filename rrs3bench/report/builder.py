@@ -150,8 +150,8 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
 
     Returns the Markdown and the warnings (flagged or ambiguous published values)."""
     case = cv.case
-    var = case.variables[-1]
-    idx = len(case.variables) - 1
+    var = case.report_variable
+    idx = case.variables.index(var)
     real = [(k, d) for k, d in enumerate(cv.distinct) if d.real]
     labels = [r.label for r in result.runs if r.status == "ok"]
     runs = {r.label: r for r in result.runs}
@@ -194,7 +194,13 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
         if len(pub_cols[tool]) != len(real):
             warnings.append(f"published {tool} lists {len(pub_cols[tool])} values of {var}; "
                             f"{len(real)} real solutions were computed")
-    text = (f"**Table 4 — {var} of every real solution, from each run side by side**; "
+    number = 4 if case.is_mechanism else 3       # generic systems have no Table 3 of poses
+    which = ("" if case.is_mechanism else
+             f" ({var}: " + ("the case's `report_variable`" if case.system.report_variable
+                             else "the last variable; `report_variable` in [system] picks "
+                                  "another") + ")")
+    text = (f"**Table {number} — {var} of every real solution, from each run side by side**"
+            f"{which}; "
             "agreement = the worst pairwise agreement between the runs, in significant digits "
             f"(−log10(|a − b| / max(|a|, |b|, {DIGITS_FLOOR:g}·scale))).")
     if pub_cols:
@@ -339,8 +345,8 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
 
 
 def _distinct_table(cv: CrossValidation) -> str:
-    var = cv.case.variables[-1]
-    idx = len(cv.case.variables) - 1
+    var = cv.case.report_variable
+    idx = cv.case.variables.index(var)
     head = ["solution", "kind", var, "found by", "agreement (digits)", "residual",
             "certified", "certified real", "certified distinct", "box radius / scale"]
     rows = []
@@ -440,8 +446,15 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     case = cv.case
     ok = [r for r in result.runs if r.status == "ok"]
     summary = (f"{len(cv.distinct)} distinct solutions ({len(cv.real)} real) from "
-               f"{len(ok)} successful run(s) of {len(result.runs)}: "
-               + ", ".join(f"`{r.label}`" for r in result.runs) + ".")
+               f"{len(ok)} successful run{'s' if len(ok) != 1 else ''}: "
+               + (", ".join(f"`{r.label}`" for r in ok) or "none") + ".")
+    others = {}
+    for r in result.runs:
+        if r.status != "ok":
+            others.setdefault(r.status.replace("_", " "), []).append(f"`{r.label}`")
+    if others:
+        summary += " Not counted: " + "; ".join(f"{k}: {', '.join(v)}"
+                                                for k, v in others.items()) + "."
     if len(ok) == 1:
         summary += (" Only one successful run: nothing to cross-validate it against (the "
                     "agreement columns are empty); the certificates still check every solution.")
@@ -460,7 +473,7 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
         if "poses" in figure_names:
             parts.append(f"![real poses]({figure_names['poses']})\n")
         if "plane" in figure_names:
-            parts.append(f"![{case.variables[-1]} in the complex plane]"
+            parts.append(f"![{case.report_variable} in the complex plane]"
                          f"({figure_names['plane']})\n")
     parts += ["## Provenance\n", _provenance(result, result.case.get("sha256"))]
     return "\n".join(p for p in parts if p), warnings
@@ -491,7 +504,8 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     folder.mkdir(exist_ok=True)     # its parent exists: the command checked (rrs3bench.outpath)
     cv = cross_validate(result, tol)
     case = cv.case
-    var = case.variables[-1]
+    var = case.report_variable
+    idx = case.variables.index(var)
     names: dict[str, str] = {}
     targets: dict[str, Path] = {}
     if case.is_mechanism:
@@ -509,7 +523,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
                           d.w.real) for k, d in enumerate(cv.distinct) if d.real]
                 figures.draw_poses(case, poses, tmp)
             else:
-                series = [(r.label, np.array([s.w[-1] for s in r.solutions]))
+                series = [(r.label, np.array([s.w[idx] for s in r.solutions]))
                           for r in result.runs if r.status == "ok"]
                 pub = (case.published or {}).get(var) if case.published else None
                 figures.draw_complex_plane(case, var, series, tmp, pub)
