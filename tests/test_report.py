@@ -163,7 +163,8 @@ def test_generic_case_report(tmp_path):
     written, _ = write_report(res, tmp_path / "noon-3.md")
     text = written.markdown.read_text()
     check_wellformed(text)
-    assert "**Table 3" not in text and "Total degree 27" in text
+    assert "every real pose" not in text and "Total degree 27" in text   # no poses table
+    assert "**Table 3 — x3 of every real solution" in text and "**Table 4" not in text
     assert [f.name for f in written.figures] == ["noon-3-x3.png"]
     check_png(written.figures[0])
     assert "(21, of which" in text

@@ -479,6 +479,11 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     return "\n".join(p for p in parts if p), warnings
 
 
+def _centre_text(centre: list[float], scale: float) -> str:
+    """A pose centre to 4 digits for a figure title; round-off (below 1e-9·scale) shown as 0."""
+    return ", ".join(num(0.0 if abs(x) < 1e-9 * scale else x, 4) for x in centre)
+
+
 def _tmp_in(folder: Path, suffix: str) -> Path:
     fd, name = tempfile.mkstemp(prefix=".report-", suffix=suffix, dir=folder)
     os.close(fd)
@@ -518,8 +523,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
             tmp = _tmp_in(folder, ".png")
             temps.append((tmp, targets[key]))
             if key == "poses":
-                poses = [(f"{_ref(d, k)}: C = ({num(d.pose['centre'][0], 4)}, "
-                          f"{num(d.pose['centre'][1], 4)}, {num(d.pose['centre'][2], 4)})",
+                poses = [(f"{_ref(d, k)}: C = ({_centre_text(d.pose['centre'], cv.scale)})",
                           d.w.real) for k, d in enumerate(cv.distinct) if d.real]
                 figures.draw_poses(case, poses, tmp)
             else:

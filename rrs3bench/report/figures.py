@@ -34,7 +34,8 @@ def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path
     n = max(1, len(poses))
     ncols = min(4, n)
     nrows = math.ceil(n / ncols)
-    fig = plt.figure(figsize=(3.6 * ncols, 3.4 * nrows), dpi=90)
+    height = 3.4 * nrows + 0.6
+    fig = plt.figure(figsize=(3.8 * ncols, height), dpi=90)
     unit = case.length_unit
     allpts = [a, b] + [points_of(w) for _, w in poses]
     cloud = np.concatenate(allpts)
@@ -69,27 +70,74 @@ def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path
         ax = fig.add_subplot(1, 1, 1)
         ax.text(0.5, 0.5, "no real solution", ha="center", va="center")
         ax.set_axis_off()
-    fig.suptitle(f"{case.name}: real poses (grey: base, colours: limbs A–B–C, black: platform)",
-                 fontsize=10)
-    # (no tight_layout: on 3-D axes it costs a full draw per panel)
-    fig.subplots_adjust(left=0.02, right=0.95, bottom=0.03, top=1 - 0.3 / nrows, wspace=0.15,
-                        hspace=0.2)
+    fig.suptitle(f"{case.name}: real poses", fontsize=10)
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="0.4", lw=1.5, label="base A1A2A3")]
+    handles += [Line2D([], [], color=LIMB_COLOURS[i], lw=1.6, marker="o", ms=3,
+                       label=f"limb {i + 1}: A{i + 1}–B{i + 1}–C{i + 1}") for i in range(3)]
+    handles.append(Line2D([], [], color="k", lw=2.0, label="platform C1C2C3"))
+    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7, frameon=False)
+    # (no tight_layout: on 3-D axes it costs a full draw per panel); margins leave room for the
+    # z label on the right, the x/y labels of the bottom row and the legend below them
+    fig.subplots_adjust(left=0.0, right=0.92, bottom=0.75 / height, top=1 - 0.7 / height,
+                        wspace=0.25, hspace=0.25)
     fig.savefig(path, format="png")
     plt.close(fig)
+
+
+def crowded_region(z: np.ndarray, near: float = 0.03) -> tuple[float, ...] | None:
+    """(x0, x1, y0, y1) around the closest pair of distinct values (closer than `near` of the
+    plot's span: their markers would overlap) and its other close neighbours, or None."""
+    pts = np.unique(np.round(np.asarray(z, dtype=complex), 12))
+    if len(pts) < 2:
+        return None
+    span = max(float(np.ptp(pts.real)), float(np.ptp(pts.imag)), 1e-300)
+    d = np.abs(pts[:, None] - pts[None, :])
+    close = (d < near * span) & (d > 1e-9 * span)
+    if not close.any():
+        return None
+    nearest = np.where(close, d, np.inf).min(axis=1)
+    k = int(np.argmin(nearest))          # the most hidden marker, and its close neighbours
+    group = pts[(d[k] < near * span)]
+    x0, x1 = float(group.real.min()), float(group.real.max())
+    y0, y1 = float(group.imag.min()), float(group.imag.max())
+    pad = max(x1 - x0, y1 - y0) * 0.25 or near * span * 0.1
+    cx, cy, half = (x0 + x1) / 2, (y0 + y1) / 2, max(x1 - x0, y1 - y0) / 2 + pad
+    return cx - half, cx + half, cy - half * 0.75, cy + half * 0.75
+
+
+def _free_corner(ax, series, box) -> list[float]:
+    """The inset's place (axes fraction): the corner with the fewest markers under it."""
+    corners = [[0.05, 0.06, 0.36, 0.34], [0.59, 0.06, 0.36, 0.34], [0.05, 0.6, 0.36, 0.34],
+               [0.59, 0.6, 0.36, 0.34]]
+    (xa, xb), (ya, yb) = ax.get_xlim(), ax.get_ylim()
+    pts = np.concatenate([np.asarray(z, dtype=complex) for _, z in series])
+    fx, fy = (pts.real - xa) / (xb - xa), (pts.imag - ya) / (yb - ya)
+
+    def covered(c: list[float]) -> int:
+        return int(np.sum((fx > c[0] - 0.03) & (fx < c[0] + c[2] + 0.03)
+                          & (fy > c[1] - 0.03) & (fy < c[1] + c[3] + 0.03)))
+    return min(corners, key=covered)
 
 
 def draw_complex_plane(case: Case, variable: str, series: list[tuple[str, np.ndarray]],
                        path: str | Path, published: dict[str, list[float]] | None = None) -> None:
     """Every solution's value of one variable in the complex plane, one marker per run (hollow,
-    decreasing sizes, so coinciding points stay visible); published values on the real axis."""
+    decreasing sizes, so coinciding points stay visible); published values on the real axis;
+    an inset zooms on the closest group of distinct values, whose markers would overlap."""
     plt = _plt()
     fig, ax = plt.subplots(figsize=(6.4, 4.8), dpi=100)
-    for k, (label, z) in enumerate(series):
-        z = np.asarray(z, dtype=complex)
-        size = max(20, 110 - 22 * k)
-        ax.scatter(z.real, z.imag, s=size, marker=MARKERS[k % len(MARKERS)],
-                   facecolors="none", edgecolors=f"C{k % 10}", linewidths=1.2,
-                   label=f"{label} ({len(z)})")
+
+    def draw(target, legend: bool) -> None:
+        for k, (label, z) in enumerate(series):
+            z = np.asarray(z, dtype=complex)
+            size = max(20, 110 - 22 * k)
+            target.scatter(z.real, z.imag, s=size, marker=MARKERS[k % len(MARKERS)],
+                           facecolors="none", edgecolors=f"C{k % 10}", linewidths=1.2,
+                           label=f"{label} ({len(z)})" if legend else None)
+
+    draw(ax, True)
     for k, (tool, vals) in enumerate((published or {}).items()):
         ax.scatter(vals, np.zeros(len(vals)), s=60, marker="|", color=f"C{(k + 5) % 10}",
                    label=f"published: {tool}")
@@ -101,5 +149,17 @@ def draw_complex_plane(case: Case, variable: str, series: list[tuple[str, np.nda
     if series or published:
         ax.legend(fontsize=8, loc="best")
     fig.tight_layout()
+    box = crowded_region(np.concatenate([np.asarray(z, dtype=complex) for _, z in series])
+                         if series else np.zeros(0, dtype=complex))
+    if box is not None:
+        inset = ax.inset_axes(_free_corner(ax, series, box))
+        draw(inset, False)
+        inset.set_xlim(box[0], box[1])
+        inset.set_ylim(box[2], box[3])
+        inset.axhline(0.0, color="0.7", lw=0.8, zorder=0)
+        inset.tick_params(labelsize=6)
+        inset.locator_params(nbins=3)
+        inset.set_title("zoom: nearby solutions", fontsize=7)
+        ax.indicate_inset_zoom(inset, edgecolor="0.4")
     fig.savefig(path, format="png")
     plt.close(fig)
