@@ -250,3 +250,18 @@ def test_endgame_stop_is_worked_around_by_rotating_the_equations():
     want = sorted(2 * np.cos(2 * np.pi * k / 7) for k in (1, 2, 3))
     assert np.allclose(xs, want, atol=1e-9)
     assert run.info["equations_rotated_by"] >= 1 and "rotated" in run.message
+
+
+def test_final_tolerance_gives_13_digits_against_phcpy(bertini_shipped, phcpy_shipped):
+    """With the endgame's final tolerance at 1e-14 (Bertini 2.0.0's default 1e-11 gave 10.4
+    digits on default), every coordinate of every solution agrees with phcpy to 12 digits."""
+    from rrs3bench.compare import assign, digits
+
+    run, ref = bertini_shipped[0].runs[0], phcpy_shipped["default"].runs[0]
+    assert run.info["final_tolerance"] == pytest.approx(1e-14)
+    scale = bertini_shipped[0].case["scale"]
+    pairs = assign([s.w for s in run.solutions], [s.w for s in ref.solutions], scale, 1e-6)
+    assert len(pairs) == 16
+    worst = min(digits(run.solutions[i].w[k], ref.solutions[j].w[k], 1e-3 * scale)
+                for i, j, _ in pairs for k in range(9))
+    assert worst >= 12.0, worst

@@ -336,12 +336,54 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
     if notes:
         text += "\n" + "\n".join(notes) + "\n"
     if cv.pairs:
+        agree = _pair_digits(cv, result)
         text += ("\nPairs of runs (optimal one-to-one matching, tolerance "
-                 f"{cv.tol:g}·scale):\n\n")
-        text += table(["run A", "run B", "matched", "only A", "only B", "max distance / scale"],
-                      [[p.a, p.b, p.matched, p.only_a, p.only_b, sci(p.max_distance)]
-                       for p in cv.pairs])
+                 f"{cv.tol:g}·scale; agreement = the worst coordinate of the matched solutions, "
+                 "in significant digits):\n\n")
+        text += table(["run A", "run B", "matched", "only A", "only B", "max distance / scale",
+                       "agreement (digits)"],
+                      [[p.a, p.b, p.matched, p.only_a, p.only_b, sci(p.max_distance),
+                        dig(agree.get((p.a, p.b)))] for p in cv.pairs])
+        limit = _limiting_run(agree)
+        if limit:
+            text += "\n" + limit + "\n"
     return text
+
+
+def _pair_digits(cv: CrossValidation, result: ResultFile) -> dict[tuple[str, str], float]:
+    """For each pair of ok runs, the worst agreement (digits) over matched solutions and
+    coordinates."""
+    from ..compare import assign, digits
+
+    ok = [r for r in result.runs if r.status == "ok"]
+    floor = DIGITS_FLOOR * cv.scale
+    out: dict[tuple[str, str], float] = {}
+    for a in range(len(ok)):
+        for b in range(a + 1, len(ok)):
+            ra, rb = ok[a], ok[b]
+            pairs = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], cv.scale,
+                           cv.tol)
+            if pairs:
+                out[(ra.label, rb.label)] = min(
+                    digits(ra.solutions[i].w[k], rb.solutions[j].w[k], floor)
+                    for i, j, _ in pairs for k in range(len(cv.case.variables)))
+    return out
+
+
+def _limiting_run(agree: dict[tuple[str, str], float]) -> str | None:
+    """Which run limits the agreement: the one whose best partner agrees least, said when at
+    least three runs agree and that run is clearly (by a digit) behind the others."""
+    labels = sorted({lab for pair in agree for lab in pair})
+    if len(labels) < 3:
+        return None
+    best = {lab: max(v for p, v in agree.items() if lab in p) for lab in labels}
+    worst = min(best, key=best.get)
+    without = [v for p, v in agree.items() if worst not in p]
+    if not without or min(without) < best[worst] + 1.0:
+        return None
+    return (f"The agreement is limited by `{worst}`: it agrees with the other runs to at most "
+            f"{best[worst]:.1f} digits, the other runs among themselves to at least "
+            f"{min(without):.1f}.")
 
 
 def _distinct_table(cv: CrossValidation) -> str:

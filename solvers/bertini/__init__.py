@@ -52,6 +52,19 @@ def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
 ENDGAME_BUG = "number of input variables (0)"
 
 
+def set_final_tolerance(solver: Any, tol: float) -> float | None:
+    """Set the endgame's final tolerance (Bertini 2.0.0's default 1e-11 limits its answers to
+    about 11 significant digits); returns the value Bertini then reports, None if unsupported."""
+    try:
+        eg = solver.get_endgame()
+        settings = eg.get_endgame_settings()
+        settings.final_tolerance = tol
+        eg.set_endgame_settings(settings)
+        return float(eg.get_endgame_settings().final_tolerance)
+    except (AttributeError, RuntimeError, TypeError):
+        return None
+
+
 def rotated(system: PolynomialSystem, turn: int) -> PolynomialSystem:
     """The same system with its equations rotated left by `turn` places."""
     eqs = system.equations[turn:] + system.equations[:turn]
@@ -66,6 +79,8 @@ class BertiniSolver(Solver):
         "precision": Option("double", "double or adaptive precision path tracking",
                             ("double", "adaptive")),
         "endgame": Option("cauchy", "endgame: cauchy or powerseries", ("cauchy", "powerseries")),
+        "final_tol": Option(1e-14, "the endgame's final tolerance (Bertini 2.0.0's own default "
+                                   "is 1e-11, which limits agreement to ~11 digits)"),
         "infinity_tol": Option(1e-4, "an endpoint with 1/sqrt(1+|x/L|^2) below this is at "
                                      "infinity (L: the case's length scale)"),
         "residual_tol": Option(1e-8, "a finite endpoint whose normalised residual exceeds this "
@@ -101,6 +116,7 @@ class BertiniSolver(Solver):
             text, mapping = system_text(order)
             parsed, check = parse_checked(text, order, seed)
             solver = getattr(bertini.nag_algorithm, algo)(parsed)
+            final_tol = set_final_tolerance(solver, float(options["final_tol"]))
             try:
                 with captured_fds() as out:
                     solver.solve()
@@ -119,7 +135,7 @@ class BertiniSolver(Solver):
                     else "path failed: non-finite endpoint"}
                    for e in ends if e.kind == "failed"]
         info: dict[str, Any] = {
-            "algorithm": algo, "equations_rotated_by": turn,
+            "algorithm": algo, "equations_rotated_by": turn, "final_tolerance": final_tol,
             "total_degree": system.total_degree, "rescaled_by": scale, **check,
             "renamed": {k: v for k, v in mapping.items() if k != v},
             "solver_output": out.text.strip()[-300:] or None,
