@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.report.builder import _centre_text, _limiting_run
+from rrs3bench.case import load_case
+from rrs3bench.report.builder import _centre_text, _limiting_run, _title
 from rrs3bench.report.figures import crowded_region
 
 
@@ -33,3 +34,10 @@ def test_the_run_that_limits_the_agreement_is_named():
     # two runs, or no run clearly behind: nothing to say
     assert _limiting_run({("a", "b"): 9.0}) is None
     assert _limiting_run({("a", "b"): 13.0, ("a", "c"): 12.5, ("b", "c"): 13.2}) is None
+
+
+def test_titles_say_what_the_report_is_about():
+    assert _title(load_case("t2")) == ("t2: forward kinematics of a 3-RRS parallel manipulator, "
+                                       "cross-validated")
+    assert _title(load_case("noon-3")) == ("noon-3: a polynomial system of 3 equations in 3 "
+                                           "variables, cross-validated")

@@ -500,7 +500,7 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     if len(ok) == 1:
         summary += (" Only one successful run: nothing to cross-validate it against (the "
                     "agreement columns are empty); the certificates still check every solution.")
-    parts = [f"# {case.name}\n", (case.description + "\n") if case.description else "",
+    parts = [f"# {_title(case)}\n", (case.description + "\n") if case.description else "",
              (f"Source: {case.source}.\n" if case.source else ""), summary + "\n",
              _expected(cv), "## Parameters\n", _parameters(cv), "## Closure equations\n"
              if case.is_mechanism else "## Equations\n", _equations(cv), "## Solutions\n",
@@ -519,6 +519,16 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
                          f"({figure_names['plane']})\n")
     parts += ["## Provenance\n", _provenance(result, result.case.get("sha256"))]
     return "\n".join(p for p in parts if p), warnings
+
+
+def _title(case) -> str:
+    """The report's title: the case and what kind of problem it is."""
+    if case.is_mechanism:
+        return (f"{case.name}: forward kinematics of a 3-RRS parallel manipulator, "
+                "cross-validated")
+    n = len(case.variables)
+    return (f"{case.name}: a polynomial system of {n} equation{'s' if n != 1 else ''} in "
+            f"{n} variable{'s' if n != 1 else ''}, cross-validated")
 
 
 def _centre_text(centre: list[float], scale: float) -> str:
