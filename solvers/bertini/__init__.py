@@ -50,6 +50,7 @@ def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
 #: the equations changes the start system's pairing (the solutions are the same), so the solve
 #: is retried with the equations rotated.
 ENDGAME_BUG = "number of input variables (0)"
+MAX_TRIES = 3      # the given order and two rotations (each try is a full solve)
 
 
 def set_final_tolerance(solver: Any, tol: float) -> float | None:
@@ -111,7 +112,8 @@ class BertiniSolver(Solver):
         algo = ALGORITHMS[(options["precision"], options["endgame"])]
         scale = float(system.scale) if options["rescale"] else 1.0
         target = unit_scaled(system) if scale != 1.0 else system
-        for turn in range(target.n):       # see ENDGAME_BUG: rotate the equations and retry
+        tries = min(target.n, MAX_TRIES)
+        for turn in range(tries):       # see ENDGAME_BUG: rotate the equations and retry
             order = rotated(target, turn)
             text, mapping = system_text(order)
             parsed, check = parse_checked(text, order, seed)
@@ -123,7 +125,7 @@ class BertiniSolver(Solver):
                     points = list(solver.solutions())
                 break
             except RuntimeError as exc:
-                if ENDGAME_BUG not in str(exc) or turn == target.n - 1:
+                if ENDGAME_BUG not in str(exc) or turn == tries - 1:
                     raise
         ends = classify(points, target, float(options["infinity_tol"]),
                         float(options["residual_tol"]))
