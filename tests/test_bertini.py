@@ -224,7 +224,7 @@ def test_large_length_scale_is_solved_after_rescaling():
     t3 = load_case("t3")
     data = dict(t3.data, name="t3-generic", inputs={"q_rad": [2.8889123984477143, 2.8, 2.9]})
     case = case_from_data(data, "<t3 generic>")
-    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False}),
+    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False, "rotations": 0}),
              SolverSpec("phcpy", "phcpy")]
     (rf,) = solve_cases([case], specs, seed=1)
     scaled, raw, ref = rf.runs
@@ -233,13 +233,9 @@ def test_large_length_scale_is_solved_after_rescaling():
     assert scaled.info["rescaled_by"] == case.scale
     ok, why = same_solution_set(_points(scaled), _points(ref), 1e-8 * case.scale)
     assert ok, why
-    # unscaled: the upstream failure, as a run with its message, not a crash -- unless one of
-    # the retries with rotated equations (ENDGAME_BUG) got through, with the right answer
-    if raw.status == "ok":
-        assert raw.info["equations_rotated_by"] >= 1 and "rotated" in raw.message
-        assert same_solution_set(_points(raw), _points(ref), 1e-6 * case.scale)[0]
-    else:
-        assert raw.status == "error" and "number of input variables" in raw.message
+    # unscaled, without the retries (each a full solve): the upstream failure, as a run with
+    # its message, not a crash
+    assert raw.status == "error" and "number of input variables" in raw.message
 
 
 def test_endgame_stop_is_worked_around_by_rotating_the_equations():

@@ -50,7 +50,6 @@ def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
 #: the equations changes the start system's pairing (the solutions are the same), so the solve
 #: is retried with the equations rotated.
 ENDGAME_BUG = "number of input variables (0)"
-MAX_TRIES = 3      # the given order and two rotations (each try is a full solve)
 
 
 def set_final_tolerance(solver: Any, tol: float) -> float | None:
@@ -80,6 +79,8 @@ class BertiniSolver(Solver):
         "precision": Option("double", "double or adaptive precision path tracking",
                             ("double", "adaptive")),
         "endgame": Option("cauchy", "endgame: cauchy or powerseries", ("cauchy", "powerseries")),
+        "rotations": Option(2, "retries with the equations rotated when Bertini 2.0.0's endgame "
+                               "stops with 'number of input variables (0)' (each a full solve)"),
         "final_tol": Option(1e-14, "the endgame's final tolerance (Bertini 2.0.0's own default "
                                    "is 1e-11, which limits agreement to ~11 digits)"),
         "infinity_tol": Option(1e-4, "an endpoint with 1/sqrt(1+|x/L|^2) below this is at "
@@ -112,7 +113,7 @@ class BertiniSolver(Solver):
         algo = ALGORITHMS[(options["precision"], options["endgame"])]
         scale = float(system.scale) if options["rescale"] else 1.0
         target = unit_scaled(system) if scale != 1.0 else system
-        tries = min(target.n, MAX_TRIES)
+        tries = min(target.n, 1 + int(options["rotations"]))
         for turn in range(tries):       # see ENDGAME_BUG: rotate the equations and retry
             order = rotated(target, turn)
             text, mapping = system_text(order)
