@@ -224,7 +224,8 @@ def test_large_length_scale_is_solved_after_rescaling():
     t3 = load_case("t3")
     data = dict(t3.data, name="t3-generic", inputs={"q_rad": [2.8889123984477143, 2.8, 2.9]})
     case = case_from_data(data, "<t3 generic>")
-    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False, "rotations": 0}),
+    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False, "rotations": 0,
+                                                    "final_tol": 1e-11}),
              SolverSpec("phcpy", "phcpy")]
     (rf,) = solve_cases([case], specs, seed=1)
     scaled, raw, ref = rf.runs
@@ -233,8 +234,8 @@ def test_large_length_scale_is_solved_after_rescaling():
     assert scaled.info["rescaled_by"] == case.scale
     ok, why = same_solution_set(_points(scaled), _points(ref), 1e-8 * case.scale)
     assert ok, why
-    # unscaled, without the retries (each a full solve): the upstream failure, as a run with
-    # its message, not a crash
+    # unscaled, with Bertini's own final tolerance and without the retries (each a full solve):
+    # the upstream failure, as a run with its message, not a crash
     assert raw.status == "error" and "number of input variables" in raw.message
 
 
