@@ -10,7 +10,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import math
-import re
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +29,7 @@ SYMMETRIC_KEYS = ("base_circumradius", "base_side", "platform_side", "platform_c
                   "lower_link", "upper_link", "leg_azimuths_deg")
 INPUT_KEYS = ("q_deg", "q_rad")
 EXPECTED_KEYS = ("solutions", "real", "source")
-SYSTEM_KEYS = ("variables", "equations")
+SYSTEM_KEYS = ("variables", "equations", "report_variable")
 MECHANISM_VARIABLES = tuple(f"w{i}" for i in range(1, 10))
 K = np.array([0.0, 0.0, 1.0])
 
@@ -66,6 +65,7 @@ class GenericSystem:
 
     variables: tuple[str, ...]
     equations: tuple[str, ...]
+    report_variable: str | None = None     # the coordinate of the report's Table 3 and figure
 
 
 @dataclass(frozen=True)
@@ -93,6 +93,14 @@ class Case:
         return MECHANISM_VARIABLES if self.mechanism is not None else self.system.variables
 
     @property
+    def report_variable(self) -> str:
+        """The coordinate the report tabulates and plots: w9 (the source paper's Table 4), or
+        the generic system's `report_variable` (default: its last variable)."""
+        if self.mechanism is not None:
+            return MECHANISM_VARIABLES[-1]
+        return self.system.report_variable or self.system.variables[-1]
+
+    @property
     def scale(self) -> float:
         """Length scale for residuals and distances (1 for a generic system)."""
         return self.mechanism.scale if self.mechanism is not None else 1.0
@@ -105,6 +113,9 @@ def resolve_case_path(arg: str | Path) -> Path:
     p = Path(arg)
     if p.is_file():
         return p
+    if p.is_dir():
+        raise InputError(str(arg), None, "is a folder, not a case file (give a .toml file "
+                         "or the name of a shipped case)")
     for base in (CASES_DIR, Path.cwd() / "cases"):
         for cand in (base / f"{arg}.toml", base / str(arg)):
             if cand.is_file():
@@ -144,6 +155,9 @@ def load_case(arg: str | Path) -> Case:
         raise InputError(str(path), None, "not a UTF-8 text file") from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(str(path), None, f"not valid TOML: {exc}") from None
+    if not data:
+        raise InputError(str(path), None, "the file is empty: a case needs `name` and "
+                         "[geometry] + [inputs] (a mechanism) or [system] (see README, Case files)")
     return case_from_data(data, file=str(path), sha256=hashlib.sha256(raw).hexdigest())
 
 
@@ -258,6 +272,8 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
         canon = {"name": name, "description": description, "length_unit": unit,
                  "system": {"variables": list(system.variables),
                             "equations": list(system.equations)}}
+        if system.report_variable is not None:
+            canon["system"]["report_variable"] = system.report_variable
         if source is not None:
             canon["source"] = source
         if published is not None:
@@ -470,7 +486,10 @@ def published_generic(v: _V, p: Any, n: int) -> dict[str, Any]:
     return out
 
 
-_IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+
+
+def _n(k: int, noun: str) -> str:
+    return f"{k} {noun}" + ("" if k == 1 else "s")
 
 
 def _system(v: _V, s: Any) -> GenericSystem:
@@ -481,7 +500,7 @@ def _system(v: _V, s: Any) -> GenericSystem:
     if not isinstance(names, list) or not names:
         raise v.fail("system.variables", "must be a non-empty list of names")
     for i, n in enumerate(names):
-        if not isinstance(n, str) or not _IDENT.match(n):
+        if not isinstance(n, str) or not n.isidentifier():
             raise v.fail(f"system.variables[{i}]", f"not a valid variable name: {n!r}")
     if len(set(names)) != len(names):
         dup = next(n for n in names if names.count(n) > 1)
@@ -492,8 +511,12 @@ def _system(v: _V, s: Any) -> GenericSystem:
         v.string(e, f"system.equations[{i}]")
     if len(eqs) != len(names):
         raise v.fail("system.equations",
-                     f"{len(eqs)} equations in {len(names)} variables: only square systems")
+                     f"{_n(len(eqs), 'equation')} in {_n(len(names), 'variable')}: "
+                     "only square systems")
     # Parse now, so that bad equations fail at load time with the field named.
     from .problem import parse_equations
     parse_equations(names, eqs, v.file)
-    return GenericSystem(tuple(names), tuple(eqs))
+    shown = s.get("report_variable")
+    if shown is not None and shown not in names:
+        raise v.fail("system.report_variable", f"{shown!r} is not one of system.variables")
+    return GenericSystem(tuple(names), tuple(eqs), shown)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 
@@ -21,9 +22,15 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _version() -> str:
+    from . import __version__
+    return __version__
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = _Parser(prog="rrs3bench", description="Cross-validate solvers of the 3-RRS forward "
                 "kinematic problem (and of any square polynomial system).")
+    p.add_argument("--version", action="version", version=f"rrs3bench {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("solve", help="solve a case with one or more solvers")
@@ -36,6 +43,10 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--timeout", type=float, default=300.0, metavar="S",
                    help="wall-clock limit per solver run in seconds (default 300)")
     s.add_argument("--json", metavar="FILE", help="write the result JSON here ('-': stdout)")
+    s.add_argument("--all", action="store_true",
+                   help="list the complex solutions too (default: the real ones)")
+    s.add_argument("--csv", metavar="FILE",
+                   help="write the listed solutions as CSV (one row each; '-': stdout)")
     s.set_defaults(func=cmd_solve)
 
     y = sub.add_parser("system", help="print the case's equations for another tool")
@@ -54,6 +65,8 @@ def build_parser() -> argparse.ArgumentParser:
     k.set_defaults(func=cmd_ik)
 
     v = sub.add_parser("solvers", help="list the solvers, available or not, and why")
+    v.add_argument("--all", action="store_true",
+                   help="also the test-only solvers (they exercise the worker isolation)")
     v.set_defaults(func=cmd_solvers)
 
     for extra in _EXTRA_COMMANDS:
@@ -74,7 +87,14 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"rrs3bench: error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
+        # Workers are killed and temporary files removed on the way here (isolate, the atomic
+        # writers); the interpreter's own shutdown with SymPy and matplotlib loaded takes 1-2 s
+        # on a busy machine, so the command itself (argv None) leaves at once.
         print("rrs3bench: interrupted", file=sys.stderr)
+        if argv is None:
+            sys.stdout.flush()
+            sys.stderr.flush()
+            os._exit(130)
         return 130
 
 
@@ -99,8 +119,17 @@ def _load_extra_commands() -> None:
 
 def cmd_solve(args: argparse.Namespace) -> int:
     from .case import load_case
+    from .listing import csv_text, format_solutions, merged
+    from .outpath import output_file
+    from .progress import Progress
     from .runner import parse_specs, solve_case
+    from .verdict import summary_lines
 
+    if args.json == "-" and args.csv == "-":
+        raise InputError("command line", "--csv", "--json and --csv cannot both go to stdout")
+    for flag, val in (("--json", args.json), ("--csv", args.csv)):
+        if val and val != "-":
+            output_file(val, flag)
     case = load_case(args.case)
     specs = parse_specs(args.solver, args.option)
     if args.timeout <= 0:
@@ -108,13 +137,24 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if not specs:
         raise InputError("command line", "--solver", "no solver is available "
                          "(see `rrs3bench solvers`)")
-    table_out = sys.stderr if args.json == "-" else sys.stdout
-    result = solve_case(case, specs, seed=args.seed, timeout=args.timeout)
-    from .verdict import judge, summary_lines
-
-    verdict = judge(result)
+    table_out = sys.stderr if "-" in (args.json, args.csv) else sys.stdout
+    progress = Progress("solve", len(specs))
+    try:
+        result = solve_case(case, specs, seed=args.seed, timeout=args.timeout,
+                            on_done=lambda c, r: progress.done(c.name, r))
+    finally:
+        progress.close()
+    cv = merged(result)               # certified: the verdict comes with it
+    result.verdict = cv.verdict.to_json()
     print(format_runs(case.name, result.runs, case.expected), file=table_out)
-    print("\n".join(summary_lines(verdict, result.runs)), file=table_out)
+    print("\n".join(summary_lines(cv.verdict, result.runs)), file=table_out)
+    print("\n" + format_solutions(result, cv, args.all), file=table_out)
+    if args.csv == "-":
+        sys.stdout.write(csv_text(result, cv, args.all))
+    elif args.csv:
+        from .result import write_text_atomic
+        write_text_atomic(args.csv, csv_text(result, cv, args.all))
+        print(f"wrote {args.csv}", file=sys.stderr)
     if args.json == "-":
         json.dump(result.to_json(), sys.stdout, indent=1, allow_nan=False)
         sys.stdout.write("\n")
@@ -124,6 +164,9 @@ def cmd_solve(args: argparse.Namespace) -> int:
         print(f"wrote {args.json}", file=sys.stderr)
     bad = [r for r in result.runs if r.status in ("error", "timeout")]
     return 1 if bad else 0
+
+
+MESSAGE_WIDTH = 100     # a longer run message is cut, with an ellipsis; the JSON has it whole
 
 
 def format_runs(name: str, runs, expected=None) -> str:
@@ -136,8 +179,10 @@ def format_runs(name: str, runs, expected=None) -> str:
         t = f"{r.time_s:.3f}" if r.time_s is not None else "-"
         n = str(len(r.solutions)) if r.status == "ok" else "-"
         real = str(len(r.real)) if r.status == "ok" else "-"
-        msg = (r.message or "").replace("\n", " ")
-        lines.append(f"{r.label:<18} {r.status:<15} {n:>9} {real:>5} {t:>9}  {msg[:100]}")
+        msg = " ".join((r.message or "").split())
+        if len(msg) > MESSAGE_WIDTH:
+            msg = msg[:MESSAGE_WIDTH - 1].rstrip() + "…"
+        lines.append(f"{r.label:<18} {r.status:<15} {n:>9} {real:>5} {t:>9}  {msg}")
     return "\n".join(lines)
 
 
@@ -146,12 +191,15 @@ def format_runs(name: str, runs, expected=None) -> str:
 def cmd_system(args: argparse.Namespace) -> int:
     from . import formats
     from .case import load_case
-    from .problem import build_system
+    from .tidy import eliminated, tidy_system
 
     case = load_case(args.case)
     if args.reduced and not case.is_mechanism:
         raise InputError(case.file, "system", "--reduced applies to mechanism cases only")
-    system = build_system(case, reduced=args.reduced)
+    system = tidy_system(case, reduced=args.reduced)
+    if args.reduced:
+        print(f"rrs3bench: --reduced: eliminated {', '.join(eliminated(case))} (solved from "
+              "the three linear limb-plane equations)", file=sys.stderr)
     writer = {"phc": formats.to_phc, "bertini": formats.to_bertini,
               "latex": formats.to_latex, "sympy": formats.to_sympy}[args.format]
     sys.stdout.write(writer(system))
@@ -208,7 +256,11 @@ def cmd_ik(args: argparse.Namespace) -> int:
 def cmd_solvers(args: argparse.Namespace) -> int:
     from . import registry
 
+    hidden = 0
     for e in registry.entries().values():
+        if e.cls is not None and e.cls.test_only and not args.all:
+            hidden += 1
+            continue
         why = e.availability()
         state = "available" if why is None else "unavailable"
         role = "" if e.default else " [not in the default set]"
@@ -219,4 +271,6 @@ def cmd_solvers(args: argparse.Namespace) -> int:
         elif e.cls is not None and e.cls.options:
             opts = ", ".join(f"{k}={o.default!r}" for k, o in e.cls.options.items())
             print(f"{'':<18} options: {opts}")
+    if hidden:
+        print(f"({hidden} test-only solvers not shown: `rrs3bench solvers --all`)")
     return 0

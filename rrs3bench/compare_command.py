@@ -89,25 +89,36 @@ def _verdict(result) -> dict:
 
 
 def cmd_golden(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from .case import load_case
     from .compare import MATCH_TOL
-    from .golden import GoldenRefused, check_solvers, make_golden
+    from .golden import GoldenRefused, check_solvers, golden_solver_names, make_golden
     from .runner import parse_specs, solve_cases
 
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
         raise InputError("command line", "--tol", "must be positive")
+    from .outpath import output_dir
+
+    out = output_dir(args.output, "-o")
     cases = [load_case(c) for c in args.case]
-    specs = parse_specs(args.solver, args.option)
+    specs = parse_specs(golden_solver_names(args.solver), args.option)
+    print("golden: solvers: " + ", ".join(s.label for s in specs)
+          + ("" if args.solver else " (the default set; bertini only with --solver bertini)"),
+          file=sys.stderr)
     try:
         check_solvers(specs)
     except GoldenRefused as exc:
         print(f"golden: refused: {exc}", file=sys.stderr)
         return 1
-    results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout)
-    out = Path(args.output)
+    from .progress import Progress
+
+    progress = Progress("golden", len(cases) * len(specs))
+    try:
+        results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout,
+                              on_done=lambda c, r: progress.done(c.name, r))
+    finally:
+        progress.close()
+    out.mkdir(exist_ok=True)
     refused = 0
     for res in results:
         name = res.case["name"]

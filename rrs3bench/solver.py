@@ -71,6 +71,7 @@ class Solver:
     name: ClassVar[str] = ""
     summary: ClassVar[str] = ""
     default: ClassVar[bool] = True          # joins the default set of `solve` (test solvers: False)
+    test_only: ClassVar[bool] = False       # `rrs3bench solvers` lists it only with --all
     mechanism_only: ClassVar[bool] = False  # not_applicable to generic systems
     fresh_worker_per_solve: ClassVar[bool] = False   # Bertini: repeatable only in a new process
     options: ClassVar[dict[str, Option]] = {}
@@ -83,6 +84,12 @@ class Solver:
     def version(self) -> str | None:
         return None
 
+    def warm_up(self) -> None:
+        """One-time work of a worker before its first solve (importing and compiling a backend,
+        a cached start instance). The worker calls it once, before the first job, and counts its
+        time in that job's `info.setup_s` (and `info.warm_up_s`), not in `time_s`, so that no
+        one solve carries the worker's start-up. Default: nothing."""
+
     def check_applicable(self, case: Case) -> None:
         if self.mechanism_only and not case.is_mechanism:
             raise NotApplicable(f"{self.name} solves 3-RRS mechanism cases only; "
@@ -91,6 +98,9 @@ class Solver:
     def solve(self, system: PolynomialSystem, case: Case, options: dict[str, Any],
               seed: int) -> SolveOutput:
         raise NotImplementedError
+
+
+_KIND = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
 
 
 def coerce_option(solver: type[Solver] | Solver, key: str, text: str) -> Any:
@@ -113,7 +123,7 @@ def coerce_option(solver: type[Solver] | Solver, key: str, text: str) -> Any:
         else:
             value = text
     except ValueError:
-        raise ValueError(f"option {solver.name}.{key} takes a {type(d).__name__}, "
+        raise ValueError(f"option {solver.name}.{key} takes {_KIND[type(d)]}, "
                          f"got {text!r}") from None
     if spec.choices is not None and value not in spec.choices:
         raise ValueError(f"option {solver.name}.{key} must be one of "

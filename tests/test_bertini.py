@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from conftest import same_solution_set
+from helpers import same_solution_set
 from rrs3bench.case import case_from_data, load_case
 from rrs3bench.conditioning import Frame
 from rrs3bench.formats import bertini_input_section, to_bertini
@@ -227,7 +227,8 @@ def test_large_length_scale_is_solved_after_rescaling():
     t3 = load_case("t3")
     data = dict(t3.data, name="t3-generic", inputs={"q_rad": [2.8889123984477143, 2.8, 2.9]})
     case = case_from_data(data, "<t3 generic>")
-    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False}),
+    specs = [BERTINI, SolverSpec("raw", "bertini", {"rescale": False, "rotations": 0,
+                                                    "final_tol": 1e-11}),
              SolverSpec("phcpy", "phcpy")]
     (rf,) = solve_cases([case], specs, seed=1)
     scaled, raw, ref = rf.runs
@@ -240,3 +241,33 @@ def test_large_length_scale_is_solved_after_rescaling():
     assert raw.status == "ok", raw.message
     ok, why = same_solution_set(_points(raw), _points(ref), 1e-8 * case.scale)
     assert ok, why
+
+
+def test_endgame_stop_is_worked_around_by_rotating_the_equations():
+    """["x^2 + y - 2", "y*z - 1", "x - z + 1"] stopped Bertini 2.0.0's Cauchy endgame ("number
+    of input variables (0)"); eliminating, x^3 + x^2 - 2x - 1 = 0, roots 2cos(2πk/7)."""
+    case = case_from_data({"name": "cubic7", "system": {
+        "variables": ["x", "y", "z"], "equations": ["x^2 + y - 2", "y*z - 1", "x - z + 1"]}},
+        "cubic7.toml")
+    (res,) = solve_cases([case], [BERTINI], seed=1)
+    run = res.runs[0]
+    assert run.status == "ok", run.message
+    xs = sorted(float(s.w[0].real) for s in run.solutions)
+    want = sorted(2 * np.cos(2 * np.pi * k / 7) for k in (1, 2, 3))
+    assert np.allclose(xs, want, atol=1e-9)
+    assert run.info["equations_rotated_by"] >= 1 and "rotated" in run.message
+
+
+def test_final_tolerance_gives_13_digits_against_phcpy(bertini_shipped, phcpy_shipped):
+    """With the endgame's final tolerance at 1e-14 (Bertini 2.0.0's default 1e-11 gave 10.4
+    digits on default), every coordinate of every solution agrees with phcpy to 12 digits."""
+    from rrs3bench.compare import assign, digits
+
+    run, ref = bertini_shipped[0].runs[0], phcpy_shipped["default"].runs[0]
+    assert run.info["final_tolerance"] == pytest.approx(1e-14)
+    scale = bertini_shipped[0].case["scale"]
+    pairs = assign([s.w for s in run.solutions], [s.w for s in ref.solutions], scale, 1e-6)
+    assert len(pairs) == 16
+    worst = min(digits(run.solutions[i].w[k], ref.solutions[j].w[k], 1e-3 * scale)
+                for i, j, _ in pairs for k in range(9))
+    assert worst >= 12.0, worst

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from conftest import same_solution_set
+from helpers import same_solution_set
 from rrs3bench.case import Case, case_from_data, load_case
 from rrs3bench.errors import InputError
 from rrs3bench.problem import build_system
@@ -129,7 +129,8 @@ BAD = [
      "not a polynomial"),
     ("function", {"equations": ["x + y", "sin(y) - 1"]}, "system.equations[1]",
      "unknown function or name 'sin'"),
-    ("syntax", {"equations": ["x + * y", "y - 1"]}, "system.equations[0]", "SyntaxError"),
+    ("syntax", {"equations": ["x + * y", "y - 1"]}, "system.equations[0]",
+     "syntax error at column 5"),
     ("assignment", {"equations": ["x = y", "y - 1"]}, "system.equations[0]", "cannot parse"),
     ("relation", {"equations": ["x > y", "y - 1"]}, "system.equations[0]",
      "not an expression"),

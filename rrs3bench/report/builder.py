@@ -11,7 +11,6 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import sympy as sp
 
 from .. import formats
 from ..compare import (
@@ -23,8 +22,9 @@ from ..compare import (
     cross_validate,
 )
 from ..finalize import REAL_TOL
-from ..problem import PolynomialSystem, build_system
+from ..problem import build_system
 from ..result import ResultFile
+from ..tidy import tidy_system
 from . import figures
 from .markdown import cnum, count, dig, num, sci, secs, table, yes
 from .published import ACCEPT_ULPS, MIN_DIGITS, match_column, match_vectors
@@ -37,20 +37,6 @@ class Written:
     markdown: Path
     json: Path | None
     figures: list[Path]
-
-
-def _display_system(system: PolynomialSystem, sig: int = 8) -> PolynomialSystem:
-    """The equations with float coefficients rounded for display and round-off terms (below
-    1e-12·scale²) dropped."""
-    tiny = 1e-12 * system.scale ** 2
-    eqs = []
-    for e in system.equations:
-        terms = [t for t in sp.Add.make_args(sp.expand(e))
-                 if not (t.is_Number and abs(float(t)) < tiny)
-                 and not (t.as_coeff_Mul()[0].is_Float and abs(float(t.as_coeff_Mul()[0])) < tiny)]
-        e2 = sp.Add(*terms)
-        eqs.append(e2.xreplace({f: sp.Float(f, sig) for f in e2.atoms(sp.Float)}))
-    return PolynomialSystem(system.name, system.symbols, tuple(eqs), system.scale, system.kind)
 
 
 # ----------------------------------------------------------------------------- sections
@@ -97,14 +83,16 @@ def _equations(cv: CrossValidation) -> str:
                    "\\lVert C_i - C_j\\rVert^2 &= s_{ij}^2, & (i, j) &= (1,2), (2,3), (3,1)\n"
                    "\\end{aligned}\n```\n")
         out.append("With this case's numbers (coefficients rounded to 8 significant digits "
-                   "for display, round-off terms below 1e-12 dropped; the solvers and the "
-                   "certificates use the full values):\n")
+                   "for display, round-off terms of the case's doubles dropped; the solvers and "
+                   "the certificates use the full values; `rrs3bench system` prints them "
+                   "whole):\n")
     else:
-        out.append("The equations:\n")
-    out.append("```math\n" + formats.to_latex(_display_system(sysm)).rstrip() + "\n```\n")
+        out.append("The equations (float coefficients rounded to 8 significant digits for "
+                   "display; the solvers use the full values):\n")
+    out.append("```math\n" + formats.to_latex(tidy_system(case), sig=8).rstrip() + "\n```\n")
     out.append(f"Total degree {sysm.total_degree}. "
                + ("The six quadratics of the source paper (the three linear equations solved): "
-                  f"`rrs3bench system {case.name} --format latex --reduced`.\n"
+                  f"`rrs3bench system {_case_arg(case)} --format latex --reduced`.\n"
                   if case.is_mechanism else "\n"))
     return "\n".join(out)
 
@@ -162,8 +150,8 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
 
     Returns the Markdown and the warnings (flagged or ambiguous published values)."""
     case = cv.case
-    var = case.variables[-1]
-    idx = len(case.variables) - 1
+    var = case.report_variable
+    idx = case.variables.index(var)
     real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
     labels = [r.label for r in result.runs if r.status == "ok"]
     runs = {r.label: r for r in result.runs}
@@ -206,7 +194,13 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
         if len(pub_cols[tool]) != len(real):
             warnings.append(f"published {tool} lists {len(pub_cols[tool])} values of {var}; "
                             f"{len(real)} real solutions were computed")
-    text = (f"**Table 4 — {var} of every real solution, from each run side by side**; "
+    number = 4 if case.is_mechanism else 3       # generic systems have no Table 3 of poses
+    which = ("" if case.is_mechanism else
+             f" ({var}: " + ("the case's `report_variable`" if case.system.report_variable
+                             else "the last variable; `report_variable` in [system] picks "
+                                  "another") + ")")
+    text = (f"**Table {number} — {var} of every real solution, from each run side by side**"
+            f"{which}; "
             "agreement = the worst pairwise agreement between the runs, in significant digits "
             f"(−log10(|a − b| / max(|a|, |b|, {DIGITS_FLOOR:g}·scale))).")
     if pub_cols:
@@ -334,22 +328,67 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
             "solutions found by other runs (or certified) but not by this one; spurious = found "
             "only by this run and failing the closure equations (residual above "
             f"{RESIDUAL_TOL:g}·scale²) or the certificate; duplicates = the run's own repeated "
-            "solutions; time = the solve itself in the worker.\n\n")
+            "solutions; time = one run of the solve itself in the worker (a single timing on "
+            "this machine, not a median: `rrs3bench bench` measures speed), without the "
+            "worker's start, its one-time warm-up (imports, compiled kernels, start instances) "
+            "and the SymPy set-up, which are `info.setup_s` in the result JSON.\n\n")
     text += table(head, rows)
     if notes:
         text += "\n" + "\n".join(notes) + "\n"
     if cv.pairs:
+        agree = _pair_digits(cv, result)
         text += ("\nPairs of runs (optimal one-to-one matching, tolerance "
-                 f"{cv.tol:g}·scale):\n\n")
-        text += table(["run A", "run B", "matched", "only A", "only B", "max distance / scale"],
-                      [[p.a, p.b, p.matched, p.only_a, p.only_b, sci(p.max_distance)]
-                       for p in cv.pairs])
+                 f"{cv.tol:g}·scale; agreement = the worst coordinate of the matched solutions, "
+                 "in significant digits):\n\n")
+        text += table(["run A", "run B", "matched", "only A", "only B", "max distance / scale",
+                       "agreement (digits)"],
+                      [[p.a, p.b, p.matched, p.only_a, p.only_b, sci(p.max_distance),
+                        dig(agree.get((p.a, p.b)))] for p in cv.pairs])
+        limit = _limiting_run(agree)
+        if limit:
+            text += "\n" + limit + "\n"
     return text
 
 
+def _pair_digits(cv: CrossValidation, result: ResultFile) -> dict[tuple[str, str], float]:
+    """For each pair of ok runs, the worst agreement (digits) over matched solutions and
+    coordinates."""
+    from ..compare import assign, digits
+
+    ok = [r for r in result.runs if r.status == "ok"]
+    floor = DIGITS_FLOOR * cv.scale
+    out: dict[tuple[str, str], float] = {}
+    for a in range(len(ok)):
+        for b in range(a + 1, len(ok)):
+            ra, rb = ok[a], ok[b]
+            pairs = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], cv.scale,
+                           cv.tol)
+            if pairs:
+                out[(ra.label, rb.label)] = min(
+                    digits(ra.solutions[i].w[k], rb.solutions[j].w[k], floor)
+                    for i, j, _ in pairs for k in range(len(cv.case.variables)))
+    return out
+
+
+def _limiting_run(agree: dict[tuple[str, str], float]) -> str | None:
+    """Which run limits the agreement: the one whose best partner agrees least, said when at
+    least three runs agree and that run is clearly (by a digit) behind the others."""
+    labels = sorted({lab for pair in agree for lab in pair})
+    if len(labels) < 3:
+        return None
+    best = {lab: max(v for p, v in agree.items() if lab in p) for lab in labels}
+    worst = min(best, key=best.get)
+    without = [v for p, v in agree.items() if worst not in p]
+    if not without or min(without) < best[worst] + 1.0:
+        return None
+    return (f"The agreement is limited by `{worst}`: it agrees with the other runs to at most "
+            f"{best[worst]:.1f} digits, the other runs among themselves to at least "
+            f"{min(without):.1f}.")
+
+
 def _distinct_table(cv: CrossValidation) -> str:
-    var = cv.case.variables[-1]
-    idx = len(cv.case.variables) - 1
+    var = cv.case.report_variable
+    idx = cv.case.variables.index(var)
     head = ["solution", "kind", var, "found by", "agreement (digits)", "residual",
             "certified", "certified real", "certified distinct", "box radius / scale"]
     rows = []
@@ -419,6 +458,21 @@ def _expected(cv: CrossValidation) -> str:
     return "Expected: " + "; ".join(parts) + src + ".\n"
 
 
+def _case_arg(case) -> str:
+    """How to name the case on a command line: its name when that finds this very file in
+    cases/, else its path (quoted for the shell)."""
+    import shlex
+
+    from ..case import resolve_case_path
+    from ..errors import InputError
+
+    try:
+        same = resolve_case_path(case.name).resolve() == Path(case.file).resolve()
+    except (InputError, OSError):
+        same = False
+    return case.name if same else shlex.quote(_shown_path(case.file))
+
+
 def _shown_path(file: str | None) -> str:
     """A shipped case file relative to the repository (the report is committed), else as is."""
     from ..case import CASES_DIR
@@ -460,15 +514,22 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     ok = [r for r in result.runs if r.status == "ok"]
     n_unc = sum(not d.trusted for d in cv.distinct)
     found = (f"{len(cv.distinct) - n_unc} certified solutions ({len(cv.real)} real)"
-             + (f" and {n_unc} uncertified point(s)" if n_unc else "")
+             + (f" and {n_unc} uncertified point{'s' if n_unc != 1 else ''}" if n_unc else "")
              if cv.verdict is not None else
              f"{len(cv.distinct)} distinct solutions ({len(cv.real)} real)")
-    summary = (f"{found} from {len(ok)} successful run(s) of {len(result.runs)}: "
-               + ", ".join(f"`{r.label}`" for r in result.runs) + ".")
+    summary = (f"{found} from {len(ok)} successful run{'s' if len(ok) != 1 else ''}: "
+               + (", ".join(f"`{r.label}`" for r in ok) or "none") + ".")
+    others = {}
+    for r in result.runs:
+        if r.status != "ok":
+            others.setdefault(r.status.replace("_", " "), []).append(f"`{r.label}`")
+    if others:
+        summary += " Not counted: " + "; ".join(f"{k}: {', '.join(v)}"
+                                                for k, v in others.items()) + "."
     if len(ok) == 1:
         summary += (" Only one successful run: nothing to cross-validate it against (the "
                     "agreement columns are empty); the certificates still check every solution.")
-    parts = [f"# {case.name}\n", (case.description + "\n") if case.description else "",
+    parts = [f"# {_title(case)}\n", (case.description + "\n") if case.description else "",
              (f"Source: {case.source}.\n" if case.source else ""), summary + "\n",
              _verdict(cv), _expected(cv), "## Parameters\n", _parameters(cv),
              "## Closure equations\n" if case.is_mechanism else "## Equations\n",
@@ -488,10 +549,25 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
         if "poses" in figure_names:
             parts.append(f"![real poses]({figure_names['poses']})\n")
         if "plane" in figure_names:
-            parts.append(f"![{case.variables[-1]} in the complex plane]"
+            parts.append(f"![{case.report_variable} in the complex plane]"
                          f"({figure_names['plane']})\n")
     parts += ["## Provenance\n", _provenance(result, result.case.get("sha256"))]
     return "\n".join(p for p in parts if p), warnings
+
+
+def _title(case) -> str:
+    """The report's title: the case and what kind of problem it is."""
+    if case.is_mechanism:
+        return (f"{case.name}: forward kinematics of a 3-RRS parallel manipulator, "
+                "cross-validated")
+    n = len(case.variables)
+    return (f"{case.name}: a polynomial system of {n} equation{'s' if n != 1 else ''} in "
+            f"{n} variable{'s' if n != 1 else ''}, cross-validated")
+
+
+def _centre_text(centre: list[float], scale: float) -> str:
+    """A pose centre to 4 digits for a figure title; round-off (below 1e-9·scale) shown as 0."""
+    return ", ".join(num(0.0 if abs(x) < 1e-9 * scale else x, 4) for x in centre)
 
 
 def _tmp_in(folder: Path, suffix: str) -> Path:
@@ -516,12 +592,13 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     so a failure leaves no partial report."""
     md = Path(md_path)
     folder = md.parent
-    folder.mkdir(parents=True, exist_ok=True)
+    folder.mkdir(exist_ok=True)     # its parent exists: the command checked (rrs3bench.outpath)
     cv = cross_validate(result, tol)
     if cv.verdict is not None:
         result.verdict = cv.verdict.to_json()
     case = cv.case
-    var = case.variables[-1]
+    var = case.report_variable
+    idx = case.variables.index(var)
     names: dict[str, str] = {}
     targets: dict[str, Path] = {}
     if case.is_mechanism:
@@ -534,12 +611,11 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
             tmp = _tmp_in(folder, ".png")
             temps.append((tmp, targets[key]))
             if key == "poses":
-                poses = [(f"{_ref(d, k)}: C = ({num(d.pose['centre'][0], 4)}, "
-                          f"{num(d.pose['centre'][1], 4)}, {num(d.pose['centre'][2], 4)})",
+                poses = [(f"{_ref(d, k)}: C = ({_centre_text(d.pose['centre'], cv.scale)})",
                           d.w.real) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
                 figures.draw_poses(case, poses, tmp)
             else:
-                series = [(r.label, np.array([s.w[-1] for s in r.solutions]))
+                series = [(r.label, np.array([s.w[idx] for s in r.solutions]))
                           for r in result.runs if r.status == "ok"]
                 pub = ((case.published or {}).get(var) if case.published and case.is_mechanism
                        else None)
