@@ -1,0 +1,120 @@
+"""The nine closure equations (design.md § Conventions) in numpy, vectorised over many
+solutions of many FKPs at once: no SymPy per case. Row k of a `Geometry` belongs to solution k.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..case import case_from_data
+from ..geometry import elbow_points
+
+PAIRS = ((0, 1), (1, 2), (2, 0))
+REAL_TOL = 1e-8          # as rrs3bench.finalize
+DISTINCT_TOL = 1e-6
+
+
+@dataclass
+class Geometry:
+    """Per-row data of the closure system: A_i, u_i, B_i (n, 3, 3), l2_i, s_ij (n, 3), scale."""
+
+    a: np.ndarray
+    u: np.ndarray
+    b: np.ndarray
+    l2: np.ndarray
+    s: np.ndarray
+    scale: np.ndarray
+
+    def take(self, idx: np.ndarray) -> Geometry:
+        return Geometry(self.a[idx], self.u[idx], self.b[idx], self.l2[idx], self.s[idx],
+                        self.scale[idx])
+
+
+def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
+    """The Geometry of canonical case data blocks (one row each)."""
+    mechs = [case_from_data(d, file="<campaign>").mechanism for d in datas]
+    return Geometry(np.array([m.base_points for m in mechs]).reshape(-1, 3, 3),
+                    np.array([m.joint_axes for m in mechs]).reshape(-1, 3, 3),
+                    np.array([elbow_points(m) for m in mechs]).reshape(-1, 3, 3),
+                    np.array([m.upper_links for m in mechs]).reshape(-1, 3),
+                    np.array([m.platform_sides for m in mechs]).reshape(-1, 3),
+                    np.array([m.scale for m in mechs]))
+
+
+def residual(g: Geometry, w: np.ndarray) -> np.ndarray:
+    """f(w) for w (n, 9) complex: (n, 9), the order of rrs3bench.problem.closure_equations."""
+    c = w.reshape(-1, 3, 3)
+    out = np.empty((c.shape[0], 9), dtype=np.result_type(w.dtype, float))
+    out[:, 0:3] = np.sum((c - g.a) * g.u, axis=2)
+    d = c - g.b
+    out[:, 3:6] = np.sum(d * d, axis=2) - g.l2 ** 2
+    for k, (i, j) in enumerate(PAIRS):
+        e = c[:, i] - c[:, j]
+        out[:, 6 + k] = np.sum(e * e, axis=1) - g.s[:, k] ** 2
+    return out
+
+
+def residual_bound(g: Geometry, w: np.ndarray) -> np.ndarray:
+    """f evaluated on absolute values (every term's size): rounding errors of `residual` are
+    below a small multiple of eps times this."""
+    c = np.abs(w.reshape(-1, 3, 3))
+    out = np.empty((c.shape[0], 9))
+    out[:, 0:3] = np.sum((c + np.abs(g.a)) * np.abs(g.u), axis=2)
+    d = c + np.abs(g.b)
+    out[:, 3:6] = np.sum(d * d, axis=2) + g.l2 ** 2
+    for k, (i, j) in enumerate(PAIRS):
+        e = c[:, i] + c[:, j]
+        out[:, 6 + k] = np.sum(e * e, axis=1) + g.s[:, k] ** 2
+    return out
+
+
+def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
+    """Jacobian (n, 9, 9) of f at w (n, 9)."""
+    c = w.reshape(-1, 3, 3)
+    n = c.shape[0]
+    jac = np.zeros((n, 9, 9), dtype=np.result_type(w.dtype, float))
+    for i in range(3):
+        jac[:, i, 3 * i:3 * i + 3] = g.u[:, i]
+        jac[:, 3 + i, 3 * i:3 * i + 3] = 2 * (c[:, i] - g.b[:, i])
+    for k, (i, j) in enumerate(PAIRS):
+        e = 2 * (c[:, i] - c[:, j])
+        jac[:, 6 + k, 3 * i:3 * i + 3] = e
+        jac[:, 6 + k, 3 * j:3 * j + 3] = -e
+    return jac
+
+
+def newton(g: Geometry, w: np.ndarray, steps: int = 3) -> np.ndarray:
+    """A few Newton steps on every row; a row keeps a step only when its residual drops."""
+    x = np.array(w, dtype=complex)
+    r = np.max(np.abs(residual(g, x)), axis=1)
+    for _ in range(steps):
+        jac = jacobian(g, x)
+        ok = np.all(np.isfinite(jac), axis=(1, 2)) & (np.abs(np.linalg.det(jac)) > 0)
+        if not np.any(ok):
+            break
+        step = np.zeros_like(x)
+        step[ok] = np.linalg.solve(jac[ok], residual(g, x[ok])[..., None])[..., 0]
+        cand = x - step
+        rc = np.max(np.abs(residual(g, cand)), axis=1)
+        better = ok & np.isfinite(rc) & (rc < r)
+        x[better], r[better] = cand[better], rc[better]
+    return x
+
+
+def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(residual / scale², condition κ₂ (NaN when undefined), real flag) per row, as
+    rrs3bench.finalize computes them."""
+    res = np.max(np.abs(residual(g, w)), axis=1) / g.scale ** 2
+    with np.errstate(all="ignore"):
+        jac = jacobian(g, w)
+        finite = np.all(np.isfinite(jac), axis=(1, 2))
+        cond = np.full(w.shape[0], np.nan)
+        if np.any(finite):
+            sv = np.linalg.svd(jac[finite], compute_uv=False)
+            cond[finite] = sv[:, 0] / sv[:, -1]
+    cond[~np.isfinite(cond) | (cond >= 1e300)] = np.nan
+    real = np.max(np.abs(w.imag), axis=1) <= REAL_TOL * g.scale
+    return res, cond, real
