@@ -82,7 +82,8 @@ def _load_extra_commands() -> None:
     """Commands that live in their own modules (report, compare, bench) register themselves."""
     import importlib
 
-    for mod in ("rrs3bench.report.command", "rrs3bench.compare_command", "rrs3bench.bench"):
+    for mod in ("rrs3bench.report.command", "rrs3bench.compare_command", "rrs3bench.bench",
+                "rrs3bench.campaign.command"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:

@@ -1,0 +1,170 @@
+"""One task of a campaign, run inside a Dask worker: one chunk of FKPs for one (label, seed).
+
+Three modes:
+- batched: sylvester's float path, in this process, no SymPy: the float kernel per FKP, then
+  residual, condition, real flags, de-duplication and certificates vectorised over the chunk;
+- isolated (the default for every other solver): rrs3bench.isolate's worker processes, so a
+  solver that raises, hangs or aborts becomes an error or timeout run for that FKP only;
+- in_process (campaign key `in_process`): the solver runs in the Dask worker itself; a crash
+  takes the worker down, Dask reports KilledWorker and the executor splits the chunk.
+The result is plain lists and arrays (picklable); the main process writes the store.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from typing import Any
+
+import numpy as np
+
+from .closure import DISTINCT_TOL, Geometry, geometry_of, measure
+from .krawczyk import certify
+
+PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
+
+
+def mode_of(solver: str, options: dict[str, Any], in_process: bool) -> str:
+    if solver == "sylvester" and options.get("method") == "float":
+        return "batched"
+    return "in_process" if in_process else "isolated"
+
+
+def _run_row(point: int, status: str, message: str | None = None, time_s: float | None = None,
+             paths: dict | None = None) -> dict[str, Any]:
+    row: dict[str, Any] = {"point": point, "status": status, "message": message,
+                           "time_s": time_s, "n_solutions": None, "n_real": None}
+    for k in PATH_KEYS:
+        row[f"paths_{k}"] = (paths or {}).get(k)
+    return row
+
+
+def _solve_batched(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+    from rrs3bench.case import case_from_data
+    from solvers.sylvester import ORDERS
+    from solvers.sylvester.exact import solve_exact
+    from solvers.sylvester.fast import solve_fast
+
+    opts = task["options"]
+    var = ORDERS.index(opts.get("order", "t1"))
+    rows, raws = [], []
+    for p, data in task["points"]:
+        t0 = time.perf_counter()
+        try:
+            case = case_from_data(data, file=f"point {p}")
+            out, why = solve_fast(None, case, var, task["seed"])
+            msg = None
+            if out is None:
+                out = solve_exact(None, case, var, opts.get("backend", "flint"), task["seed"])
+                msg = f"fast path fell back to exact: {why}"
+            dt = time.perf_counter() - t0
+            w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
+                 if out.solutions else np.zeros((0, 9), dtype=complex))
+            rows.append(_run_row(p, "ok", msg, dt))
+            raws.append(w)
+        except Exception as exc:
+            rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
+                                 time.perf_counter() - t0))
+            raws.append(None)
+    return rows, raws
+
+
+def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+    from rrs3bench.case import case_from_data
+    from rrs3bench.problem import build_system
+    from rrs3bench.registry import get
+
+    cls = get(task["solver"]).cls
+    rows, raws = [], []
+    for p, data in task["points"]:
+        t0 = time.perf_counter()
+        try:
+            case = case_from_data(data, file=f"point {p}")
+            out = cls().solve(build_system(case), case, dict(task["options"]), task["seed"])
+            w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
+                 if out.solutions else np.zeros((0, 9), dtype=complex))
+            rows.append(_run_row(p, "ok", out.message, time.perf_counter() - t0,
+                                 out.paths.to_json() if out.paths else None))
+            raws.append(w)
+        except Exception as exc:
+            rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
+                                 time.perf_counter() - t0))
+            raws.append(None)
+    return rows, raws
+
+
+def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+    from rrs3bench.isolate import Job, run_batch
+
+    jobs = [Job(data, f"point {p}", None, task["label"], dict(task["options"]), task["seed"],
+                task["timeout"]) for p, data in task["points"]]
+    runs = run_batch(task["solver"], jobs)
+    rows, raws = [], []
+    for (p, _), run in zip(task["points"], runs, strict=True):
+        rows.append(_run_row(p, run.status, run.message, run.time_s, run.paths))
+        if run.status == "ok":
+            raws.append(np.array([s.w for s in run.solutions], dtype=complex).reshape(-1, 9))
+        else:
+            raws.append(None)
+    return rows, raws
+
+
+def _distinct(g: Geometry, w: np.ndarray, res: np.ndarray) -> np.ndarray:
+    """Indices of the distinct rows of one run's candidates (best residual kept)."""
+    order = np.argsort(res, kind="stable")
+    kept: list[int] = []
+    tol = DISTINCT_TOL * g.scale[0] if len(g.scale) else 0.0
+    for k in order:
+        if not kept or np.all(np.max(np.abs(w[kept] - w[k]), axis=1) > tol):
+            kept.append(int(k))
+    return np.array(kept, dtype=int)
+
+
+def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
+    """Solve the task's points; finalize and certify all their solutions at once."""
+    t0 = time.perf_counter()
+    mode = task["mode"]
+    try:
+        solve = {"batched": _solve_batched, "isolated": _solve_isolated,
+                 "in_process": _solve_in_process}[mode]
+        rows, raws = solve(task)
+    except Exception:
+        msg = "chunk failed: " + traceback.format_exc(limit=3).strip().splitlines()[-1]
+        rows = [_run_row(p, "error", msg) for p, _ in task["points"]]
+        raws = [None] * len(rows)
+    datas = dict(task["points"])
+    pts, ws = [], []
+    for row, w in zip(rows, raws, strict=True):
+        if w is None:
+            continue
+        w = w[np.all(np.isfinite(w), axis=1)] if w.size else w.reshape(0, 9)
+        pts.extend([row["point"]] * len(w))
+        ws.append(w)
+    sol: dict[str, Any] = {"point": np.zeros(0, dtype=np.int64)}
+    if pts:
+        w_all = np.concatenate(ws)
+        pts_a = np.array(pts, dtype=np.int64)
+        uniq = sorted(set(pts))
+        g_u = geometry_of([datas[p] for p in uniq])
+        g = g_u.take(np.searchsorted(uniq, pts_a))
+        res, cond, real = measure(g, w_all)
+        keep = []
+        for p in uniq:
+            idx = np.flatnonzero(pts_a == p)
+            keep.extend(idx[_distinct(g.take(idx), w_all[idx], res[idx])].tolist())
+        keep = np.array(sorted(keep, key=lambda k: (pts_a[k], not real[k], res[k])), dtype=int)
+        w_k = w_all[keep]
+        w_k = np.where(real[keep][:, None], w_k.real + 0j, w_k)
+        g_k = g.take(keep)
+        cert = certify(g_k, w_k)
+        sol = {"point": pts_a[keep], "w": w_k, "real": real[keep], "residual": res[keep],
+               "condition": cond[keep], "certified": cert.certified,
+               "certified_real": cert.real, "certified_nonreal": cert.nonreal,
+               "box_radius": cert.radius, "box_centre": cert.boxes()}
+        for row in rows:
+            if row["status"] == "ok":
+                mine = sol["point"] == row["point"]
+                row["n_solutions"] = int(np.sum(mine))
+                row["n_real"] = int(np.sum(sol["real"][mine]))
+    return {"chunk": task["chunk"], "label": task["label"], "seed": task["seed"],
+            "runs": rows, "solutions": sol, "task_s": time.perf_counter() - t0}
