@@ -44,7 +44,7 @@ class _Chunk:
     points: list[Point]
     pending: int = 0
     boxes: list[dict[str, np.ndarray]] = field(default_factory=list)
-    min_cond: dict[int, float] = field(default_factory=dict)
+    max_cond: dict[int, float] = field(default_factory=dict)
 
 
 @dataclass
@@ -57,9 +57,14 @@ class Summary:
 
 def start_client(scheduler: str | None, workers: int | None):
     """A Client: to an existing scheduler, or to a new LocalCluster (one process per core)."""
+    import logging
+
     import dask
     from distributed import Client, LocalCluster
 
+    # KilledWorker is handled here (split, culprit stored as error): Dask's own log lines about
+    # it would only clutter stderr.
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
     if scheduler:
         return Client(scheduler, timeout="20s"), None
     n = workers or os.cpu_count() or 1
@@ -215,8 +220,8 @@ def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dic
                          "radius": sol["box_radius"][c], "real": sol["certified_real"][c],
                          "nonreal": sol["certified_nonreal"][c]})
         for p, cond in zip(pts.tolist(), sol["condition"].tolist(), strict=True):
-            if np.isfinite(cond) and cond < ch.min_cond.get(p, np.inf):
-                ch.min_cond[p] = cond
+            if np.isfinite(cond) and cond > ch.max_cond.get(p, 0.0):
+                ch.max_cond[p] = cond
     store.write_task(runs, stab)
     summary.runs_done += len(rows)
     bar = bars.get(t["label"])
@@ -241,8 +246,8 @@ def _reload(store: Store, ch: _Chunk) -> None:
     ch.boxes.append({"point": pts[c], "centre": cert.boxes()[c], "radius": cert.radius[c],
                      "real": cert.real[c], "nonreal": cert.nonreal[c]})
     for p, cond in zip(pts.tolist(), t["condition"].to_numpy().tolist(), strict=True):
-        if np.isfinite(cond) and cond < ch.min_cond.get(p, np.inf):
-            ch.min_cond[p] = cond
+        if np.isfinite(cond) and cond > ch.max_cond.get(p, 0.0):
+            ch.max_cond[p] = cond
 
 
 def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.Schema) -> None:
@@ -262,7 +267,7 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
         cols["status"].append(p.status)
         cols["reason"].append(p.reason)
         if p.status != "valid":
-            for k in ("verdict", "verdict_reason", "n_certified", "n_real", "min_condition"):
+            for k in ("verdict", "verdict_reason", "n_certified", "n_real", "max_condition"):
                 cols[k].append(None)
             continue
         if boxes["point"] is not None:
@@ -276,7 +281,7 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
         cols["verdict_reason"].append(v.reason)
         cols["n_certified"].append(v.n_certified)
         cols["n_real"].append(v.n_real)
-        cols["min_condition"].append(ch.min_cond.get(p.index))
+        cols["max_condition"].append(ch.max_cond.get(p.index))
         for k in range(len(v.radius)):
             cert["point"].append(p.index)
             cert["index"].append(k)

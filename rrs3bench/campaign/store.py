@@ -65,7 +65,7 @@ def points_schema(field_cols: list[str]) -> pa.Schema:
                      + [("status", pa.string()), ("reason", pa.string()),
                         ("verdict", pa.string()), ("verdict_reason", pa.string()),
                         ("n_certified", pa.int64()), ("n_real", pa.int64()),
-                        ("min_condition", pa.float64())])
+                        ("max_condition", pa.float64())])
 
 
 class Store:

@@ -1,0 +1,84 @@
+"""Reading a store back for report, diff and export: points with their length scale, runs, and
+the solutions of each run grouped by (point, label, seed)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+
+from ..errors import InputError
+from .fields import EXPLICIT_COLUMNS
+from .store import Store, w_of
+
+
+@dataclass
+class StoreData:
+    store: Store
+    manifest: dict
+    points: pa.Table
+    runs: pa.Table
+    solutions: pa.Table
+    certified: pa.Table
+
+    def scale(self) -> dict[int, float]:
+        """Length scale of each valid point (as rrs3bench.case.Mechanism.scale)."""
+        p = self.points
+        out = {}
+        cols = {c: p[c].to_numpy(zero_copy_only=False) for c in EXPLICIT_COLUMNS}
+        for k, pt in enumerate(p["point"].to_pylist()):
+            if p["status"][k].as_py() != "valid":
+                continue
+            a = np.array([[cols[f"base_points_{i}_{x}"][k] for x in "xyz"] for i in (1, 2, 3)])
+            sides = [np.linalg.norm(a[i] - a[(i + 1) % 3]) for i in range(3)]
+            links = [cols[f"{v}_{i}"][k] for v in ("lower_links", "upper_links",
+                                                   "platform_sides") for i in (1, 2, 3)]
+            out[pt] = float(max(*links, *sides))
+        return out
+
+
+def load_store(path: str | Path) -> StoreData:
+    st = Store(path)
+    if not (Path(path) / "manifest.json").is_file():
+        raise InputError(str(path), None, "not a campaign store (no manifest.json)")
+    man = st.manifest()
+    points = st.read("points")
+    if points.num_rows == 0:
+        raise InputError(str(path), "points", "the store has no points yet (run it first)")
+    return StoreData(st, man, points.sort_by("point"), st.read("runs"),
+                     st.read("solutions"), st.read("certified"))
+
+
+def grouped_solutions(t: pa.Table) -> dict[tuple[int, str, int], np.ndarray]:
+    """(point, label, seed) -> the run's solutions w (k, 9)."""
+    if t.num_rows == 0:
+        return {}
+    w = w_of(t)
+    keys = list(zip(t["point"].to_pylist(), t["label"].to_pylist(), t["seed"].to_pylist(),
+                    strict=True))
+    out: dict[tuple[int, str, int], list[int]] = {}
+    for k, key in enumerate(keys):
+        out.setdefault(key, []).append(k)
+    return {key: w[idx] for key, idx in out.items()}
+
+
+def certified_roots(t: pa.Table) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """point -> (roots w (16, 9), real flags) of its certified union."""
+    if t.num_rows == 0:
+        return {}
+    w = w_of(t)
+    real = t["real"].to_numpy(zero_copy_only=False)
+    out: dict[int, list[int]] = {}
+    for k, p in enumerate(t["point"].to_pylist()):
+        out.setdefault(p, []).append(k)
+    return {p: (w[idx], real[idx]) for p, idx in out.items()}
+
+
+def match(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndarray]:
+    """(for each row of a: a row of b within tol (max-norm); for each row of b: likewise)."""
+    if len(a) == 0 or len(b) == 0:
+        return np.zeros(len(a), bool), np.zeros(len(b), bool)
+    d = np.max(np.abs(a[:, None, :] - b[None, :, :]), axis=2)
+    return np.any(d <= tol, axis=1), np.any(d <= tol, axis=0)
