@@ -20,6 +20,9 @@ from typing import Any
 
 SCALARS = ("base_circumradius", "base_side", "platform_side", "platform_circumradius",
            "lower_link", "upper_link")
+#: On an explicit geometry (when another field needs that form) these set all three entries.
+SCALAR_VECTOR = {"lower_link": "lower_links", "upper_link": "upper_links",
+                 "platform_side": "platform_sides"}
 PARTNER = {"base_circumradius": "base_side", "base_side": "base_circumradius",
            "platform_side": "platform_circumradius",
            "platform_circumradius": "platform_side"}
@@ -85,6 +88,8 @@ def apply(data: dict[str, Any], field: Field, values: tuple[float, ...]) -> None
         m = _INPUT.match(name)
         i, unit = int(m.group(1)) - 1, m.group(2)
         data["inputs"]["q_rad"][i] = math.radians(values[0]) if unit == "deg" else values[0]
+    elif field.kind == "scalar" and SCALAR_VECTOR.get(name) in g:
+        g[SCALAR_VECTOR[name]] = [values[0]] * 3
     elif field.kind == "scalar":
         g.pop(PARTNER.get(name, ""), None)
         g[name] = values[0]
@@ -109,7 +114,16 @@ def current(data: dict[str, Any], field: Field) -> tuple[float, ...] | None:
         q = data["inputs"]["q_rad"][int(m.group(1)) - 1]
         return (math.degrees(q) if m.group(2) == "deg" else q,)
     if field.kind == "scalar":
-        return (float(g[name]),) if name in g else None
+        if name in g:
+            return (float(g[name]),)
+        vec = g.get(SCALAR_VECTOR.get(name, ""))
+        if vec is not None:
+            return (float(vec[0]),) if len(set(vec)) == 1 else None
+        other = PARTNER.get(name)
+        if other in g:          # the other form of the pair: a side is √3 circumradii
+            x = float(g[other])
+            return (x / math.sqrt(3.0) if name.endswith("circumradius") else x * math.sqrt(3.0),)
+        return None
     if field.kind == "entry":
         m = _ENTRY.match(name)
         return (float(g[m.group(1)][int(m.group(2)) - 1]),)
