@@ -7,8 +7,8 @@ import textwrap
 
 import numpy as np
 import pytest
-from helpers import cli
 
+from helpers import cli
 from rrs3bench.campaign.points import build_point, chunk_points
 from rrs3bench.campaign.spec import load_campaign
 from rrs3bench.errors import InputError
