@@ -97,11 +97,15 @@ def _coefficients(g: Geometry, x: np.ndarray) -> tuple[np.ndarray, ...]:
     return c0, c1, c2, ok, np.max(np.abs(yf), axis=1)
 
 
-def _try(g: Geometry, x: np.ndarray) -> np.ndarray:
-    """The smallest radius (from a geometric ladder) that passes the Krawczyk test, NaN if none."""
+def _try(g: Geometry, x: np.ndarray, w: np.ndarray) -> np.ndarray:
+    """The smallest radius (from a geometric ladder) that passes the Krawczyk test, NaN if none.
+    The box also contains the reported point w (as in rrs3bench.certify), so a certificate
+    says that w lies within the radius of a unique root."""
     c0, c1, c2, ok, delta = _coefficients(g, x)
     scale = g.scale
-    r0 = np.maximum(8 * delta, 1e-14 * np.maximum(scale, np.max(np.abs(x), axis=1)))
+    off = np.maximum(np.max(np.abs((x - w).real), axis=1), np.max(np.abs((x - w).imag), axis=1))
+    r0 = np.maximum(np.maximum(8 * delta, 2 * off),
+                    1e-14 * np.maximum(scale, np.max(np.abs(x), axis=1)))
     out = np.full(x.shape[0], np.nan)
     for k in range(N_RADII):
         r = r0 * 16.0 ** k
@@ -128,14 +132,14 @@ def certify(g: Geometry, w: np.ndarray) -> Certificates:
         idx = np.flatnonzero(near)
         gs = g.take(idx)
         xr = newton(gs, x[idx].real + 0j).real + 0j
-        rr = _try(gs, xr)
+        rr = _try(gs, xr, w[idx])
         hit = np.isfinite(rr)
         radius[idx[hit]] = rr[hit]
         centre[idx[hit]] = xr[hit]
         real[idx[hit]] = True
     rest = np.flatnonzero(finite & np.isnan(radius))
     if rest.size:
-        rc = _try(g.take(rest), x[rest])
+        rc = _try(g.take(rest), x[rest], w[rest])
         radius[rest] = rc
     certified = np.isfinite(radius)
     nonreal = certified & ~real & (np.max(np.abs(centre.imag), axis=1) > radius * (1 + 1e-9))

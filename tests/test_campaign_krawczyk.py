@@ -1,0 +1,73 @@
+"""The vectorised Krawczyk certificates of campaigns against python-flint's (rrs3bench.certify):
+on the default case, T2, T3 and the near-fold stress cases (close pairs 5e-7·scale apart) they
+must never certify what flint does not, nor call real what flint calls non-real, nor certify
+a point that is off its root."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rrs3bench.campaign.closure import geometry_of, jacobian, residual
+from rrs3bench.campaign.krawczyk import certify, disjoint
+from rrs3bench.campaign.verdict import point_verdict
+from rrs3bench.case import load_case
+from rrs3bench.certify import certify_points
+from rrs3bench.problem import build_system
+from rrs3bench.runner import SolverSpec, solve_cases
+
+NAMES = ["default", "t2", "t3", "cases/stress/fold-p3e11.toml", "cases/stress/fold-m12.toml",
+         "cases/stress/fold-p9.toml"]
+
+
+@pytest.fixture(scope="module")
+def solved():
+    cases = [load_case(n) for n in NAMES]
+    res = solve_cases(cases, [SolverSpec("sylvester", "sylvester")], seed=1, timeout=120)
+    return [(c, np.array([s.w for s in r.runs[0].solutions])) for c, r in zip(cases, res,
+                                                                            strict=True)]
+
+
+def test_closure_matches_sympy(solved):
+    case, w = solved[0]
+    g = geometry_of([case.data] * len(w))
+    system = build_system(case)
+    assert np.allclose(residual(g, w), system.residual(w), atol=1e-15)
+    assert np.allclose(jacobian(g, w), system.jacobian(w), atol=1e-14)
+
+
+def test_agrees_with_flint_and_never_overclaims(solved):
+    for case, w in solved:
+        g = geometry_of([case.data] * len(w))
+        mine = certify(g, w)
+        flint, _ = certify_points(build_system(case), list(w), case.scale)
+        for k, f in enumerate(flint):
+            if mine.certified[k]:
+                assert f.certified, (case.name, k)
+                assert mine.real[k] == f.real and mine.nonreal[k] == f.nonreal, (case.name, k)
+        c = mine.certified
+        dj = disjoint(mine.boxes()[c], mine.radius[c], mine.boxes()[c], mine.radius[c])
+        np.fill_diagonal(dj, True)
+        assert dj.all(), case.name
+        exp = case.expected
+        assert int(mine.real.sum()) <= exp["real"]
+        assert int(c.sum()) - int(mine.real.sum()) <= exp["solutions"] - exp["real"]
+        v = point_verdict(mine.boxes()[c], mine.radius[c], mine.real[c], mine.nonreal[c])
+        if v.status == "verified":
+            assert v.n_real == exp["real"], case.name
+        if case.name in ("default", "t2", "t3"):       # well separated: all certified
+            assert v.status == "verified" and v.n_real == exp["real"]
+
+
+def test_points_off_their_root_are_not_certified(solved):
+    case, w = solved[0]
+    g = geometry_of([case.data] * len(w))
+    rng = np.random.default_rng(7)
+    off = w + 1e-6 * case.scale * rng.standard_normal(w.shape)
+    assert not certify(g, off).certified.any()
+    # two copies of one root give overlapping boxes: the verdict counts it once
+    both = np.concatenate([w, w[:1]])
+    gb = geometry_of([case.data] * len(both))
+    cb = certify(gb, both)
+    v = point_verdict(cb.boxes(), cb.radius, cb.real, cb.nonreal)
+    assert v.n_certified == 16 and v.status == "verified"
