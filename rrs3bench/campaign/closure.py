@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..case import case_from_data
+from ..case import Mechanism
 from ..geometry import elbow_points
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
@@ -33,9 +33,30 @@ class Geometry:
                         self.scale[idx])
 
 
+class MechanismCase:
+    """What the sylvester backend reads of a Case (its mechanism and scale), built straight
+    from canonical data that was validated when the point was made."""
+
+    def __init__(self, data: dict[str, Any]) -> None:
+        g = data["geometry"]
+        self.mechanism = Mechanism(np.array(g["base_points"], dtype=float),
+                                   np.array(g["joint_axes"], dtype=float),
+                                   np.array(g["lower_links"], dtype=float),
+                                   np.array(g["upper_links"], dtype=float),
+                                   np.array(g["platform_sides"], dtype=float),
+                                   np.array(data["inputs"]["q_rad"], dtype=float))
+        self.scale = self.mechanism.scale
+
+
 def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
-    """The Geometry of canonical case data blocks (one row each)."""
-    mechs = [case_from_data(d, file="<campaign>").mechanism for d in datas]
+    """The Geometry of canonical case data blocks (one row each; equal blocks built once)."""
+    built: dict[int, Mechanism] = {}
+    mechs = []
+    for d in datas:
+        key = id(d)
+        if key not in built:
+            built[key] = MechanismCase(d).mechanism
+        mechs.append(built[key])
     return Geometry(np.array([m.base_points for m in mechs]).reshape(-1, 3, 3),
                     np.array([m.joint_axes for m in mechs]).reshape(-1, 3, 3),
                     np.array([elbow_points(m) for m in mechs]).reshape(-1, 3, 3),

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .closure import DISTINCT_TOL, Geometry, geometry_of, measure
+from .closure import DISTINCT_TOL, Geometry, MechanismCase, geometry_of, measure
 from .krawczyk import certify
 
 PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
@@ -40,31 +40,40 @@ def _run_row(point: int, status: str, message: str | None = None, time_s: float 
 
 
 def _solve_batched(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
-    from rrs3bench.case import case_from_data
+    """sylvester's float path over the whole chunk at once (solvers/sylvester/batched.py); the
+    FKPs it declines go to the exact path one by one, as SylvesterSolver does. time_s of a
+    batched FKP is its share of the batch."""
     from solvers.sylvester import ORDERS
+    from solvers.sylvester.batched import solve_fast_batch
     from solvers.sylvester.exact import solve_exact
-    from solvers.sylvester.fast import solve_fast
 
     opts = task["options"]
     var = ORDERS.index(opts.get("order", "t1"))
+    cases = [MechanismCase(data) for _, data in task["points"]]
+    t0 = time.perf_counter()
+    try:
+        fast = solve_fast_batch([c.mechanism for c in cases], var, task["seed"])
+    except Exception as exc:
+        fast = [(None, f"batched float path raised {type(exc).__name__}: {exc}")] * len(cases)
+    share = (time.perf_counter() - t0) / max(1, len(cases))
     rows, raws = [], []
-    for p, data in task["points"]:
-        t0 = time.perf_counter()
+    for (p, _), case, (w, why) in zip(task["points"], cases, fast, strict=True):
+        if w is not None:
+            rows.append(_run_row(p, "ok", None, share))
+            raws.append(w)
+            continue
+        t1 = time.perf_counter()
         try:
-            case = case_from_data(data, file=f"point {p}")
-            out, why = solve_fast(None, case, var, task["seed"])
-            msg = None
-            if out is None:
-                out = solve_exact(None, case, var, opts.get("backend", "flint"), task["seed"])
-                msg = f"fast path fell back to exact: {why}"
-            dt = time.perf_counter() - t0
+            out = solve_exact(None, case, var, opts.get("backend", "flint"), task["seed"])
             w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
                  if out.solutions else np.zeros((0, 9), dtype=complex))
-            rows.append(_run_row(p, "ok", msg, dt))
+            msg = "; ".join(x for x in (f"fast path fell back to exact: {why}", out.message)
+                            if x)
+            rows.append(_run_row(p, "ok", msg, share + time.perf_counter() - t1))
             raws.append(w)
         except Exception as exc:
             rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
-                                 time.perf_counter() - t0))
+                                 share + time.perf_counter() - t1))
             raws.append(None)
     return rows, raws
 
@@ -114,6 +123,10 @@ def _distinct(g: Geometry, w: np.ndarray, res: np.ndarray) -> np.ndarray:
     order = np.argsort(res, kind="stable")
     kept: list[int] = []
     tol = DISTINCT_TOL * g.scale[0] if len(g.scale) else 0.0
+    d = np.max(np.abs(w[:, None, :] - w[None, :, :]), axis=2)
+    np.fill_diagonal(d, np.inf)
+    if not np.any(d <= tol):        # the usual case: nothing to merge
+        return order
     for k in order:
         if not kept or np.all(np.max(np.abs(w[kept] - w[k]), axis=1) > tol):
             kept.append(int(k))

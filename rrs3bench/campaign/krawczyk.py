@@ -36,7 +36,6 @@ for _i in range(3):
 for _k, (_i, _j) in enumerate(((0, 1), (1, 2), (2, 0))):
     _D9[6 + _k, 3 * _i:3 * _i + 3] = 4.0
     _D9[6 + _k, 3 * _j:3 * _j + 3] = 4.0
-D18 = np.block([[_D9, _D9], [_D9, _D9]])
 
 
 @dataclass
@@ -59,41 +58,46 @@ def _up(x: np.ndarray) -> np.ndarray:
     return np.nextafter(x, np.inf)
 
 
-def _real_jacobian(jac: np.ndarray) -> np.ndarray:
-    jr, ji = jac.real, jac.imag
-    return np.concatenate([np.concatenate([jr, -ji], axis=2),
-                           np.concatenate([ji, jr], axis=2)], axis=1)
+def _abs_apply(yr: np.ndarray, yi: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """|Y_R| @ v for the real form Y_R = [[Yr, -Yi], [Yi, Yr]] of a complex Y, v (n, 18)."""
+    vr, vi = v[:, :9, None], v[:, 9:, None]
+    top = (yr @ vr + yi @ vi)[..., 0]
+    bottom = (yi @ vr + yr @ vi)[..., 0]
+    return np.concatenate([top, bottom], axis=1)
 
 
 def _coefficients(g: Geometry, x: np.ndarray) -> tuple[np.ndarray, ...]:
-    """(c0, c1, c2, ok) with |K(X) − x̃| ≤ c0 + r c1 + r² c2 for the box x̃ ± r (n, 18)."""
-    n = x.shape[0]
+    """(c0, c1, c2, ok, |Y f|) with |K(X) − x̃| ≤ c0 + r c1 + r² c2 (each (n, 18)) for the box
+    x̃ ± r. The 18×18 real forms are never built: Y is the complex inverse (its real form is
+    the inverse of the real form of J), and only products of absolute values with vectors are
+    needed for the bounds, so the one matrix product is M = I − Y J in complex 9×9."""
     f = residual(g, x)
-    fr = np.concatenate([f.real, f.imag], axis=1)
     ef = _up(GAMMA * residual_bound(g, x))
     ef = np.concatenate([ef, ef], axis=1)
-    jr = _real_jacobian(jacobian(g, x))
-    ok = np.all(np.isfinite(jr), axis=(1, 2))
-    y = np.zeros_like(jr)
+    jac = jacobian(g, x)
+    ok = np.all(np.isfinite(jac), axis=(1, 2))
+    y = np.zeros_like(jac)
     with np.errstate(all="ignore"):
-        good = ok & (np.abs(np.linalg.det(jr)) > 0)
+        good = ok & (np.abs(np.linalg.det(jac)) > 0)
         if np.any(good):
-            y[good] = np.linalg.inv(jr[good])
-    ok = good & np.all(np.isfinite(y), axis=(1, 2))
-    y[~ok] = 0.0
-    ay = np.abs(y)
-    ajr = np.abs(jr)
-    yf = np.einsum("nij,nj->ni", y, fr)
-    c0 = (np.abs(yf) + GAMMA * np.einsum("nij,nj->ni", ay, np.abs(fr))
-          + np.einsum("nij,nj->ni", ay, ef))
-    m = np.eye(18)[None] - y @ jr
-    mabs = np.abs(m) + GAMMA * (ay @ ajr + 1.0) + 4 * EPS * (ay @ ajr)
-    c1 = mabs.sum(axis=2)
-    c2 = (ay @ D18[None]).sum(axis=2)
+            y[good] = np.linalg.inv(jac[good])
+        ok = good & np.all(np.isfinite(y), axis=(1, 2))
+        y[~ok] = 0.0
+        yr, yi = np.abs(y.real), np.abs(y.imag)
+        yf = (y @ f[..., None])[..., 0]
+        yf = np.concatenate([yf.real, yf.imag], axis=1)
+        fabs = np.concatenate([np.abs(f.real), np.abs(f.imag)], axis=1)
+        c0 = np.abs(yf) + GAMMA * _abs_apply(yr, yi, fabs) + _abs_apply(yr, yi, ef)
+        m = np.eye(9)[None] - y @ jac
+        mrow = np.sum(np.abs(m.real), axis=2) + np.sum(np.abs(m.imag), axis=2)
+        jrow = np.sum(np.abs(jac.real), axis=2) + np.sum(np.abs(jac.imag), axis=2)
+        yj = _abs_apply(yr, yi, np.concatenate([jrow, jrow], axis=1))
+        c1 = np.concatenate([mrow, mrow], axis=1) + (GAMMA + 4 * EPS) * yj + GAMMA * 18
+        drow = 2 * _D9.sum(axis=1)
+        c2 = _abs_apply(yr, yi, np.broadcast_to(np.concatenate([drow, drow]), yf.shape).copy())
     inflate = 1 + 4 * GAMMA
     c0, c1, c2 = (_up(_up(c * inflate) + 1e-300) for c in (c0, c1, c2))
     c0[~ok] = np.inf
-    del n
     return c0, c1, c2, ok, np.max(np.abs(yf), axis=1)
 
 

@@ -1,0 +1,247 @@
+"""sylvester's float path (fast.py) for many FKPs at once: the same steps, each a numpy
+operation over the whole batch (eliminant values at 17 points and their FFT, companion-matrix
+eigenvalues, back-substitution, Newton polish in the angles, the nine-equation check).
+
+Every FKP of a batch uses the same random shifts (one seed), as solve_fast would with that
+seed. Where solve_fast would decline (clustered roots, a shared C_a, a Newton failure, two roots
+polished to one, a closure equation failing) the FKP comes back as None with the reason, and
+the caller falls back to the exact path, as SylvesterSolver does.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .backsub import PAIR_TOL
+from .closure import CLOSURE_TOL
+from .fast import _T, ACCEPT_TOL, CLUSTER_TOL, N_POINTS
+from .halfangle import PAIRS, draw_shifts
+from .resultant import elimination_order, side_index
+
+_I = np.array([i for i, _ in PAIRS])
+_J = np.array([j for _, j in PAIRS])
+_K = np.arange(3)
+NEWTON_ITERATIONS = 6
+NEWTON_TOL = 1e-9
+
+
+def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    return np.stack([x[..., 1] * y[..., 2] - x[..., 2] * y[..., 1],
+                     x[..., 2] * y[..., 0] - x[..., 0] * y[..., 2],
+                     x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]], axis=-1)
+
+
+class Batch:
+    """Float data of N mechanisms (leading axis N), as fast.float_system makes for one."""
+
+    def __init__(self, mechs, shifts: np.ndarray) -> None:
+        self.a = np.array([m.base_points for m in mechs], dtype=float)
+        u = np.array([m.joint_axes for m in mechs], dtype=float)
+        self.u = u
+        l1 = np.array([m.lower_links for m in mechs], dtype=float)
+        self.l2 = np.array([m.upper_links for m in mechs], dtype=float)
+        self.s = np.array([m.platform_sides for m in mechs], dtype=float)
+        q = np.array([m.q_rad for m in mechs], dtype=float)
+        e = _cross(u, np.broadcast_to(np.array([0.0, 0.0, 1.0]), u.shape))
+        self.e = e / np.sqrt(np.sum(e * e, axis=2))[..., None]
+        self.f = _cross(self.e, u)
+        self.b = self.a + l1[..., None] * (np.cos(q)[..., None] * self.e
+                                           + np.sin(q)[..., None] * self.f)
+        sides_b = np.sqrt(np.sum((self.a - self.a[:, [1, 2, 0]]) ** 2, axis=2))
+        self.scale = np.max(np.concatenate([l1, self.l2, self.s, sides_b], axis=1), axis=1)
+        ca = (1 - shifts ** 2) / (1 + shifts ** 2)
+        sa = 2 * shifts / (1 + shifts ** 2)
+        av = self.l2[..., None] * (ca[None, :, None] * self.e + sa[None, :, None] * self.f)
+        bv = self.l2[..., None] * (-sa[None, :, None] * self.e + ca[None, :, None] * self.f)
+        bij = self.b[:, _I] - self.b[:, _J]
+        ai, bi, aj, bj = av[:, _I], bv[:, _I], av[:, _J], bv[:, _J]
+        n = len(mechs)
+        m = np.empty((n, 3, 3, 3))
+        m[:, :, 0, 0] = (self.l2[:, _I] ** 2 + self.l2[:, _J] ** 2 + np.sum(bij * bij, axis=2)
+                         - self.s ** 2)
+        m[:, :, 0, 1] = -2 * np.sum(aj * bij, axis=2)
+        m[:, :, 0, 2] = -2 * np.sum(bj * bij, axis=2)
+        m[:, :, 1, 0] = 2 * np.sum(ai * bij, axis=2)
+        m[:, :, 2, 0] = 2 * np.sum(bi * bij, axis=2)
+        m[:, :, 1, 1] = -2 * np.sum(ai * aj, axis=2)
+        m[:, :, 1, 2] = -2 * np.sum(ai * bj, axis=2)
+        m[:, :, 2, 1] = -2 * np.sum(bi * aj, axis=2)
+        m[:, :, 2, 2] = -2 * np.sum(bi * bj, axis=2)
+        c = _T.T @ m @ _T
+        self.fc = c / np.max(np.abs(c), axis=(2, 3))[..., None, None]
+        self.alpha = 2 * np.arctan(shifts)
+
+    def side(self, first: int, second: int) -> np.ndarray:
+        k, swapped = side_index(first, second)
+        m = self.fc[:, k]
+        return np.swapaxes(m, 1, 2) if swapped else m
+
+    def points(self, rows: np.ndarray, theta: np.ndarray) -> np.ndarray:
+        """C_i (r, 3, 3) of angles theta (r, 3) for FKP rows."""
+        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
+        return self.b[rows] + self.l2[rows][..., None] * (c * self.e[rows] + s * self.f[rows])
+
+    def sides_residual(self, rows: np.ndarray, theta: np.ndarray):
+        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
+        e, f, l2 = self.e[rows], self.f[rows], self.l2[rows][..., None]
+        pts = self.b[rows] + l2 * (c * e + s * f)
+        dpts = l2 * (-s * e + c * f)
+        d = pts[:, _I] - pts[:, _J]
+        g = np.sum(d * d, axis=2) - self.s[rows] ** 2
+        jac = np.zeros((theta.shape[0], 3, 3), dtype=complex)
+        jac[:, _K, _I] = 2 * np.sum(d * dpts[:, _I], axis=2)
+        jac[:, _K, _J] = -2 * np.sum(d * dpts[:, _J], axis=2)
+        s2 = (self.scale[rows] ** 2)[:, None]
+        return g / s2, jac / s2[..., None]
+
+
+def _polymul(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    out = np.zeros(x.shape[:-1] + (x.shape[-1] + y.shape[-1] - 1,), dtype=complex)
+    for i in range(x.shape[-1]):
+        out[..., i:i + y.shape[-1]] += x[..., i:i + 1] * y
+    return out
+
+
+def eliminant_coeffs(bt: Batch, var: int, phase: float = 0.5) -> np.ndarray:
+    """(N, 17) coefficients (lowest first) of P for every FKP."""
+    a, b, c = elimination_order(var)
+    m_ab, m_bc, m_ca = bt.side(a, b), bt.side(b, c), bt.side(c, a)
+    k = np.arange(N_POINTS)
+    z = np.exp(1j * (phase + 2 * np.pi * k / N_POINTS))
+    zp = np.stack([np.ones_like(z), z, z * z], axis=1)                  # (17, 3)
+    d = np.einsum("zp,nqp->nzq", zp, m_ca)         # d[n, z, p]: coeff of t_c^p in F_ca(t_c, z)
+    al = np.swapaxes(m_bc, 1, 2)                   # al[n, q, p]
+
+    def comb(q: int, r: int) -> np.ndarray:
+        return (al[:, None, q, :] * d[:, :, r, None] - al[:, None, r, :] * d[:, :, q, None])
+
+    res = _polymul(comb(2, 0), comb(2, 0)) - _polymul(comb(2, 1), comb(1, 0))   # (N, 17, 5)
+    g = np.einsum("zp,npq->nzq", zp, m_ab)
+    n = m_ab.shape[0]
+    syl = np.zeros((n, N_POINTS, 6, 6), dtype=complex)
+    for r in range(4):
+        syl[:, :, r, r:r + 3] = g[..., ::-1]
+    for r in range(2):
+        syl[:, :, 4 + r, r:r + 5] = res[..., ::-1]
+    vals = np.linalg.det(syl)
+    coef = np.fft.fft(vals, axis=1) / N_POINTS
+    return (coef * np.exp(-1j * phase * k)).real
+
+
+def _roots(coeffs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Companion-matrix eigenvalues (N, 16) as numpy.roots computes them; ok flag per FKP."""
+    lead = coeffs[:, -1]
+    ok = np.isfinite(lead) & (lead != 0) & np.all(np.isfinite(coeffs), axis=1)
+    n, deg = coeffs.shape[0], coeffs.shape[1] - 1
+    comp = np.zeros((n, deg, deg))
+    comp[:, 1:, :-1] = np.eye(deg - 1)
+    safe = np.where(ok, lead, 1.0)
+    comp[:, 0, :] = -(coeffs[:, -2::-1]) / safe[:, None]
+    comp[~ok] = np.eye(deg)
+    return np.linalg.eigvals(comp), ok
+
+
+def _quad(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Both roots (r, 2) of c0 + c1 x + c2 x² per row, and whether the row is usable."""
+    c0, c1, c2 = c[:, 0], c[:, 1], c[:, 2]
+    ok = np.abs(c2) > 1e-12 * np.max(np.abs(c), axis=1)
+    disc = np.sqrt(c1 * c1 - 4 * c2 * c0 + 0j)
+    sgn = np.where((np.conj(c1) * disc).real >= 0, 1.0, -1.0)
+    qq = -0.5 * (c1 + sgn * disc)
+    with np.errstate(all="ignore"):
+        r1 = qq / np.where(ok, c2, 1.0)
+        r2 = np.where(qq != 0, c0 / np.where(qq != 0, qq, 1.0), 0)
+    out = np.stack([r1, r2], axis=1)
+    return out, ok & np.all(np.isfinite(out), axis=1)
+
+
+def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None, str | None]]:
+    """Per FKP: (w (16, 9), None) when the float path vouches for its answer, else
+    (None, why not) — the batched twin of fast.solve_fast."""
+    n = len(mechs)
+    if n == 0:
+        return []
+    rng = np.random.default_rng(seed)
+    shifts = np.array([float(s) for s in draw_shifts(rng)])
+    bt = Batch(mechs, shifts)
+    why: list[str | None] = [None] * n
+
+    def decline(mask: np.ndarray, reason: str) -> None:
+        for k in np.flatnonzero(mask):
+            if why[k] is None:
+                why[k] = reason
+
+    with np.errstate(all="ignore"):
+        coeffs = eliminant_coeffs(bt, var)
+        roots, ok = _roots(coeffs)
+        decline(~ok | ~np.all(np.isfinite(roots), axis=1),
+                f"P has fewer than {N_POINTS - 1} finite roots (t = ∞)")
+        dist = np.abs(roots[:, :, None] - roots[:, None, :]) / (1 + np.abs(roots[:, :, None]))
+        dist[:, np.arange(16), np.arange(16)] = np.inf
+        mind = np.min(dist, axis=(1, 2))
+        decline(mind < CLUSTER_TOL, "roots of P cluster")
+        a, b, c = elimination_order(var)
+        m_ab, m_bc, m_ca = bt.side(a, b), bt.side(b, c), bt.side(c, a)
+        ta = np.where(np.isfinite(roots), roots, 0)
+        pa = np.stack([np.ones_like(ta), ta, ta * ta], axis=2)           # (N, 16, 3)
+        tb, okb = _quad(np.einsum("nkp,npq->nkq", pa, m_ab).reshape(-1, 3))
+        decline(~np.all(okb.reshape(n, 16), axis=1),
+                "F_ab has a vanishing leading coefficient at a root")
+        tb = np.where(np.isfinite(tb), tb, 0).reshape(n, 32)
+        pb = np.stack([np.ones_like(tb), tb, tb * tb], axis=2)
+        tc, okc = _quad(np.einsum("nkp,npq->nkq", pb, m_bc).reshape(-1, 3))
+        decline(~np.all(okc.reshape(n, 32), axis=1),
+                "F_bc has a vanishing leading coefficient at a root")
+        tc = np.where(np.isfinite(tc), tc, 0).reshape(n, 64)
+        ta4 = np.repeat(ta, 4, axis=1)
+        tb4 = np.repeat(tb, 2, axis=1)
+        pc = np.stack([np.ones_like(tc), tc, tc * tc], axis=2)
+        pa4 = np.stack([np.ones_like(ta4), ta4, ta4 * ta4], axis=2)
+        val = np.abs(np.einsum("nkp,npq,nkq->nk", pc, m_ca, pa4))
+        mag = np.einsum("nkp,npq,nkq->nk", np.abs(pc), np.abs(m_ca), np.abs(pa4))
+        rel = (val / mag).reshape(n, 16, 4)
+        order = np.argsort(rel, axis=2)
+        second = np.take_along_axis(rel, order[:, :, 1:2], axis=2)[..., 0]
+        decline(np.any(second < PAIR_TOL, axis=1),
+                "a root of P carries two (t_b, t_c) pairs (shared C_a)")
+        pick = np.arange(16)[None, :] * 4 + order[:, :, 0]
+        t = np.empty((n, 16, 3), dtype=complex)
+        t[:, :, a] = ta
+        t[:, :, b] = np.take_along_axis(tb4, pick, axis=1)
+        t[:, :, c] = np.take_along_axis(tc, pick, axis=1)
+        rows = np.repeat(np.arange(n), 16)
+        theta = (bt.alpha[None, :] + 2 * np.arctan(t.reshape(-1, 3))).astype(complex)
+        theta = np.where(np.isfinite(theta), theta, 0)
+        for _ in range(NEWTON_ITERATIONS):
+            g, jac = bt.sides_residual(rows, theta)
+            good = np.all(np.isfinite(jac), axis=(1, 2)) & (np.abs(np.linalg.det(jac)) > 0)
+            jac[~good] = np.eye(3)
+            step = np.linalg.solve(jac, g[..., None])[..., 0]
+            step = np.where(good[:, None] & np.isfinite(step), step, 0)
+            theta = theta - step
+            if np.max(np.abs(step), initial=0.0) < NEWTON_TOL:
+                break
+        g, _ = bt.sides_residual(rows, theta)
+        res = np.max(np.abs(g), axis=1).reshape(n, 16)
+        decline(~np.all(res <= ACCEPT_TOL, axis=1), "Newton did not converge on every root")
+        w = bt.points(rows, theta).reshape(n, 16, 9)
+        dw = np.max(np.abs(w[:, :, None, :] - w[:, None, :, :]), axis=3)
+        dw[:, np.arange(16), np.arange(16)] = np.inf
+        decline(np.min(dw, axis=(1, 2)) < 1e-6 * bt.scale, "two roots of P polished to one "
+                                                           "solution")
+        r9 = _closure(bt, w)
+        decline(~(np.max(r9, axis=1) <= CLOSURE_TOL), "a closure equation fails")
+    return [(w[k], None) if why[k] is None else (None, why[k]) for k in range(n)]
+
+
+def _closure(bt: Batch, w: np.ndarray) -> np.ndarray:
+    """Max over the 16 solutions and nine equations of |f| / scale², per FKP (N, 16)."""
+    c = w.reshape(w.shape[0], 16, 3, 3)
+    lin = np.abs(np.sum((c - bt.a[:, None]) * bt.u[:, None], axis=3))
+    d = c - bt.b[:, None]
+    leg = np.abs(np.sum(d * d, axis=3) - bt.l2[:, None] ** 2)
+    e = c[:, :, _I] - c[:, :, _J]
+    side = np.abs(np.sum(e * e, axis=3) - bt.s[:, None] ** 2)
+    worst = np.maximum(np.max(lin, axis=2), np.maximum(np.max(leg, axis=2),
+                                                      np.max(side, axis=2)))
+    return worst / (bt.scale ** 2)[:, None]
