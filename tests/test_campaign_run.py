@@ -42,6 +42,7 @@ s2 = {every = 4}
 @pytest.fixture(scope="module")
 def client():
     c, cluster = start_client(None, 2)
+    c.rrs3bench_cluster = cluster
     yield c
     c.close()
     cluster.close()
@@ -56,7 +57,7 @@ def _campaign(tmp_path: Path, text: str, name: str = "c.toml"):
 def _run(client, camp, store: Path):
     st = Store(store)
     st.open_for(camp, {})
-    run_campaign(camp, st, client, progress=False)
+    run_campaign(camp, st, client, progress=False, cluster=client.rrs3bench_cluster)
     return st
 
 

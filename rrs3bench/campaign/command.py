@@ -62,7 +62,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     client, cluster = start_client(args.scheduler, args.workers)
     try:
-        summary = run_campaign(camp, store, client, progress=not args.no_progress)
+        summary = run_campaign(camp, store, client, progress=not args.no_progress,
+                               cluster=cluster)
     finally:
         client.close()
         if cluster is not None:

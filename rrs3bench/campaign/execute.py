@@ -38,6 +38,8 @@ from .store import (
 )
 from .verdict import point_verdict
 
+WATCHDOG_S = 30.0
+
 
 @dataclass
 class _Chunk:
@@ -73,6 +75,7 @@ def start_client(scheduler: str | None, workers: int | None):
                      "distributed.logging.distributed": "error"})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=40)
+    cluster.rrs3bench_workers = n
     return Client(cluster), cluster
 
 
@@ -86,9 +89,9 @@ def _task(camp: Campaign, chunk: int, spec, seed: int, pts: list[Point]) -> dict
 
 
 def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
-                 in_flight: int | None = None) -> Summary:
+                 in_flight: int | None = None, cluster=None) -> Summary:
     """Every missing (point, label, seed) of the campaign, through the client, into the store."""
-    from distributed import as_completed
+    from distributed import wait
     from distributed.scheduler import KilledWorker
 
     done = store.done_runs()
@@ -127,50 +130,65 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
             yield from todo
 
     gen = tasks()
-    ac = as_completed()
-    submitted: dict[Any, dict[str, Any]] = {}
+    pending: dict[Any, dict[str, Any]] = {}
 
     def submit(t: dict[str, Any]) -> None:
         fut = client.submit(run_chunk, t, pure=False, retries=0)
-        submitted[fut] = t
-        ac.add(fut)
+        pending[fut] = t
         summary.tasks += 1
 
-    for t in gen:
-        submit(t)
-        if len(submitted) >= limit:
-            break
-    else:
-        gen = iter(())
-    for fut in ac:
-        t = submitted.pop(fut)
-        try:
-            result = fut.result()
-        except KilledWorker:
-            if len(t["points"]) > 1:
-                summary.splits += 1
-                half = len(t["points"]) // 2
-                chunks[t["chunk"]].pending += 1
-                submit(dict(t, points=t["points"][:half]))
-                submit(dict(t, points=t["points"][half:]))
-                continue
-            result = _culprit(t)
-        except Exception as exc:            # anything else Dask raises: the task's FKPs fail
-            result = _culprit(t, f"task failed in Dask: {type(exc).__name__}: {exc}")
-        fut.release()
-        _store_result(store, camp, chunks[t["chunk"]], t, result, rschema, summary, bars)
-        ch = chunks[t["chunk"]]
-        ch.pending -= 1
-        if ch.pending == 0:
-            _finish_chunk(store, camp, t["chunk"], ch, pschema)
-            del chunks[t["chunk"]]
+    def refill() -> None:
         for nt in gen:
             submit(nt)
-            if len(submitted) >= limit:
+            if len(pending) >= limit:
                 break
+
+    refill()
+    while pending:
+        try:
+            finished, _ = wait(list(pending), timeout=WATCHDOG_S, return_when="FIRST_COMPLETED")
+        except TimeoutError:
+            _heal(client, cluster)
+            continue
+        for fut in finished:
+            t = pending.pop(fut)
+            try:
+                result = fut.result()
+            except KilledWorker:
+                if len(t["points"]) > 1 or not t.get("last_try"):
+                    # split; a single FKP gets one more try alone before it is the culprit (a
+                    # task that only shared a worker with the culprit would die with it)
+                    summary.splits += 1
+                    parts = ([t["points"][:len(t["points"]) // 2],
+                              t["points"][len(t["points"]) // 2:]]
+                             if len(t["points"]) > 1 else [t["points"]])
+                    chunks[t["chunk"]].pending += len(parts) - 1
+                    for part in parts:
+                        submit(dict(t, points=part, last_try=len(part) == 1))
+                    continue
+                result = _culprit(t)
+            except Exception as exc:        # anything else Dask raises: the task's FKPs fail
+                result = _culprit(t, f"task failed in Dask: {type(exc).__name__}: {exc}")
+            fut.release()
+            _store_result(store, camp, chunks[t["chunk"]], t, result, rschema, summary, bars)
+            ch = chunks[t["chunk"]]
+            ch.pending -= 1
+            if ch.pending == 0:
+                _finish_chunk(store, camp, t["chunk"], ch, pschema)
+                del chunks[t["chunk"]]
+        refill()
     for b in bars.values():
         b.close()
     return summary
+
+
+def _heal(client, cluster) -> None:
+    """Nothing finished for a while: when our own LocalCluster has lost every worker (their
+    nannies can give up after repeated crashes), start them again."""
+    if cluster is None:
+        return
+    if not client.scheduler_info().get("workers"):
+        cluster.scale(getattr(cluster, "rrs3bench_workers", 1))
 
 
 def _culprit(t: dict[str, Any], why: str | None = None) -> dict[str, Any]:

@@ -102,19 +102,79 @@ def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray
     return rows, raws
 
 
-def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
-    from rrs3bench.isolate import Job, run_batch
+_POOL: dict[str, Any] = {}       # solver name -> a live rrs3bench.isolate worker, reused
 
-    jobs = [Job(data, f"point {p}", None, task["label"], dict(task["options"]), task["seed"],
-                task["timeout"]) for p, data in task["points"]]
-    runs = run_batch(task["solver"], jobs)
-    rows, raws = [], []
-    for (p, _), run in zip(task["points"], runs, strict=True):
-        rows.append(_run_row(p, run.status, run.message, run.time_s, run.paths))
-        if run.status == "ok":
-            raws.append(np.array([s.w for s in run.solutions], dtype=complex).reshape(-1, 9))
-        else:
+
+def _worker_for(solver: str):
+    """This Dask worker's isolate worker for a solver (started once, reused across chunks: a
+    start costs about a second, a first solve some more)."""
+    import tempfile
+
+    from rrs3bench.isolate import START_TIMEOUT, _Worker
+
+    w = _POOL.get(solver)
+    if w is not None and w.is_alive():
+        return w, None
+    tmp = _POOL.setdefault("_tmp", tempfile.mkdtemp(prefix="rrs3bench-campaign-"))
+    _POOL["_n"] = _POOL.get("_n", 0) + 1
+    w = _Worker(solver, tmp, _POOL["_n"])
+    kind, payload = w.wait(time.monotonic() + START_TIMEOUT)
+    if kind != "msg":
+        why = "did not start in time" if kind == "timeout" else payload
+        w.kill()
+        return None, f"worker failed to start: {why}; {w.stderr_tail()[-300:]}"
+    w.version = payload[1]
+    _POOL[solver] = w
+    return w, None
+
+
+def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+    """Each FKP through an isolate worker process (kept between chunks): an exception, a hang
+    past the timeout or a dead process becomes that FKP's error or timeout run."""
+    from dataclasses import asdict
+
+    from rrs3bench.isolate import Job
+    from rrs3bench.registry import get
+    from rrs3bench.result import Run
+
+    entry = get(task["solver"])
+    why = f"unknown solver {task['solver']!r}" if entry is None else entry.availability()
+    rows: list[dict] = []
+    raws: list[np.ndarray | None] = []
+    if why is not None:
+        return [_run_row(p, "unavailable", why) for p, _ in task["points"]], \
+            [None] * len(task["points"])
+    fresh = entry.cls.fresh_worker_per_solve
+    for p, data in task["points"]:
+        job = Job(data, f"point {p}", None, task["label"], dict(task["options"]), task["seed"],
+                  task["timeout"])
+        t0 = time.monotonic()
+        worker, err = _worker_for(task["solver"])
+        if worker is None:
+            rows.append(_run_row(p, "error", err))
             raws.append(None)
+            continue
+        worker.conn.send(asdict(job))
+        kind, payload = worker.wait(time.monotonic() + job.timeout)
+        if kind == "msg":
+            run = Run.from_json(payload[1])
+            rows.append(_run_row(p, run.status, run.message, run.time_s, run.paths))
+            raws.append(np.array([s.w for s in run.solutions], dtype=complex).reshape(-1, 9)
+                        if run.status == "ok" else None)
+            if fresh:
+                worker.stop()
+                _POOL.pop(task["solver"], None)
+            continue
+        if kind == "timeout":
+            status, msg = "timeout", f"timed out after {job.timeout:g} s (worker killed)"
+        else:
+            tail = worker.stderr_tail().splitlines()
+            status, msg = "error", payload + (f"; last output: {tail[-1][:300]}" if tail else "")
+        worker.kill()
+        _POOL.pop(task["solver"], None)
+        rows.append(_run_row(p, status, msg, None))
+        raws.append(None)
+        del t0
     return rows, raws
 
 
