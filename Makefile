@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 CASE   ?= default
 
-.PHONY: setup test report golden bench lint clean
+.PHONY: setup test report golden bench bench-campaign lint clean
 
 setup:
 	@VENV=$(VENV) bash tools/setup.sh
@@ -21,6 +21,11 @@ golden: setup
 
 bench: setup
 	$(PY) -m rrs3bench bench
+
+# Campaign throughput per solver against a numpy.roots floor, phcpy's 1 -> 2 worker speed-up,
+# peak RSS at 1,000 and 10,000 points (BENCH_POINTS, BENCH_HOMOTOPY_POINTS, ... to scale).
+bench-campaign: setup
+	$(PY) -m rrs3bench.campaign.bench
 
 lint: setup
 	$(PY) -m ruff check rrs3bench solvers tests

@@ -1,0 +1,138 @@
+"""`make bench-campaign`: the cost of one FKP end to end in a campaign, per solver.
+
+Cost = wall clock of a whole `campaign run` (interpreter and cluster start, solving,
+certification, store writes) × workers / FKPs, printed as a multiple of one degree-16
+`numpy.roots` solve timed in the same run (the physical floor of this problem), with FKP/s;
+phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS of the main process and of
+the largest worker for 1,000 and 10,000 points (they should be about equal: chunked writes,
+nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
+(default 2500), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parent.parent.parent
+
+
+def roots_floor(reps: int = 3000) -> float:
+    """Median seconds of one numpy.roots call on a degree-16 polynomial."""
+    c = np.random.default_rng(16).standard_normal(17)
+    times = []
+    for _ in range(5):
+        t0 = time.perf_counter()
+        for _ in range(reps // 5):
+            np.roots(c)
+        times.append((time.perf_counter() - t0) / (reps // 5))
+    return float(np.median(times))
+
+
+def campaign_text(solver: str, options: list[str], n_points: int) -> str:
+    side = max(1, int(round(math.sqrt(n_points))))
+    other = max(1, n_points // side)
+    return (f'name = "bench"\ncase = "default"\nsolvers = ["{solver}"]\n'
+            f"options = {json.dumps(options)}\nseeds = [1]\ntimeout = 60\nchunk = 100\n\n"
+            f"[grid]\nq1_deg = [0, 90, {side}]\nq2_deg = [0, 90, {other}]\n")
+
+
+def measure(text: str, workers: int) -> dict:
+    """Run one campaign in a fresh process; its wall clock, FKPs and peak RSS."""
+    tmp = Path(tempfile.mkdtemp(prefix="rrs3bench-bench-"))
+    try:
+        (tmp / "c.toml").write_text(text)
+        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
+            [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+        t0 = time.perf_counter()
+        r = subprocess.run([sys.executable, "-m", "rrs3bench.campaign.bench", "--one",
+                            str(tmp / "c.toml"), str(tmp / "store"), str(workers)],
+                           capture_output=True, text=True, env=env, timeout=7200)
+        wall = time.perf_counter() - t0
+        if r.returncode != 0:
+            raise RuntimeError(f"campaign failed: {r.stderr[-800:]}")
+        out = json.loads(r.stdout.strip().splitlines()[-1])
+        out["wall_s"] = wall
+        return out
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def _one(file: str, store: str, workers: int) -> None:
+    """The measured process: a campaign run, then the peak RSS of itself and its workers."""
+    from .execute import run_campaign, start_client
+    from .spec import load_campaign
+    from .store import Store
+
+    camp = load_campaign(file)
+    st = Store(store)
+    st.open_for(camp, {})
+    client, cluster = start_client(None, workers)
+    try:
+        summary = run_campaign(camp, st, client, progress=False, cluster=cluster)
+        rss = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
+    finally:
+        client.close()
+        cluster.close()
+    print(json.dumps({"fkp": camp.n_points, "runs": summary.runs_done,
+                      "status": summary.by_status,
+                      "main_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                      "worker_rss_mb": max(rss.values()) / 1024}))
+
+
+def main() -> int:
+    n = int(os.environ.get("BENCH_POINTS", "10000"))
+    n_h = int(os.environ.get("BENCH_HOMOTOPY_POINTS", "2500"))
+    n_p = int(os.environ.get("BENCH_PHCPY_POINTS", "20"))
+    workers = int(os.environ.get("BENCH_WORKERS", "2"))
+    floor = roots_floor()
+    print(f"floor: numpy.roots on a degree-16 polynomial: {floor * 1e3:.3f} ms "
+          f"(measured now, on this machine, load {os.getloadavg()[0]:.1f})")
+    print(f"{'solver':<34} {'FKPs':>6} {'workers':>7} {'wall s':>8} {'FKP/s':>8} "
+          f"{'cost/FKP':>10} {'x floor':>8} {'main RSS':>9} {'worker RSS':>10}")
+    rows = [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n),
+            ("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], min(n, 1000)),
+            ("homotopy (isolated worker)", "homotopy", [], n_h)]
+    if n_p:
+        rows += [("phcpy (1 worker)", "phcpy", [], n_p)]
+    results = {}
+    for name, solver, opts, count in rows:
+        w = 1 if "1 worker" in name else workers
+        m = measure(campaign_text(solver, opts, count), w)
+        cost = m["wall_s"] * w / m["fkp"]
+        results[(name, count)] = m
+        print(f"{name:<34} {m['fkp']:>6} {w:>7} {m['wall_s']:>8.1f} {m['fkp'] / m['wall_s']:>8.1f} "
+              f"{cost * 1e3:>8.2f}ms {cost / floor:>8.0f} {m['main_rss_mb']:>7.0f}MB "
+              f"{m['worker_rss_mb']:>8.0f}MB", flush=True)
+    if n_p:
+        m2 = measure(campaign_text("phcpy", [], n_p), workers)
+        m1 = results[("phcpy (1 worker)", n_p)]
+        cost = m2["wall_s"] * workers / m2["fkp"]
+        print(f"{'phcpy (' + str(workers) + ' workers)':<34} {m2['fkp']:>6} {workers:>7} "
+              f"{m2['wall_s']:>8.1f} {m2['fkp'] / m2['wall_s']:>8.1f} {cost * 1e3:>8.2f}ms "
+              f"{cost / floor:>8.0f} {m2['main_rss_mb']:>7.0f}MB {m2['worker_rss_mb']:>8.0f}MB")
+        print(f"phcpy speed-up from 1 to {workers} workers: {m1['wall_s'] / m2['wall_s']:.2f}x")
+    big, small = results.get(("sylvester (float, batched)", n)), results.get(
+        ("sylvester (float, batched)", min(n, 1000)))
+    if big and small and n != min(n, 1000):
+        print(f"peak RSS, {min(n, 1000)} vs {n} points: main {small['main_rss_mb']:.0f} vs "
+              f"{big['main_rss_mb']:.0f} MB, largest worker {small['worker_rss_mb']:.0f} vs "
+              f"{big['worker_rss_mb']:.0f} MB")
+    return 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) == 5 and sys.argv[1] == "--one":
+        _one(sys.argv[2], sys.argv[3], int(sys.argv[4]))
+        sys.exit(0)
+    sys.exit(main())
