@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..finalize import DISTINCT_TOL
-from .tables import certified_roots, grouped_solutions, load_store, match
+from .tables import certified_roots, grouped_solutions, load_store, match_roots
 
 Z95 = 1.959963984540054
 
@@ -52,7 +52,9 @@ def write_report(store: str, output: str | None) -> int:
     scale = data.scale()
     roots = certified_roots(data.certified)
     sols = grouped_solutions(data.solutions)
-    runs = data.runs.to_pylist()
+    known = set(point_ids)
+    all_runs = data.runs.to_pylist()
+    runs = [r for r in all_runs if r["point"] in known]
     labels = list(man.get("labels", {}))
     empty = np.zeros((0, 9), dtype=complex)
     lines = [f"# Campaign {man.get('name')}", "",
@@ -65,6 +67,9 @@ def write_report(store: str, output: str | None) -> int:
              f"- verdicts (union of every run's Krawczyk-certified solutions): "
              f"{verdict.count('verified')} verified, {verdict.count('unverified')} unverified",
              ""]
+    if len(runs) < len(all_runs):
+        lines += [f"{len(all_runs) - len(runs)} runs of points whose chunk is not finished "
+                  f"are left out (the store is partial: `campaign run` resumes it).", ""]
     inv = [(p, r) for p, s, r in zip(point_ids, status, pts["reason"].to_pylist(), strict=True)
            if s == "invalid"]
     if inv:
@@ -90,7 +95,7 @@ def write_report(store: str, output: str | None) -> int:
         w = sols.get((p, lab, r["seed"]), empty)
         if p in verified:
             rw, _ = roots[p]
-            found, genuine = match(rw, w, DISTINCT_TOL * scale[p])
+            found, genuine = match_roots(rw, w, scale[p], DISTINCT_TOL)
             miss = int(np.sum(~found))
             d["miss"] += miss
             d["roots"] += len(rw)
@@ -118,7 +123,8 @@ def write_report(store: str, output: str | None) -> int:
                      f"{np.nanmedian(t) * 1e3:.2f} ms | {np.nanpercentile(t, 90) * 1e3:.2f} ms |")
     lines += ["", "Missed and spurious count over verified points only; rates with 95% Wilson "
                   "score intervals. A solution matches a certified root within "
-                  f"{DISTINCT_TOL:g}·scale (max-norm).", ""]
+                  f"{DISTINCT_TOL:g}·max(scale, |root|) (max-norm) when the next root is at "
+                  "least 3 times farther (rrs3bench.verdict's rule).", ""]
     # ---------------------------------------------------------------- seeds
     if len(man.get("seeds", [])) > 1:
         lines += ["## Seed sensitivity", "",

@@ -82,3 +82,22 @@ def match(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndar
         return np.zeros(len(a), bool), np.zeros(len(b), bool)
     d = np.max(np.abs(a[:, None, :] - b[None, :, :]), axis=2)
     return np.any(d <= tol, axis=1), np.any(d <= tol, axis=0)
+
+
+def match_roots(roots: np.ndarray, w: np.ndarray, scale: float, tol: float = 1e-6,
+                ambiguity: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
+    """(root found by some solution, solution matches a root), with rrs3bench.verdict's rule:
+    within tol · max(scale, |root|) of the root, and the next root at least `ambiguity` times
+    farther (the midpoint of a close pair matches neither)."""
+    if len(roots) == 0 or len(w) == 0:
+        return np.zeros(len(roots), bool), np.zeros(len(w), bool)
+    d = np.max(np.abs(w[:, None, :] - roots[None, :, :]), axis=2)       # (solutions, roots)
+    order = np.argsort(d, axis=1)
+    k = np.arange(len(w))
+    d1 = d[k, order[:, 0]]
+    d2 = d[k, order[:, 1]] if roots.shape[0] > 1 else np.full(len(w), np.inf)
+    size = np.maximum(scale, np.max(np.abs(roots), axis=1))[order[:, 0]]
+    ok = (d1 <= tol * size) & (d2 >= ambiguity * d1)
+    found = np.zeros(len(roots), bool)
+    found[order[ok, 0]] = True
+    return found, ok

@@ -1,6 +1,8 @@
 """The per-point verdict of a campaign: the union of every run's certified solutions.
 
-Certified boxes are merged greedily (classified boxes first, then the smallest): a box that
+The system has real coefficients, so the conjugate of a certified non-real box is a certified
+box too: it joins the union (as rrs3bench.verdict pools conjugates). Certified boxes are merged
+greedily (classified boxes first, then the smallest): a box that
 overlaps a kept one may hold the same root and is dropped, so the kept boxes are pairwise
 disjoint and hold distinct roots. A point is `verified` when 16 such boxes (the generic number
 of solutions of the FKP) are kept, each certified real (conjugation-symmetric box around a real
@@ -32,6 +34,14 @@ class PointVerdict:
 def point_verdict(centre: np.ndarray, radius: np.ndarray, real: np.ndarray,
                   nonreal: np.ndarray) -> PointVerdict:
     """The verdict from the certified boxes of one point (all runs, all seeds)."""
+    if centre.shape[0]:
+        conj = np.flatnonzero(nonreal)
+        flipped = centre[conj].copy()
+        flipped[:, 9:] *= -1
+        centre = np.concatenate([centre, flipped])
+        radius = np.concatenate([radius, radius[conj]])
+        real = np.concatenate([real, real[conj]])
+        nonreal = np.concatenate([nonreal, nonreal[conj]])
     k = centre.shape[0]
     if k == 0:
         return PointVerdict("unverified", "no certified solution", 0, None,
