@@ -1,7 +1,8 @@
-"""The vectorised Krawczyk certificates of campaigns against python-flint's (rrs3bench.certify):
-on the default case, T2, T3 and the near-fold stress cases (close pairs 5e-7·scale apart) they
-must never certify what flint does not, nor call real what flint calls non-real, nor certify
-a point that is off its root."""
+"""The vectorised Krawczyk certificates of campaigns against python-flint's (rrs3bench.verdict,
+rrs3bench.certify): on the default case, T2, T3 and the near-fold stress cases (close pairs
+5e-7·scale apart) every box of ours must hold exactly one of flint's certified roots, of the
+same kind (real or non-real), a campaign verdict of verified must agree with flint's, and a
+point off its root must not be certified."""
 
 from __future__ import annotations
 
@@ -12,9 +13,9 @@ from rrs3bench.campaign.closure import geometry_of, jacobian, residual
 from rrs3bench.campaign.krawczyk import certify, disjoint
 from rrs3bench.campaign.verdict import point_verdict
 from rrs3bench.case import load_case
-from rrs3bench.certify import certify_points
 from rrs3bench.problem import build_system
 from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.verdict import verdict_of
 
 NAMES = ["default", "t2", "t3", "cases/stress/fold-p3e11.toml", "cases/stress/fold-m12.toml",
          "cases/stress/fold-p9.toml"]
@@ -24,12 +25,12 @@ NAMES = ["default", "t2", "t3", "cases/stress/fold-p3e11.toml", "cases/stress/fo
 def solved():
     cases = [load_case(n) for n in NAMES]
     res = solve_cases(cases, [SolverSpec("sylvester", "sylvester")], seed=1, timeout=120)
-    return [(c, np.array([s.w for s in r.runs[0].solutions])) for c, r in zip(cases, res,
-                                                                            strict=True)]
+    return [(c, r.runs[0], np.array([s.w for s in r.runs[0].solutions]))
+            for c, r in zip(cases, res, strict=True)]
 
 
 def test_closure_matches_sympy(solved):
-    case, w = solved[0]
+    case, _, w = solved[0]
     g = geometry_of([case.data] * len(w))
     system = build_system(case)
     assert np.allclose(residual(g, w), system.residual(w), atol=1e-15)
@@ -37,30 +38,32 @@ def test_closure_matches_sympy(solved):
 
 
 def test_agrees_with_flint_and_never_overclaims(solved):
-    for case, w in solved:
+    for case, run, w in solved:
         g = geometry_of([case.data] * len(w))
         mine = certify(g, w)
-        flint, _ = certify_points(build_system(case), list(w), case.scale)
-        for k, f in enumerate(flint):
-            if mine.certified[k]:
-                assert f.certified, (case.name, k)
-                assert mine.real[k] == f.real and mine.nonreal[k] == f.nonreal, (case.name, k)
+        flint = verdict_of(case, [run])          # python-flint, 128+ bits (rrs3bench.verdict)
+        roots = np.array(flint.points)
         c = mine.certified
+        for k in np.flatnonzero(c):
+            # a box of mine holds one of flint's certified roots, of the same kind
+            inside = np.all(np.abs((roots - mine.centre[k]).real) <= mine.radius[k], axis=1) & \
+                np.all(np.abs((roots - mine.centre[k]).imag) <= mine.radius[k], axis=1)
+            assert inside.sum() == 1, (case.name, k)
+            r = flint.roots[int(np.flatnonzero(inside)[0])]
+            assert (mine.real[k], mine.nonreal[k]) == (r.real, r.nonreal), (case.name, k)
         dj = disjoint(mine.boxes()[c], mine.radius[c], mine.boxes()[c], mine.radius[c])
         np.fill_diagonal(dj, True)
         assert dj.all(), case.name
-        exp = case.expected
-        assert int(mine.real.sum()) <= exp["real"]
-        assert int(c.sum()) - int(mine.real.sum()) <= exp["solutions"] - exp["real"]
         v = point_verdict(mine.boxes()[c], mine.radius[c], mine.real[c], mine.nonreal[c])
         if v.status == "verified":
-            assert v.n_real == exp["real"], case.name
+            assert flint.verified and v.n_real == flint.real == case.expected["real"], case.name
+        assert v.n_certified <= flint.solutions
         if case.name in ("default", "t2", "t3"):       # well separated: all certified
-            assert v.status == "verified" and v.n_real == exp["real"]
+            assert v.status == "verified" and v.n_real == case.expected["real"]
 
 
 def test_points_off_their_root_are_not_certified(solved):
-    case, w = solved[0]
+    case, _, w = solved[0]
     g = geometry_of([case.data] * len(w))
     rng = np.random.default_rng(7)
     off = w + 1e-6 * case.scale * rng.standard_normal(w.shape)
