@@ -6,7 +6,8 @@ certification, store writes) × workers / FKPs, printed as a multiple of one deg
 phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS of the main process and of
 the largest worker for 1,000 and 10,000 points (they should be about equal: chunked writes,
 nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
-(default 2500), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2).
+(default 2500), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2);
+BENCH_PHCPY_ONLY=1 for the phcpy part alone.
 """
 
 from __future__ import annotations
@@ -39,12 +40,17 @@ def roots_floor(reps: int = 3000) -> float:
     return float(np.median(times))
 
 
-def campaign_text(solver: str, options: list[str], n_points: int) -> str:
+def campaign_text(solver: str, options: list[str], n_points: int, chunk: int = 100) -> str:
     side = max(1, int(round(math.sqrt(n_points))))
     other = max(1, n_points // side)
     return (f'name = "bench"\ncase = "default"\nsolvers = ["{solver}"]\n'
-            f"options = {json.dumps(options)}\nseeds = [1]\ntimeout = 60\nchunk = 100\n\n"
+            f"options = {json.dumps(options)}\nseeds = [1]\ntimeout = 60\nchunk = {chunk}\n\n"
             f"[grid]\nq1_deg = [0, 90, {side}]\nq2_deg = [0, 90, {other}]\n")
+
+
+def _chunk(solver: str, count: int) -> int:
+    """phcpy (≈1 s an FKP) in small chunks, so that a subset spreads over the workers."""
+    return max(1, count // 10) if solver == "phcpy" else 100
 
 
 def measure(text: str, workers: int) -> dict:
@@ -103,19 +109,21 @@ def main() -> int:
     rows = [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n),
             ("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], min(n, 1000)),
             ("homotopy (isolated worker)", "homotopy", [], n_h)]
+    if os.environ.get("BENCH_PHCPY_ONLY"):
+        rows = []
     if n_p:
         rows += [("phcpy (1 worker)", "phcpy", [], n_p)]
     results = {}
     for name, solver, opts, count in rows:
         w = 1 if "1 worker" in name else workers
-        m = measure(campaign_text(solver, opts, count), w)
+        m = measure(campaign_text(solver, opts, count, _chunk(solver, count)), w)
         cost = m["wall_s"] * w / m["fkp"]
         results[(name, count)] = m
         print(f"{name:<34} {m['fkp']:>6} {w:>7} {m['wall_s']:>8.1f} {m['fkp'] / m['wall_s']:>8.1f} "
               f"{cost * 1e3:>8.2f}ms {cost / floor:>8.0f} {m['main_rss_mb']:>7.0f}MB "
               f"{m['worker_rss_mb']:>8.0f}MB", flush=True)
     if n_p:
-        m2 = measure(campaign_text("phcpy", [], n_p), workers)
+        m2 = measure(campaign_text("phcpy", [], n_p, _chunk("phcpy", n_p)), workers)
         m1 = results[("phcpy (1 worker)", n_p)]
         cost = m2["wall_s"] * workers / m2["fkp"]
         print(f"{'phcpy (' + str(workers) + ' workers)':<34} {m2['fkp']:>6} {workers:>7} "
