@@ -12,6 +12,7 @@ written, so memory stays flat as the campaign grows.
 from __future__ import annotations
 
 import os
+import pickle
 import sys
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -23,7 +24,7 @@ import pyarrow as pa
 from ..registry import get
 from ..solver import resolved_options
 from .fields import EXPLICIT_COLUMNS
-from .kernel import PATH_KEYS, mode_of, run_chunk
+from .kernel import PATH_KEYS, mode_of, run_chunk_pickled
 from .krawczyk import certify
 from .points import Point, chunk_points, n_chunks
 from .spec import Campaign
@@ -133,7 +134,7 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     pending: dict[Any, dict[str, Any]] = {}
 
     def submit(t: dict[str, Any]) -> None:
-        fut = client.submit(run_chunk, t, pure=False, retries=0)
+        fut = client.submit(run_chunk_pickled, pickle.dumps(t), pure=False, retries=0)
         pending[fut] = t
         summary.tasks += 1
 

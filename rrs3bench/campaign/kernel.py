@@ -193,6 +193,14 @@ def _distinct(g: Geometry, w: np.ndarray, res: np.ndarray) -> np.ndarray:
     return np.array(kept, dtype=int)
 
 
+def run_chunk_pickled(payload: bytes) -> dict[str, Any]:
+    """run_chunk on a pickled task: Dask then ships one bytes object instead of walking the
+    task's nested point data looking for dependencies."""
+    import pickle
+
+    return run_chunk(pickle.loads(payload))
+
+
 def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
     """Solve the task's points; finalize and certify all their solutions at once."""
     t0 = time.perf_counter()

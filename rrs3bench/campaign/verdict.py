@@ -48,14 +48,14 @@ def point_verdict(centre: np.ndarray, radius: np.ndarray, real: np.ndarray,
                             np.zeros((0, 18)), np.zeros(0), np.zeros(0, dtype=bool))
     order = np.lexsort((radius, ~(real | nonreal)))
     dis = disjoint(centre, radius, centre, radius)
-    kept: list[int] = []
+    mask = np.zeros(k, dtype=bool)
     for i in order:
-        if all(dis[i, j] for j in kept):
-            kept.append(int(i))
-    kept_a = np.array(kept, dtype=int)
+        if dis[i, mask].all():
+            mask[i] = True
+    kept_a = order[mask[order]]
     n_real = int(np.sum(real[kept_a]))
     unclassified = int(np.sum(~(real[kept_a] | nonreal[kept_a])))
-    n = len(kept)
+    n = len(kept_a)
     if n == N_SOLUTIONS and unclassified == 0:
         status, reason = "verified", None
     elif n > N_SOLUTIONS:
