@@ -103,7 +103,7 @@ def _load_extra_commands() -> None:
     import importlib
 
     for mod in ("rrs3bench.report.command", "rrs3bench.compare_command", "rrs3bench.bench",
-                "rrs3bench.import_command"):
+                "rrs3bench.import_command", "rrs3bench.campaign.command"):
         try:
             m = importlib.import_module(mod)
         except ModuleNotFoundError as exc:
