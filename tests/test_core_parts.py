@@ -12,6 +12,7 @@ import pytest
 from rrs3bench import registry
 from rrs3bench.case import load_case
 from rrs3bench.cli import main
+from rrs3bench.conditioning import Frame
 from rrs3bench.finalize import finalize
 from rrs3bench.problem import build_system
 from rrs3bench.solver import RawSolution, coerce_option
@@ -25,12 +26,13 @@ LEVEL = np.array([0, 45, 80, -R3, -22.5, 80, R3, -22.5, 80], dtype=complex)
 
 def test_finalize_measures_dedupes_and_drops_on_t3():
     case = load_case("t3")
-    system = build_system(case)
+    frame = Frame.of(case)                          # backends answer in the normalised frame
+    system = build_system(frame.local_case)
     near = LEVEL + 1e-9 * case.scale               # the same solution, within 1e-6·scale
     off = LEVEL + np.array([0, 0, 5, 0, 0, 0, 0, 0, 0])   # not a solution at all
     bad = np.full(9, np.nan, dtype=complex)
-    sols, dups, removed = finalize(system, case, [RawSolution(LEVEL), RawSolution(near),
-                                                  RawSolution(off), RawSolution(bad)])
+    raw = [RawSolution(frame.to_local(w)) for w in (LEVEL, near, off)] + [RawSolution(bad)]
+    sols, dups, removed = finalize(system, frame, raw)
     assert dups == 1
     assert any("finite" in r["reason"] or "nan" in r["reason"].lower() for r in removed)
     level = min(sols, key=lambda s: float(np.max(np.abs(s.w - LEVEL))))

@@ -85,7 +85,7 @@ def test_table_shows_the_real_solutions_to_at_least_8_digits(solved):
     blocks = re.split(r"^#\d+ ", out, flags=re.M)[1:]
     assert len(blocks) == 6                   # real only without --all
     for block, row in zip(blocks, rows, strict=True):
-        assert block.startswith("(real) found by 2 of 2: sylvester, sf")
+        assert block.startswith("(real, certified) found by 2 of 2: sylvester, sf")
         for i in range(1, 10):
             shown = float(re.search(rf"\bw{i} = (\S+)", block).group(1))
             want = float(row[f"w{i}"])
