@@ -15,8 +15,9 @@ test: setup
 report: setup
 	$(PY) -m rrs3bench report $(CASE) -o reports/$(CASE).md
 
-# Golden results for the regression test: refused unless two distinct solvers agree, all certified.
-GOLDEN_CASES ?= default t2 t3 noon-3 katsura-5 cyclic-5 eco-5
+# Golden results for the regression test: refused unless the verdict is verified and two distinct
+# solvers agree (noon-3, cyclic-5, eco-5 stay below their Bézout bounds: unverified, no golden).
+GOLDEN_CASES ?= default t2 t3 katsura-5
 golden: setup
 	$(PY) -m rrs3bench golden $(GOLDEN_CASES) -o tests/golden
 

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from xval_runs import combined, independent_runs, relabelled
 
+from rrs3bench.case import load_case
 from rrs3bench.cli import main
 from rrs3bench.compare import (
     MATCH_TOL,
@@ -191,7 +192,18 @@ def test_golden_command_refuses_without_two_solvers(capsys, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("name", ["default", "t2", "t3", "noon-3"])
+def test_golden_refuses_an_unverified_case():
+    """noon-3: phcpy and homotopy agree on 21 certified solutions, but the bound is 27 (total
+    degree; no partition does better): agreement is no proof, so no golden file."""
+    from rrs3bench.runner import SolverSpec, solve_cases
+
+    (res,) = solve_cases([load_case("noon-3")], [SolverSpec("phcpy", "phcpy"),
+                                                 SolverSpec("homotopy", "homotopy")])
+    with pytest.raises(GoldenRefused, match="unverified"):
+        make_golden(res)
+
+
+@pytest.mark.parametrize("name", ["default", "t2", "t3", "katsura-5"])
 def test_fresh_phcpy_matches_golden(name, phcpy_shipped):
     path = GOLDEN / f"{name}.json"
     if not path.is_file():

@@ -1,5 +1,6 @@
 """Independent runs for the cross-validation, certification and report tests: phcpy with another
-seed and phcpy in double-double precision, on default, T2 and noon-3, made once per test session
+seed and phcpy in double-double precision, on default, T2, noon-3 and katsura-5, made once per
+test session
 (one worker per label for all three cases)."""
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from rrs3bench.case import load_case
 from rrs3bench.result import ResultFile, Run
 from rrs3bench.runner import parse_specs, solve_cases
 
-CASES = ("default", "t2", "noon-3")
+CASES = ("default", "t2", "noon-3", "katsura-5")
 
 
 @functools.lru_cache(maxsize=1)

@@ -46,6 +46,8 @@ smaller() {   # the slow examples with smaller inputs (same code paths)
     case "$1" in
         "rrs3bench bench --random 50")
             echo "rrs3bench bench --random 2 --limit bertini=1 --sweep 2" ;;
+        "rrs3bench report cases/phcpack-demo "*)      # the whole corpus: minutes
+            echo "rrs3bench report tests/data/phc --solver phcpy --solver homotopy -o $WORK/demo" ;;
         "rrs3bench report default t2 t3 -o reports")
             echo "rrs3bench report default t2 -o reports" ;;      # Bertini on T3: ~210 s
         *) echo "$1" ;;
@@ -60,6 +62,7 @@ if [[ "${RUN_MAKE_TEST:-0}" == 1 ]]; then run make_test; fi
 # 2. Every command of the README's sh blocks (comments dropped, /tmp/ kept inside $WORK);
 #    `compare` examples last, after the solves that make their files.
 mapfile -t LINES < <(awk '/^```sh/{f=1;next} /^```/{f=0} f' README.md \
+                     | awk '{ if (sub(/\\$/, "")) { acc = acc $0 } else { print acc $0; acc = "" } }' \
                      | sed -e 's/[[:space:]]\{2,\}#.*$//' -e 's/[[:space:]]*$//' \
                      | grep -E '^rrs3bench ' | sed -e "s#/tmp/#$WORK/#g")
 [[ ${#LINES[@]} -ge 15 ]] || { echo "readme-check: only ${#LINES[@]} examples found" >&2; exit 1; }
