@@ -141,13 +141,16 @@ def test_other_orders_on_random_geometries(random_cases_200, random_runs):
                         f"{case.name} {label}")
 
 
-def test_random_200_certificates(random_runs):
-    for res in random_runs:
-        info = res.run("exact").info
+def test_random_200_certificates(random_runs, phcpy_random):
+    """The certified counts of the exact path against phcpy's independent answer: the real
+    solutions are those certified real in ball arithmetic, as many as phcpy finds; a real
+    solution has a real t1, so they never exceed the real roots of P (Sturm count)."""
+    for res, ref in zip(random_runs, phcpy_random, strict=True):
+        run, info = res.run("exact"), res.run("exact").info
         assert info["degree"] == 16
         assert info["real_roots"] == info["sturm_count"]
-        # a real solution has a real t1; a real root of P may carry a complex solution
-        real_solutions = sum(s.multiplicity for s in res.run("exact").real)
+        real_solutions = sum(s.multiplicity for s in run.real)
+        assert real_solutions == info["certified_real"] == len(ref.run("phcpy").real)
         assert real_solutions <= info["real_roots_with_multiplicity"]
 
 
