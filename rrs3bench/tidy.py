@@ -27,6 +27,14 @@ def _double(c: sp.Rational) -> sp.Expr:
     return sp.Integer(int(x)) if x.is_integer() else sp.Float(x)
 
 
+def _part(c: sp.Expr, from_floats: bool) -> tuple[sp.Expr, bool]:
+    """A real coefficient made tidy, and whether it stands for a float."""
+    if c.is_Float or (from_floats and c.is_Rational and c.q != 1):
+        return (_double(sp.Rational(c)) if c.is_Rational else _double(sp.Rational(float(c))),
+                True)
+    return c, False
+
+
 def tidy_equation(expr: sp.Expr, symbols: tuple[sp.Symbol, ...], scale: float,
                   from_floats: bool) -> sp.Expr:
     """One equation with tidy coefficients (see the module's note). `from_floats`: its rationals
@@ -34,13 +42,13 @@ def tidy_equation(expr: sp.Expr, symbols: tuple[sp.Symbol, ...], scale: float,
     poly = sp.Poly(expr, *symbols)
     terms = []
     for monom, c in poly.terms():
-        if c.is_Float or (from_floats and c.is_Rational and c.q != 1):
-            c = _double(sp.Rational(c)) if c.is_Rational else _double(sp.Rational(float(c)))
-            float_origin = True
+        if c.is_real is False or (c.is_number and sp.im(c) != 0):   # complex: each part
+            re, im = (_part(x, from_floats) for x in c.as_real_imag())
+            c, float_origin = re[0] + sp.I * im[0], re[1] or im[1]
         else:
-            float_origin = False
+            c, float_origin = _part(c, from_floats)
         terms.append((monom, c, float_origin))
-    weight = [abs(float(c)) * scale ** sum(m) for m, c, _ in terms]
+    weight = [abs(complex(c)) * scale ** sum(m) for m, c, _ in terms]
     top = max(weight, default=0.0)
     out = sp.Integer(0)
     for (monom, c, float_origin), wgt in zip(terms, weight, strict=True):
