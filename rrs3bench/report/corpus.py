@@ -226,7 +226,12 @@ def flags(case: Case, runs: list[Run]) -> list[str]:
 
 def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dict]],
                    labels: list[str]) -> str:
-    """OUT/index.md."""
+    """OUT/index.md: PHCpack's table beside ours when the cases publish counts or solutions,
+    else (a folder of the toolkit's own cases) the expected counts beside each run's and the
+    verdict."""
+    if not any((c.published or {}).get("counts") or (c.published or {}).get("solutions")
+               for c, _, _ in entries if not c.is_mechanism):
+        return _own_index(folder, entries, labels)
     head = ["case", "n", "D", "bz (published)", "bz (ours)", "mv (published)", "mv (phcpy)",
             "#sols (published)"]
     for lab in labels:
@@ -289,6 +294,39 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
             table(head, rows), ""]
     if notes:
         text += ["## Differences and notes\n", "\n".join(notes), ""]
+    return "\n".join(text)
+
+
+def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict]],
+               labels: list[str]) -> str:
+    head = ["case", "expected (real)"]
+    for lab in labels:
+        head += [f"{lab} found (real)", f"{lab} missed", f"{lab} time_s"]
+    head += ["verdict"]
+    rows = []
+    for case, runs, _ in entries:
+        from ..verdict import verdict_of
+
+        exp = case.expected or {}
+        v = verdict_of(case, runs or [])
+        by = {r.label: r for r in runs or []}
+        row = [f"[{case.name}]({case.name}.md)",
+               f"{exp['solutions']} ({exp.get('real', '?')})" if "solutions" in exp else "–"]
+        for lab in labels:
+            r = by.get(lab)
+            if r is None or r.status != "ok":
+                row += [r.status if r is not None else "–", "", ""]
+                continue
+            row += [f"{len(r.solutions)} ({len(r.real)})", str(len(v.missed_by(lab))),
+                    "–" if r.time_s is None else f"{r.time_s:.2f}"]
+        real = "" if v.real is None else f", {v.real} real"
+        row.append(f"{v.status} ({v.solutions} certified{real}; bound {v.bound})")
+        rows.append(row)
+    text = [f"# {folder.name}: every case, every run, and the verdict\n",
+            "Per run: distinct finite solutions (real ones), the certified solutions it missed, "
+            "and the solve time; the verdict certifies what any run reported "
+            "(see the README, Verdicts). Expected counts are each case's `[expected]`.\n",
+            table(head, rows), ""]
     return "\n".join(text)
 
 
