@@ -80,9 +80,11 @@ def test_counts_match_the_certified_truth(runs, cases):
                 bad.append(f"{what}: {len(run.solutions)} + {run.duplicates} duplicates")
             if len(run.real) != truth[1]:
                 bad.append(f"{what}: {len(run.real)} real for {truth[1]}")
-            res = max(s.residual for s in run.solutions)
+            # residual relative to the solution's own size (nearpar6 has |w| ~ 1e6·scale)
+            res = max(s.residual / (1 + np.max(np.abs(s.w)) / scale) ** 2
+                      for s in run.solutions)
             if not res < 1e-9:
-                bad.append(f"{what}: residual {res:.1g}")
+                bad.append(f"{what}: relative residual {res:.1g}")
             w = np.array([s.w for s in run.solutions])
             gaps = np.max(np.abs(w[:, None] - w[None, :]), axis=2)
             np.fill_diagonal(gaps, np.inf)
