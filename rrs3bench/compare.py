@@ -213,11 +213,12 @@ def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = T
                 clusters.append({r.label: rest[i]})
                 reps.append(pts[i])
     by_label = {r.label: r for r in ok}
+    length = Frame.of(case).length
     distinct = []
     for k, members in enumerate(clusters):
         root = roots[k] if k < n_roots else None
         w = reps[k] if root is not None else None
-        distinct.append(_distinct(members, by_label, case, root, w, certify))
+        distinct.append(_distinct(members, by_label, case, root, w, certify, length))
     distinct.sort(key=lambda d: (not d.real, round(float(d.w[-1].real), 12),
                                  round(float(d.w[-1].imag), 12)))
     summaries = {r.label: _summary(r, distinct) for r in result.runs}
@@ -246,7 +247,8 @@ class Certificate:
 
 
 def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case, root: Any,
-              w_root: np.ndarray | None, checked: bool) -> Distinct:
+              w_root: np.ndarray | None, checked: bool, length: float) -> Distinct:
+    """One merged solution; `length` is the case frame's unit (root radii are local)."""
     sols = {lab: runs[lab].solutions[i] for lab, i in members.items()}
 
     def res_key(lab: str) -> float:
@@ -258,7 +260,7 @@ def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case, root: A
         real = bool(root.real)
         residual = min((s.residual for s in sols.values() if s.residual is not None),
                        default=None)
-        cert = Certificate(True, root.real, root.nonreal, root.radius * Frame.of(case).length,
+        cert = Certificate(True, root.real, root.nonreal, root.radius * length,
                            f"unique root in a certified box ({root.prec} bits)")
     else:
         best = min(sols, key=res_key)

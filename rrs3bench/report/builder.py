@@ -9,6 +9,7 @@ import os
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -37,6 +38,7 @@ class Written:
     markdown: Path
     json: Path | None
     figures: list[Path]
+    verdict: Any = None          # the case's rrs3bench.verdict.Verdict, for indexes
 
 
 # ----------------------------------------------------------------------------- sections
@@ -636,7 +638,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     finally:
         for tmp, _ in temps:
             tmp.unlink(missing_ok=True)
-    return Written(md, json_path, list(targets.values())), warnings
+    return Written(md, json_path, list(targets.values()), cv.verdict), warnings
 
 
 __all__ = ["render", "write_report", "Written"]

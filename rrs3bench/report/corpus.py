@@ -224,13 +224,13 @@ def flags(case: Case, runs: list[Run]) -> list[str]:
     return out
 
 
-def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dict]],
+def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, Any]],
                    labels: list[str]) -> str:
     """OUT/index.md: PHCpack's table beside ours when the cases publish counts or solutions,
     else (a folder of the toolkit's own cases) the expected counts beside each run's and the
     verdict."""
     if not any((c.published or {}).get("counts") or (c.published or {}).get("solutions")
-               for c, _, _ in entries if not c.is_mechanism):
+               for c, _, _, _ in entries if not c.is_mechanism):
         return _own_index(folder, entries, labels)
     head = ["case", "n", "D", "bz (published)", "bz (ours)", "mv (published)", "mv (phcpy)",
             "#sols (published)"]
@@ -239,7 +239,7 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
                  f"{lab} time_s"]
     head += ["verdict"]
     rows, notes = [], []
-    for case, runs, ours in entries:
+    for case, runs, ours, verdict in entries:
         pub = (case.published or {}).get("counts", {})
         mv = None
         by = {r.label: r for r in runs or []}
@@ -264,7 +264,7 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
                     "–" if m is None else f"{m.matched}/{m.required}",
                     "–" if m is None or m.digits is None else f"{m.digits:.1f}",
                     "–" if r.time_s is None else f"{r.time_s:.2f}"]
-        row.append(verdict_text(case, runs or []))
+        row.append(verdict_text(verdict, runs or []))
         rows.append(row)
         fl = flags(case, runs or [])
         note = (case.published or {}).get("note")
@@ -297,18 +297,18 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
     return "\n".join(text)
 
 
-def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict]],
+def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, Any]],
                labels: list[str]) -> str:
     head = ["case", "expected (real)"]
     for lab in labels:
         head += [f"{lab} found (real)", f"{lab} missed", f"{lab} time_s"]
     head += ["verdict"]
     rows = []
-    for case, runs, _ in entries:
+    for case, runs, _, v in entries:
         from ..verdict import verdict_of
 
         exp = case.expected or {}
-        v = verdict_of(case, runs or [])
+        v = v if v is not None else verdict_of(case, runs or [])
         by = {r.label: r for r in runs or []}
         row = [f"[{case.name}]({case.name}.md)",
                f"{exp['solutions']} ({exp.get('real', '?')})" if "solutions" in exp else "–"]
@@ -334,13 +334,11 @@ def _part(groups: list[list[str]]) -> str:
     return "".join("{" + " ".join(g) + "}" for g in groups)
 
 
-def verdict_text(case: Case, runs: list[Run]) -> str:
-    """The per-case verdict (rrs3bench.verdict): verified or not, certified roots / bound."""
-    from ..verdict import verdict_of
-
-    if not any(r.status == "ok" for r in runs):
+def verdict_text(v: Any, runs: list[Run]) -> str:
+    """The per-case verdict (the report's rrs3bench.verdict.Verdict): verified or not,
+    certified roots / bound."""
+    if v is None or not any(r.status == "ok" for r in runs):
         return "–"
-    v = verdict_of(case, runs)
     return f"{v.status} ({v.solutions} certified; bound {v.bound})"
 
 
@@ -373,6 +371,7 @@ def report_dir(args, tol: float) -> int:
     meta = dict(provenance(), seed=args.seed)
     got: dict[str, dict[str, Run]] = {c.name: {} for c in cases}
     done_runs: dict[str, list[Run]] = {}
+    verdicts: dict[str, Any] = {}
 
     def on_done(case: Case, run: Run) -> None:
         got[case.name][run.label] = run
@@ -385,13 +384,14 @@ def report_dir(args, tol: float) -> int:
             done_runs[case.name] = runs
             res = ResultFile(case_block(case), runs, meta)
             written, warnings = write_report(res, out / f"{case.name}.md", tol)
+            verdicts[case.name] = written.verdict
             for w in warnings:
                 print(f"report: {case.name}: warning: {w}", file=sys.stderr)
             print(f"wrote {written.markdown}", file=sys.stderr)
 
     solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=on_done)
-    entries = [(c, done_runs.get(c.name), _ours(c) if not c.is_mechanism else {})
-               for c in cases]
+    entries = [(c, done_runs.get(c.name), _ours(c) if not c.is_mechanism else {},
+                verdicts.get(c.name)) for c in cases]
     index = out / "index.md"
     index.write_text(index_markdown(folder, entries, [s.label for s in specs]),
                      encoding="utf-8")
@@ -462,15 +462,18 @@ def _from_results(folder: Path, cases: list[Case], args, tol: float) -> int:
             raise InputError(str(p), "case.name", f"is {res.case.get('name')!r}, not {c.name!r}")
         results[c.name] = res
     labels: list[str] = []
+    verdicts: dict[str, Any] = {}
     for c in cases:
         res = results[c.name]
         for r in res.runs:
             if r.label not in labels:
                 labels.append(r.label)
         same = (out / f"{c.name}.json").resolve() == (src / f"{c.name}.json").resolve()
-        write_report(res, out / f"{c.name}.md", tol, write_json=not same)
+        written, _ = write_report(res, out / f"{c.name}.md", tol, write_json=not same)
+        verdicts[c.name] = written.verdict
         print(f"wrote {out / (c.name + '.md')}", file=sys.stderr)
-    entries = [(c, results[c.name].runs, _ours(c) if not c.is_mechanism else {}) for c in cases]
+    entries = [(c, results[c.name].runs, _ours(c) if not c.is_mechanism else {},
+                verdicts[c.name]) for c in cases]
     index = out / "index.md"
     index.write_text(index_markdown(folder, entries, labels), encoding="utf-8")
     print(f"wrote {index}", file=sys.stderr)

@@ -130,6 +130,31 @@ def rk4(x, t0, dt, hs, m0, dm, gam, arc):
 
 
 @njit(cache=True)
+def newton_step(xq, dx, k, tol, prev):
+    """x ← x − dx for one point (in place): the step's size and whether corrector.newton's rule
+    accepts it (the first step below tol·(1 + |x|), later ones also contracting, or any below
+    1e-14·(1 + |x|)). Shared by both modules' Newton kernels."""
+    nrm = 0.0
+    big = 0.0
+    for c in range(xq.shape[0]):
+        xq[c] -= dx[c]
+        nrm = max(nrm, abs(dx[c]))
+        big = max(big, abs(xq[c]))
+    scale = 1.0 + big
+    if k == 0:
+        return nrm < tol * scale, nrm
+    return (nrm < tol * scale and nrm <= 0.5 * prev + 1e-300) or nrm < 1e-14 * scale, nrm
+
+
+@njit(cache=True)
+def finite(xq):
+    for c in range(xq.shape[0]):
+        if not np.isfinite(xq[c].real) or not np.isfinite(xq[c].imag):
+            return False
+    return True
+
+
+@njit(cache=True)
 def newton(x, t, m0, dm, gam, arc, iters, tol):
     """Newton corrector for every path, same rule as corrector.newton."""
     n = x.shape[0]
@@ -152,26 +177,12 @@ def newton(x, t, m0, dm, gam, arc, iters, tol):
                 for c in range(3):
                     xo[q, c] = np.nan
                 break
-            nrm = 0.0
-            big = 0.0
-            for c in range(3):
-                xo[q, c] -= dx[c]
-                nrm = max(nrm, abs(dx[c]))
-                big = max(big, abs(xo[q, c]))
-            scale = 1.0 + big
+            good, nrm = newton_step(xo[q], dx, k, tol, prev)
             if k == 0:
                 first[q] = nrm
-                good = nrm < tol * scale
-            else:
-                good = (nrm < tol * scale and nrm <= 0.5 * prev + 1e-300) \
-                    or nrm < 1e-14 * scale
             prev = nrm
             last[q] = nrm
             if k > 0 and good:
                 break
-        fin = True
-        for c in range(3):
-            if not np.isfinite(xo[q, c].real) or not np.isfinite(xo[q, c].imag):
-                fin = False
-        ok[q] = good and fin
+        ok[q] = good and finite(xo[q])
     return xo, first, last, ok

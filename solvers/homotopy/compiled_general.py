@@ -13,6 +13,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from .compiled import finite, newton_step
+
 
 @njit(cache=True)
 def _work(n_eq, nv, fmax):
@@ -193,28 +195,14 @@ def newton(x, t, teq, tcoef, texp, forms, nforms, chart, gam, iters, tol):
                 for c in range(nv):
                     xo[q, c] = np.nan
                 break
-            nrm = 0.0
-            big = 0.0
-            for c in range(nv):
-                xo[q, c] -= dx[c]
-                nrm = max(nrm, abs(dx[c]))
-                big = max(big, abs(xo[q, c]))
-            scale = 1.0 + big
+            good, nrm = newton_step(xo[q], dx, k, tol, prev)
             if k == 0:
                 first[q] = nrm
-                good = nrm < tol * scale
-            else:
-                good = (nrm < tol * scale and nrm <= 0.5 * prev + 1e-300) \
-                    or nrm < 1e-14 * scale
             prev = nrm
             last[q] = nrm
             if k > 0 and good:
                 break
-        fin = True
-        for c in range(nv):
-            if not np.isfinite(xo[q, c].real) or not np.isfinite(xo[q, c].imag):
-                fin = False
-        ok[q] = good and fin
+        ok[q] = good and finite(xo[q])
     return xo, first, last, ok
 
 

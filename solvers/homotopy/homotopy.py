@@ -90,12 +90,20 @@ class ProjectiveLinearHomotopy:
         return h, hx
 
     def evaluate(self, x, t):
-        f, jf = self.f.evaluate(x)
-        g, jg = self.g.evaluate(x)
-        tt = t[:, None]
-        s = self.gamma * (1.0 - tt)
-        h = np.concatenate([s * g + tt * f, (x @ self.chart - 1.0)[:, None]], axis=1)
-        hx = np.concatenate([s[..., None] * jg + tt[..., None] * jf,
-                             np.broadcast_to(self.chart, (x.shape[0], 1, self.n))], axis=1)
-        ht = np.concatenate([f - self.gamma * g, np.zeros((x.shape[0], 1), complex)], axis=1)
-        return h, hx, ht
+        return charted(self.f, self.g, self.gamma, self.chart[None, :], x, t)
+
+
+def charted(f_sys, g_sys, gamma: complex, charts: np.ndarray, x: np.ndarray, t: np.ndarray):
+    """(H, H_x, H_t) of γ(1 − t)G + tF on projective coordinates x, followed by the affine
+    chart equations charts·x = 1 (one row per chart: one for total degree, one per variable
+    group for a multi-homogeneous start)."""
+    f, jf = f_sys.evaluate(x)
+    g, jg = g_sys.evaluate(x)
+    tt = t[:, None]
+    s = gamma * (1.0 - tt)
+    m = charts.shape[0]
+    h = np.concatenate([s * g + tt * f, x @ charts.T - 1.0], axis=1)
+    hx = np.concatenate([s[..., None] * jg + tt[..., None] * jf,
+                         np.broadcast_to(charts, (x.shape[0], m, x.shape[1]))], axis=1)
+    ht = np.concatenate([f - gamma * g, np.zeros((x.shape[0], m), complex)], axis=1)
+    return h, hx, ht

@@ -14,6 +14,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from .evaluator import MonomialSystem
+from .homotopy import charted
 
 
 class Layout:
@@ -113,16 +114,7 @@ class MultiProjectiveHomotopy:
         return h, hx
 
     def evaluate(self, x, t):
-        f, jf = self.f.evaluate(x)
-        g, jg = self.g.evaluate(x)
-        tt = t[:, None]
-        s = self.gamma * (1.0 - tt)
-        m = self.chart.shape[0]
-        h = np.concatenate([s * g + tt * f, x @ self.chart.T - 1.0], axis=1)
-        hx = np.concatenate([s[..., None] * jg + tt[..., None] * jf,
-                             np.broadcast_to(self.chart, (x.shape[0], m, self.n))], axis=1)
-        ht = np.concatenate([f - self.gamma * g, np.zeros((x.shape[0], m), complex)], axis=1)
-        return h, hx, ht
+        return charted(self.f, self.g, self.gamma, self.chart, x, t)
 
 
 def _kernels(hom):
