@@ -6,8 +6,11 @@ certification, store writes) × workers / FKPs, printed as a multiple of one deg
 phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS of the main process and of
 the largest worker for 1,000 and 10,000 points (they should be about equal: chunked writes,
 nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
-(default 2500), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2);
-BENCH_PHCPY_ONLY=1 for the phcpy part alone.
+(default 10000: the default grid, by neighbour continuation), BENCH_ISOLATED_POINTS (default
+200: homotopy with campaign=isolated, one FKP per isolate-worker job), BENCH_PHCPY_POINTS
+(default 20), BENCH_WORKERS (default 2); BENCH_PARTS, a comma-separated selection of
+sylvester, homotopy, homotopy-isolated, phcpy (default: sylvester,homotopy,phcpy);
+BENCH_PHCPY_ONLY=1 is BENCH_PARTS=phcpy.
 """
 
 from __future__ import annotations
@@ -98,19 +101,28 @@ def _one(file: str, store: str, workers: int) -> None:
 
 def main() -> int:
     n = int(os.environ.get("BENCH_POINTS", "10000"))
-    n_h = int(os.environ.get("BENCH_HOMOTOPY_POINTS", "2500"))
-    n_p = int(os.environ.get("BENCH_PHCPY_POINTS", "20"))
+    n_h = int(os.environ.get("BENCH_HOMOTOPY_POINTS", "10000"))
+    n_i = int(os.environ.get("BENCH_ISOLATED_POINTS", "200"))
+    parts = set(os.environ.get("BENCH_PARTS", "sylvester,homotopy,phcpy").split(","))
+    if os.environ.get("BENCH_PHCPY_ONLY"):
+        parts = {"phcpy"}
+    n_p = int(os.environ.get("BENCH_PHCPY_POINTS", "20")) if "phcpy" in parts else 0
     workers = int(os.environ.get("BENCH_WORKERS", "2"))
     floor = roots_floor()
     print(f"floor: numpy.roots on a degree-16 polynomial: {floor * 1e3:.3f} ms "
           f"(measured now, on this machine, load {os.getloadavg()[0]:.1f})")
     print(f"{'solver':<34} {'FKPs':>6} {'workers':>7} {'wall s':>8} {'FKP/s':>8} "
           f"{'cost/FKP':>10} {'x floor':>8} {'main RSS':>9} {'worker RSS':>10}")
-    rows = [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n),
-            ("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], min(n, 1000)),
-            ("homotopy (isolated worker)", "homotopy", [], n_h)]
-    if os.environ.get("BENCH_PHCPY_ONLY"):
-        rows = []
+    rows = []
+    if "sylvester" in parts:
+        rows += [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n),
+                 ("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"],
+                  min(n, 1000))]
+    if "homotopy" in parts:
+        rows += [("homotopy (continuation)", "homotopy", [], n_h)]
+    if "homotopy-isolated" in parts:
+        rows += [("homotopy (isolated worker)", "homotopy", ["homotopy.campaign=isolated"],
+                  n_i)]
     if n_p:
         rows += [("phcpy (1 worker)", "phcpy", [], n_p)]
     results = {}

@@ -1,8 +1,11 @@
 """One task of a campaign, run inside a Dask worker: one chunk of FKPs for one (label, seed).
 
-Three modes:
+Four modes:
 - batched: sylvester's float path, in this process, no SymPy: the float kernel per FKP, then
   residual, condition, real flags, de-duplication and certificates vectorised over the chunk;
+- continuation (homotopy with its default start and tracker settings): the chunk's FKPs in
+  order, each from its predecessor by the parameter homotopy (solvers/homotopy/sweep.py), in
+  this process, no SymPy; post-processing as for batched;
 - isolated (the default for every other solver): rrs3bench.isolate's worker processes, so a
   solver that raises, hangs or aborts becomes an error or timeout run for that FKP only;
 - in_process (campaign key `in_process`): the solver runs in the Dask worker itself; a crash
@@ -27,7 +30,25 @@ PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
 def mode_of(solver: str, options: dict[str, Any], in_process: bool) -> str:
     if solver == "sylvester" and options.get("method") == "float":
         return "batched"
-    return "in_process" if in_process else "isolated"
+    if in_process:
+        return "in_process"
+    if solver == "homotopy" and _continues(options):
+        return "continuation"
+    return "isolated"
+
+
+def _continues(options: dict[str, Any]) -> bool:
+    """homotopy runs by neighbour continuation unless its options ask otherwise: campaign =
+    isolated, another start, or tracker settings other than the defaults (those tune the
+    single-case solver)."""
+    from solvers.homotopy import HomotopySolver
+
+    if options.get("campaign", "continuation") != "continuation":
+        return False
+    if options.get("start", "auto") not in ("auto", "structured"):
+        return False
+    return all(options.get(k, o.default) == o.default for k, o in HomotopySolver.options.items()
+               if k not in ("campaign", "start"))
 
 
 def _run_row(point: int, status: str, message: str | None = None, time_s: float | None = None,
@@ -75,6 +96,30 @@ def _solve_batched(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | 
             rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
                                  share + time.perf_counter() - t1))
             raws.append(None)
+    return rows, raws
+
+
+def _solve_continuation(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+    """homotopy along the chunk: the first FKP from scratch, each next one from its
+    predecessor's 16 solutions, re-solved from scratch (and the run's message says why)
+    whenever a path fails, two endpoints meet or fewer than 16 arrive. Gammas and turns come
+    from default_rng([seed, first point of the task]), named in the first run's message."""
+    from solvers.homotopy.sweep import Geometries, sweep, warm_up
+
+    warm_up()       # once per process, outside the first FKP's time: numba's start (~0.4 s)
+    pts = task["points"]
+    seed = [int(task["seed"]), int(pts[0][0])]
+    rows, raws = [], []
+    for (p, _), r in zip(pts, sweep(Geometries.of([d for _, d in pts]), seed), strict=True):
+        if r.error is not None:
+            rows.append(_run_row(p, "error", r.error, r.time_s))
+            raws.append(None)
+            continue
+        msg = r.message
+        if p == pts[0][0]:
+            msg = f"{msg}; gammas and turns from numpy default_rng({seed})"
+        rows.append(_run_row(p, "ok", msg, r.time_s, r.paths))
+        raws.append(r.w)
     return rows, raws
 
 
@@ -207,7 +252,7 @@ def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
     mode = task["mode"]
     try:
         solve = {"batched": _solve_batched, "isolated": _solve_isolated,
-                 "in_process": _solve_in_process}[mode]
+                 "in_process": _solve_in_process, "continuation": _solve_continuation}[mode]
         rows, raws = solve(task)
     except Exception:
         msg = "chunk failed: " + traceback.format_exc(limit=3).strip().splitlines()[-1]

@@ -37,6 +37,10 @@ class HomotopySolver(Solver):
         "h_max": Option(0.0, "largest step in t (0: the start's default)"),
         "max_steps": Option(2000, "steps per path segment before giving up"),
         "endgame_radius": Option(0.05, "the endgame starts at t = 1 − radius"),
+        "campaign": Option("continuation", "in a campaign (ignored by solve): continuation "
+                                           "(each FKP from its predecessor in the chunk, "
+                                           "sweep.py) or isolated (each FKP alone in an "
+                                           "isolate worker)", ("continuation", "isolated")),
     }
 
     def version(self) -> str | None:

@@ -44,9 +44,22 @@ def normalised(m: np.ndarray) -> np.ndarray:
 @lru_cache(maxsize=1)
 def generic_instance() -> tuple[np.ndarray, np.ndarray]:
     """(coefficients (3, 3, 3) complex, its 16 solutions (16, 3)): a random complex instance
-    solved by the 16-path linear-product homotopy with careful settings, checked distinct."""
+    (GENERIC_SEED). Its solutions are shipped (generic_start.py) and checked here by Newton on
+    the instance; on a mismatch they are computed again (solve_generic, ~0.3 s)."""
+    m = _generic_coefficients(np.random.default_rng(GENERIC_SEED))
+    x = _shipped(m)
+    return (m, x) if x is not None else solve_generic()
+
+
+def _generic_coefficients(rng: np.random.Generator) -> np.ndarray:
+    return rng.normal(size=(3, 3, 3)) + 1j * rng.normal(size=(3, 3, 3))
+
+
+def solve_generic() -> tuple[np.ndarray, np.ndarray]:
+    """The generic instance solved by the 16-path linear-product homotopy with careful
+    settings, checked distinct."""
     rng = np.random.default_rng(GENERIC_SEED)
-    m = rng.normal(size=(3, 3, 3)) + 1j * rng.normal(size=(3, 3, 3))
+    m = _generic_coefficients(rng)
     hom, x0, _ = structured(m, rng)
     res = run_paths(hom, x0, CAREFUL)
     x = res.x[res.code == PathCode.SUCCESS]
@@ -54,6 +67,29 @@ def generic_instance() -> tuple[np.ndarray, np.ndarray]:
     if len(x) != 16 or d.min() < 1e-6:
         raise RuntimeError("the generic instance did not give 16 distinct solutions")
     return m, x
+
+
+def _shipped(m: np.ndarray) -> np.ndarray | None:
+    """The shipped solutions after two Newton steps on m, or None unless they are 16 distinct
+    roots of m to rounding level (another numpy stream, an edited file)."""
+    from .evaluator import biquadratic
+    from .generic_start import SEED, SOLUTIONS
+
+    if SEED != GENERIC_SEED or len(SOLUTIONS) != 16:
+        return None
+    x = np.array([[complex(*c) for c in row] for row in SOLUTIONS])
+    with np.errstate(all="ignore"):
+        for _ in range(2):
+            f, jac = biquadratic(x, m)
+            try:
+                x = x - np.linalg.solve(jac, f[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                return None
+        f, _ = biquadratic(x, m, jacobian=False)
+    size = 1.0 + np.abs(x).max(axis=1)
+    if not np.all(np.abs(f).max(axis=1) <= 1e-12 * size ** 4) or not distinct(x, 1e-6):
+        return None
+    return x
 
 
 def track_parameter(m_a: np.ndarray, m_b: np.ndarray, x_a: np.ndarray, gamma: complex,

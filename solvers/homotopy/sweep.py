@@ -1,0 +1,292 @@
+"""Neighbour continuation over a sequence of 3-RRS FKPs (the approach of Paramotopy): solve the
+first point from scratch, then carry its 16 solutions to each next point by the parameter
+homotopy between their half-angle coefficients along a gamma arc (a fresh random gamma per
+step, all drawn from one seeded generator), one compiled call per step (sweep_kernel.py).
+
+A step is accepted only when all 16 paths reach t = 1, polish to rounding level, stay away from
+t = ±i (the points at infinity of the complexified circles) and end pairwise distinct: 16
+distinct regular roots of a system with 16 solutions are all of them. Anything else — a failed
+or diverging path, two endpoints that meet (a path jumped: HomotopyContinuation.jl issue 492),
+fewer than 16 starts — and the point is solved from scratch: first the parameter homotopy from
+the generic complex instance (parameter.generic_instance, shipped in generic_start.py) with the
+same acceptance test, and when that is not clean either the complete tracker
+(mechanism.solve_mechanism: endgame, judging on the nine closure equations, 140-bit
+refinement of close pairs). Each point says how it was solved and why.
+
+No SymPy and no Mechanism objects per point: the geometry arrives as arrays for the whole
+sequence; frames and coefficients are computed vectorised (the arithmetic of
+formulation.HalfAngle).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from rrs3bench.case import K, Mechanism
+
+from .formulation import random_turns
+from .parameter import FAST, RECHART, generic_instance
+from .start_systems import random_gamma
+from .sweep_kernel import DIVERGED, FAILED, track_arc
+from .tracker import TrackOptions
+
+PATHS = 16
+DISTINCT = 1e-7        # relative max-norm distance below which two endpoints have met
+AT_INF = 1e-6          # |1 + t²| / (1 + |t|²) below this: an endpoint at (or near) infinity
+#: neighbour steps are short: start with a large step
+NEAR = TrackOptions(step_target=FAST.step_target, step_max_error=FAST.step_max_error,
+                    h_max=1.0, h_init=0.5, max_norm=FAST.max_norm)
+_R = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
+_PAIRS = ((0, 1), (1, 2), (2, 0))
+
+
+@dataclass
+class Geometries:
+    """n FKPs as arrays: A (n, 3, 3), unit axes U (n, 3, 3), l1, l2, s, q (n, 3)."""
+
+    a: np.ndarray
+    u: np.ndarray
+    l1: np.ndarray
+    l2: np.ndarray
+    s: np.ndarray
+    q: np.ndarray
+    e: np.ndarray = field(init=False)
+    f: np.ndarray = field(init=False)
+    b: np.ndarray = field(init=False)
+    scale: np.ndarray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.u = self.u / np.linalg.norm(self.u, axis=2, keepdims=True)
+        e = np.cross(self.u, K)
+        self.e = e / np.linalg.norm(e, axis=2, keepdims=True)
+        self.f = np.cross(self.e, self.u)
+        self.b = self.a + self.l1[..., None] * (np.cos(self.q)[..., None] * self.e
+                                                + np.sin(self.q)[..., None] * self.f)
+        base = np.linalg.norm(self.a - np.roll(self.a, -1, axis=1), axis=2)
+        self.scale = np.max(np.concatenate([self.l1, self.l2, self.s, base], axis=1), axis=1)
+
+    @classmethod
+    def of(cls, datas: list[dict[str, Any]]) -> Geometries:
+        """From canonical case data blocks (explicit geometry, q_rad)."""
+        def arr(key: str, shape: tuple[int, ...]) -> np.ndarray:
+            return np.array([d["geometry"][key] for d in datas], dtype=float).reshape(shape)
+        n = len(datas)
+        return cls(arr("base_points", (n, 3, 3)), arr("joint_axes", (n, 3, 3)),
+                   arr("lower_links", (n, 3)), arr("upper_links", (n, 3)),
+                   arr("platform_sides", (n, 3)),
+                   np.array([d["inputs"]["q_rad"] for d in datas], dtype=float).reshape(n, 3))
+
+    def __len__(self) -> int:
+        return self.a.shape[0]
+
+    def mechanism(self, k: int) -> Mechanism:
+        return Mechanism(self.a[k], self.u[k], self.l1[k], self.l2[k], self.s[k], self.q[k])
+
+    def basis(self, idx: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The turned, l2-scaled bases (u', v') (len(idx), 3, 3) of formulation.HalfAngle."""
+        ca, sa = np.cos(alpha)[None, :, None], np.sin(alpha)[None, :, None]
+        e, f, l2 = self.e[idx], self.f[idx], self.l2[idx][..., None]
+        return l2 * (ca * e + sa * f), l2 * (-sa * e + ca * f)
+
+    def coefficients(self, idx: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+        """Normalised half-angle coefficients (len(idx), 3, 3, 3) complex: HalfAngle's M / scale²,
+        each equation divided by its largest entry (parameter.normalised)."""
+        u, v = self.basis(idx, alpha)
+        b, sides = self.b[idx], self.s[idx]
+        l2sq = np.einsum("nij,nij->ni", u, u)
+        q = np.empty((len(idx), 3, 3, 3))
+        for k, (i, j) in enumerate(_PAIRS):
+            d = b[:, i] - b[:, j]
+            q[:, k, 0, 0] = np.einsum("nk,nk->n", d, d) + l2sq[:, i] + l2sq[:, j] \
+                - sides[:, k] ** 2
+            q[:, k, 0, 1] = -2 * np.einsum("nk,nk->n", d, u[:, j])
+            q[:, k, 0, 2] = -2 * np.einsum("nk,nk->n", d, v[:, j])
+            q[:, k, 1, 0] = 2 * np.einsum("nk,nk->n", d, u[:, i])
+            q[:, k, 2, 0] = 2 * np.einsum("nk,nk->n", d, v[:, i])
+            for r, p_ in ((1, u[:, i]), (2, v[:, i])):
+                q[:, k, r, 1] = -2 * np.einsum("nk,nk->n", p_, u[:, j])
+                q[:, k, r, 2] = -2 * np.einsum("nk,nk->n", p_, v[:, j])
+        m = np.einsum("ab,nkbc,cd->nkad", _R.T, q, _R)
+        m /= np.abs(m).max(axis=(2, 3), keepdims=True)
+        return m.astype(complex)
+
+    def lift(self, k: int, u: np.ndarray, v: np.ndarray, t: np.ndarray) -> np.ndarray:
+        """Half-angle points t (P, 3) of point k to w1..w9 (P, 9) (formulation.HalfAngle.lift)."""
+        den = 1.0 + t * t
+        c, s = (1.0 - t * t) / den, 2.0 * t / den
+        pts = self.b[k][None] + c[..., None] * u[None] + s[..., None] * v[None]
+        return pts.reshape(t.shape[0], 9)
+
+    def project(self, k: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> np.ndarray:
+        pts = np.asarray(w, dtype=complex).reshape(-1, 3, 3) - self.b[k][None]
+        l2sq = np.einsum("ij,ij->i", u, u)
+        c = np.einsum("pij,ij->pi", pts, u) / l2sq
+        s = np.einsum("pij,ij->pi", pts, v) / l2sq
+        return s / (1.0 + c)
+
+
+@dataclass
+class PointSolve:
+    """One FKP of a sweep: its roots w1..w9 (K, 9), how it was solved, its 16 paths' stats."""
+
+    w: np.ndarray
+    how: str                 # "neighbour", "scratch" (generic instance), "complete"
+    message: str | None
+    paths: dict[str, int]
+    time_s: float
+    steps: int = 0           # accepted steps over all paths tracked for this point
+    error: str | None = None     # the exception, when solving this point raised
+
+
+def _track(x0: np.ndarray, m0: np.ndarray, m1: np.ndarray, gamma: complex,
+           o: TrackOptions) -> tuple:
+    return track_arc(np.ascontiguousarray(x0, dtype=complex), np.ascontiguousarray(m0),
+                     np.ascontiguousarray(m1 - m0), complex(gamma), o.h_init, o.h_max, o.h_min,
+                     o.step_target, o.step_max_error, o.corrector_tol, o.newton_iters,
+                     o.max_steps, o.max_norm)
+
+
+def _verdict(x: np.ndarray, code: np.ndarray, dmin: float) -> str | None:
+    """None when the endpoints are 16 distinct regular finite roots; else why not."""
+    if len(code) < PATHS:
+        return f"only {len(code)} starts"
+    bad = np.flatnonzero(code == FAILED)
+    if bad.size:
+        return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} failed"
+    bad = np.flatnonzero(code == DIVERGED)
+    if bad.size:
+        return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} diverged"
+    with np.errstate(all="ignore"):
+        rel = np.min(np.abs(1 + x * x) / (1 + np.abs(x) ** 2), axis=1)
+    bad = np.flatnonzero(~(rel >= AT_INF))
+    if bad.size:
+        return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} ended at infinity (t = ±i)"
+    if not dmin > DISTINCT:
+        d = np.abs(x[:, None] - x[None]).max(-1) / (1 + np.maximum(
+            np.abs(x).max(-1)[:, None], np.abs(x).max(-1)[None]))
+        np.fill_diagonal(d, np.inf)
+        i, j = np.unravel_index(np.argmin(d), d.shape)
+        return f"endpoints of paths {min(i, j) + 1} and {max(i, j) + 1} coincide ({dmin:.1e})"
+    return None
+
+
+_CLEAN = {"tracked": PATHS, "success": PATHS, "at_infinity": 0, "singular": 0, "failed": 0}
+
+
+class Sweep:
+    """The state carried along a sequence: current point, chart (turns α), its coefficients
+    and its 16 roots in half-angle coordinates."""
+
+    def __init__(self, geo: Geometries, rng: np.random.Generator) -> None:
+        self.geo = geo
+        self.rng = rng
+        self.alpha = random_turns(rng)
+        self.m_all = geo.coefficients(np.arange(len(geo)), self.alpha)
+        self.k = -1
+        self.x = np.zeros((0, 3), complex)
+
+    def run(self) -> list[PointSolve]:
+        out = []
+        for k in range(len(self.geo)):
+            t0 = time.perf_counter()
+            try:
+                r = self.step(k)
+            except Exception as exc:          # this point only; the next starts afresh
+                r = PointSolve(np.zeros((0, 9), complex), "error", None, {}, 0.0,
+                               error=f"{type(exc).__name__}: {exc}")
+                self.k, self.x = -1, np.zeros((0, 3), complex)
+            r.time_s = time.perf_counter() - t0
+            out.append(r)
+        return out
+
+    def step(self, k: int) -> PointSolve:
+        """Point k from the current one (neighbour), or from scratch."""
+        why = "first point of the sequence" if self.k < 0 else None
+        if why is None and len(self.x) < PATHS:
+            why = f"point {self.k} left only {len(self.x)} roots to carry"
+        steps = 0
+        if why is None:
+            x, code, acc, _, _, _, dmin = _track(self.x, self.m_all[self.k], self.m_all[k],
+                                                random_gamma(self.rng), NEAR)
+            steps = int(acc.sum())
+            why = _verdict(x, code, dmin)
+            if why is None:
+                return self._accept(k, x, PointSolve(self._w(k, x), "neighbour", None,
+                                                     dict(_CLEAN), 0.0, steps))
+            why = f"neighbour continuation from point {self.k}: {why}"
+        r = self._scratch(k, why)
+        r.steps += steps
+        return r
+
+    def _scratch(self, k: int, why: str) -> PointSolve:
+        m_g, x_g = generic_instance()
+        x, code, acc, _, _, _, dmin = _track(x_g, m_g, self.m_all[k], random_gamma(self.rng),
+                                             FAST)
+        fast_why = _verdict(x, code, dmin)
+        if fast_why is None:
+            return self._accept(k, x, PointSolve(self._w(k, x), "scratch",
+                                                 f"solved from scratch ({why})", dict(_CLEAN),
+                                                 0.0, int(acc.sum())))
+        return self._complete(k, f"solved from scratch ({why}); generic start: {fast_why}; "
+                                 f"complete tracker used")
+
+    def _complete(self, k: int, msg: str) -> PointSolve:
+        from .mechanism import solve_mechanism
+
+        sol = solve_mechanism(self.geo.mechanism(k), self.rng, opts=FAST)
+        w = sol.w()
+        n_inf = sol.at_infinity
+        paths = {"tracked": PATHS, "success": len(sol.pool.roots), "at_infinity": n_inf,
+                 "singular": 0, "failed": max(PATHS - n_inf - sol.pool.count(), 0)}
+        extra = sol.message()
+        # continue in this point's chart: the turns the complete tracker ended with
+        self.alpha = np.asarray(sol.alpha, dtype=float)
+        self.m_all[k:] = self.geo.coefficients(np.arange(k, len(self.geo)), self.alpha)
+        u, v = self.geo.basis(np.array([k]), self.alpha)
+        self.x = self.geo.project(k, u[0], v[0], w) if len(w) else np.zeros((0, 3), complex)
+        self.k = k
+        self._maybe_rechart(k, w)
+        return PointSolve(w, "complete", msg + (f"; {extra}" if extra else ""), paths, 0.0,
+                          int(sol.res.accepted.sum()))
+
+    def _accept(self, k: int, x: np.ndarray, r: PointSolve) -> PointSolve:
+        self.k, self.x = k, x
+        self._maybe_rechart(k, r.w)
+        return r
+
+    def _w(self, k: int, x: np.ndarray) -> np.ndarray:
+        u, v = self.geo.basis(np.array([k]), self.alpha)
+        return self.geo.lift(k, u[0], v[0], x)
+
+    def _maybe_rechart(self, k: int, w: np.ndarray) -> None:
+        """A root near φ_i = π (|t_i| large, ill-conditioned): turn the bases anew."""
+        if not self.x.size or np.abs(self.x).max() <= RECHART:
+            return
+        self.alpha = random_turns(self.rng)
+        self.m_all[k:] = self.geo.coefficients(np.arange(k, len(self.geo)), self.alpha)
+        u, v = self.geo.basis(np.array([k]), self.alpha)
+        self.x = self.geo.project(k, u[0], v[0], w)
+
+
+_WARM: list[bool] = []
+
+
+def warm_up() -> None:
+    """The first numba call of a process starts LLVM (~0.4 s, whatever the function); the
+    kernels themselves load from numba's disk cache and the generic instance is shipped."""
+    if not _WARM:
+        m, x = generic_instance()
+        _track(x[:1], m, m, 1.0 + 0j, NEAR)
+        _WARM.append(True)
+
+
+def sweep(geo: Geometries, seed: Any) -> list[PointSolve]:
+    """Solve the FKPs of geo in order, each from its predecessor (see the module text); all
+    random choices (turns, gammas, re-solves) from numpy's default_rng(seed)."""
+    return Sweep(geo, np.random.default_rng(seed)).run()
+
+
