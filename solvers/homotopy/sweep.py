@@ -1,7 +1,8 @@
 """Neighbour continuation over a sequence of 3-RRS FKPs (the approach of Paramotopy): solve the
 first point from scratch, then carry its 16 solutions to each next point by the parameter
-homotopy between their half-angle coefficients along a gamma arc (a fresh random gamma per
-step, all drawn from one seeded generator), one compiled call per step (sweep_kernel.py).
+homotopy between their half-angle coefficients along a gamma arc (a fresh random γ = exp(±iθ)
+per step, θ in [0.3, 1.2], all drawn from one seeded generator), one compiled call per step
+(sweep_kernel.py).
 
 A step is accepted only when all 16 paths reach t = 1, polish to rounding level, stay away from
 t = ±i (the points at infinity of the complexified circles) and end pairwise distinct: 16
@@ -31,15 +32,16 @@ from rrs3bench.case import K, Mechanism
 from .formulation import random_turns
 from .parameter import FAST, RECHART, generic_instance
 from .start_systems import random_gamma
-from .sweep_kernel import DIVERGED, FAILED, track_arc
+from .sweep_kernel import DIVERGED, FAILED, OK, track_arc
 from .tracker import TrackOptions
 
 PATHS = 16
 DISTINCT = 1e-7        # relative max-norm distance below which two endpoints have met
 AT_INF = 1e-6          # |1 + t²| / (1 + |t|²) below this: an endpoint at (or near) infinity
-#: neighbour steps are short: start with a large step
+#: neighbour steps are short: try the whole step at once (a path that jumps is caught by the
+#: distinct test)
 NEAR = TrackOptions(step_target=FAST.step_target, step_max_error=FAST.step_max_error,
-                    h_max=1.0, h_init=0.5, max_norm=FAST.max_norm)
+                    h_max=1.0, h_init=1.0, max_norm=FAST.max_norm)
 _R = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 _PAIRS = ((0, 1), (1, 2), (2, 0))
 
@@ -154,24 +156,30 @@ def _verdict(x: np.ndarray, code: np.ndarray, dmin: float) -> str | None:
     """None when the endpoints are 16 distinct regular finite roots; else why not."""
     if len(code) < PATHS:
         return f"only {len(code)} starts"
-    bad = np.flatnonzero(code == FAILED)
-    if bad.size:
-        return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} failed"
-    bad = np.flatnonzero(code == DIVERGED)
-    if bad.size:
-        return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} diverged"
-    with np.errstate(all="ignore"):
-        rel = np.min(np.abs(1 + x * x) / (1 + np.abs(x) ** 2), axis=1)
-    bad = np.flatnonzero(~(rel >= AT_INF))
-    if bad.size:
+    if np.any(code != OK):
+        for c, what in ((FAILED, "failed"), (DIVERGED, "diverged")):
+            bad = np.flatnonzero(code == c)
+            if bad.size:
+                return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} {what}"
+    rel = np.abs(1 + x * x) / (1 + np.abs(x) ** 2)          # x is finite: every path is OK
+    if rel.min() < AT_INF:
+        bad = np.flatnonzero(rel.min(axis=1) < AT_INF)
         return f"path(s) {', '.join(str(k + 1) for k in bad[:4])} ended at infinity (t = ±i)"
     if not dmin > DISTINCT:
-        d = np.abs(x[:, None] - x[None]).max(-1) / (1 + np.maximum(
-            np.abs(x).max(-1)[:, None], np.abs(x).max(-1)[None]))
+        size = 1 + np.abs(x).max(-1)
+        d = np.abs(x[:, None] - x[None]).max(-1) / np.maximum.outer(size, size)
         np.fill_diagonal(d, np.inf)
         i, j = np.unravel_index(np.argmin(d), d.shape)
         return f"endpoints of paths {min(i, j) + 1} and {max(i, j) + 1} coincide ({dmin:.1e})"
     return None
+
+
+def neighbour_gamma(rng: np.random.Generator) -> complex:
+    """γ = exp(±iθ), θ uniform in [0.3, 1.2]: random and never real (the arc leaves the real
+    parameter space, so it misses the discriminant with probability one), but never near −1,
+    where the arc τ(t) = γt / (1 + (γ − 1)t) swings far out (τ = ∞ at t = 1/2 for γ = −1) and a
+    neighbour step that needs one predictor step on a short arc needs several."""
+    return complex(np.exp(1j * rng.uniform(0.3, 1.2) * rng.choice((-1.0, 1.0))))
 
 
 _CLEAN = {"tracked": PATHS, "success": PATHS, "at_infinity": 0, "singular": 0, "failed": 0}
@@ -184,10 +192,20 @@ class Sweep:
     def __init__(self, geo: Geometries, rng: np.random.Generator) -> None:
         self.geo = geo
         self.rng = rng
-        self.alpha = random_turns(rng)
-        self.m_all = geo.coefficients(np.arange(len(geo)), self.alpha)
+        self._chart(0, random_turns(rng))
         self.k = -1
         self.x = np.zeros((0, 3), complex)
+
+    def _chart(self, k: int, alpha: np.ndarray) -> None:
+        """Turns α from point k on: coefficients and bases of points k, k + 1, ..."""
+        self.alpha = np.asarray(alpha, dtype=float)
+        idx = np.arange(k, len(self.geo))
+        m = self.geo.coefficients(idx, self.alpha)
+        u, v = self.geo.basis(idx, self.alpha)
+        if k == 0:
+            self.m_all, self.u_all, self.v_all = m, u, v
+        else:
+            self.m_all[k:], self.u_all[k:], self.v_all[k:] = m, u, v
 
     def run(self) -> list[PointSolve]:
         out = []
@@ -210,8 +228,8 @@ class Sweep:
             why = f"point {self.k} left only {len(self.x)} roots to carry"
         steps = 0
         if why is None:
-            x, code, acc, _, _, _, dmin = _track(self.x, self.m_all[self.k], self.m_all[k],
-                                                random_gamma(self.rng), NEAR)
+            x, code, acc, _, _, dmin = _track(self.x, self.m_all[self.k], self.m_all[k],
+                                              neighbour_gamma(self.rng), NEAR)
             steps = int(acc.sum())
             why = _verdict(x, code, dmin)
             if why is None:
@@ -224,7 +242,7 @@ class Sweep:
 
     def _scratch(self, k: int, why: str) -> PointSolve:
         m_g, x_g = generic_instance()
-        x, code, acc, _, _, _, dmin = _track(x_g, m_g, self.m_all[k], random_gamma(self.rng),
+        x, code, acc, _, _, dmin = _track(x_g, m_g, self.m_all[k], random_gamma(self.rng),
                                              FAST)
         fast_why = _verdict(x, code, dmin)
         if fast_why is None:
@@ -244,10 +262,9 @@ class Sweep:
                  "singular": 0, "failed": max(PATHS - n_inf - sol.pool.count(), 0)}
         extra = sol.message()
         # continue in this point's chart: the turns the complete tracker ended with
-        self.alpha = np.asarray(sol.alpha, dtype=float)
-        self.m_all[k:] = self.geo.coefficients(np.arange(k, len(self.geo)), self.alpha)
-        u, v = self.geo.basis(np.array([k]), self.alpha)
-        self.x = self.geo.project(k, u[0], v[0], w) if len(w) else np.zeros((0, 3), complex)
+        self._chart(k, sol.alpha)
+        self.x = (self.geo.project(k, self.u_all[k], self.v_all[k], w) if len(w)
+                  else np.zeros((0, 3), complex))
         self.k = k
         self._maybe_rechart(k, w)
         return PointSolve(w, "complete", msg + (f"; {extra}" if extra else ""), paths, 0.0,
@@ -259,17 +276,14 @@ class Sweep:
         return r
 
     def _w(self, k: int, x: np.ndarray) -> np.ndarray:
-        u, v = self.geo.basis(np.array([k]), self.alpha)
-        return self.geo.lift(k, u[0], v[0], x)
+        return self.geo.lift(k, self.u_all[k], self.v_all[k], x)
 
     def _maybe_rechart(self, k: int, w: np.ndarray) -> None:
         """A root near φ_i = π (|t_i| large, ill-conditioned): turn the bases anew."""
         if not self.x.size or np.abs(self.x).max() <= RECHART:
             return
-        self.alpha = random_turns(self.rng)
-        self.m_all[k:] = self.geo.coefficients(np.arange(k, len(self.geo)), self.alpha)
-        u, v = self.geo.basis(np.array([k]), self.alpha)
-        self.x = self.geo.project(k, u[0], v[0], w)
+        self._chart(k, random_turns(self.rng))
+        self.x = self.geo.project(k, self.u_all[k], self.v_all[k], w)
 
 
 _WARM: list[bool] = []
