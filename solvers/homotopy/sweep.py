@@ -21,6 +21,7 @@ formulation.HalfAngle).
 
 from __future__ import annotations
 
+import gc
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -300,7 +301,15 @@ def warm_up() -> None:
 
 def sweep(geo: Geometries, seed: Any) -> list[PointSolve]:
     """Solve the FKPs of geo in order, each from its predecessor (see the module text); all
-    random choices (turns, gammas, re-solves) from numpy's default_rng(seed)."""
-    return Sweep(geo, np.random.default_rng(seed)).run()
+    random choices (turns, gammas, re-solves) from numpy's default_rng(seed). The garbage
+    collector is off meanwhile (a step makes no reference cycles; a collection of the Dask
+    worker's heap would cost more than hundreds of steps)."""
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        return Sweep(geo, np.random.default_rng(seed)).run()
+    finally:
+        if was:
+            gc.enable()
 
 
