@@ -153,3 +153,18 @@ def test_mode_and_shipped_generic_instance():
     assert shipped is not None
     assert np.abs(shipped[:, None] - x[None]).max(-1).min(1).max() < 1e-12
     assert _shipped(m + 1e-3) is None    # solutions of another instance are refused
+
+
+def test_points_at_infinity_go_to_the_complete_tracker():
+    """qhalfpi: 6 of the 16 half-angle roots at t = ±i. The generic start is not clean there,
+    so the complete tracker solves it; the next point has only 10 roots to carry, so it is
+    solved from scratch as well; both find the case's 10 certified finite solutions."""
+    case = load_case(str(Path(__file__).parent.parent / "cases/stress/qhalfpi.toml"))
+    first, second = Sweep(Geometries.of([case.data, case.data]), np.random.default_rng(2)).run()
+    for r in (first, second):
+        assert r.how == "complete" and "complete tracker used" in r.message
+        assert len(r.w) == case.expected["solutions"] == 10
+        assert r.paths == {"tracked": 16, "success": 10, "at_infinity": 6, "singular": 0,
+                           "failed": 0}
+    assert "ended at infinity" in first.message
+    assert "point 0 left only 10 roots to carry" in second.message
