@@ -10,7 +10,6 @@ from typing import Any
 import numpy as np
 
 from ..case import Mechanism
-from ..geometry import elbow_points
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
 REAL_TOL = 1e-8          # as rrs3bench.finalize
@@ -48,21 +47,58 @@ class MechanismCase:
         self.scale = self.mechanism.scale
 
 
-def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
-    """The Geometry of canonical case data blocks (one row each; equal blocks built once)."""
-    built: dict[int, Mechanism] = {}
-    mechs = []
+@dataclass
+class PointArrays:
+    """The mechanisms of many points as arrays (leading axis: point): geometry rows built once
+    per distinct geometry block (points of a q grid share one), inputs per point."""
+
+    a: np.ndarray          # (n, 3, 3) A_i
+    u: np.ndarray          # (n, 3, 3) u_i (unit, as validated)
+    l1: np.ndarray         # (n, 3)
+    l2: np.ndarray         # (n, 3)
+    s: np.ndarray          # (n, 3)
+    q: np.ndarray          # (n, 3) inputs, radians
+    e: np.ndarray          # (n, 3, 3) limb frames (rrs3bench.geometry.limb_frames)
+    f: np.ndarray
+    scale: np.ndarray      # (n,) Mechanism.scale
+
+    def geometry(self) -> Geometry:
+        """The closure Geometry: B_i as rrs3bench.geometry.elbow_points computes it."""
+        b = self.a + self.l1[..., None] * (np.cos(self.q)[..., None] * self.e
+                                           + np.sin(self.q)[..., None] * self.f)
+        return Geometry(self.a, self.u, b, self.l2, self.s, self.scale)
+
+
+def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
+    """PointArrays of canonical case data blocks (one row each)."""
+    from ..geometry import limb_frames
+
+    slot: dict[int, int] = {}
+    rows: list[int] = []
+    geo: list[tuple] = []
     for d in datas:
-        key = id(d)
-        if key not in built:
-            built[key] = MechanismCase(d).mechanism
-        mechs.append(built[key])
-    return Geometry(np.array([m.base_points for m in mechs]).reshape(-1, 3, 3),
-                    np.array([m.joint_axes for m in mechs]).reshape(-1, 3, 3),
-                    np.array([elbow_points(m) for m in mechs]).reshape(-1, 3, 3),
-                    np.array([m.upper_links for m in mechs]).reshape(-1, 3),
-                    np.array([m.platform_sides for m in mechs]).reshape(-1, 3),
-                    np.array([m.scale for m in mechs]))
+        g = d["geometry"]
+        k = slot.get(id(g))
+        if k is None:
+            k = slot[id(g)] = len(geo)
+            m = MechanismCase(d).mechanism
+            e, f = limb_frames(m)
+            geo.append((m.base_points, m.joint_axes, m.lower_links, m.upper_links,
+                         m.platform_sides, e, f, m.scale))
+        rows.append(k)
+    q = np.array([d["inputs"]["q_rad"] for d in datas], dtype=float).reshape(-1, 3)
+    if not geo:
+        z3, z33 = np.zeros((0, 3)), np.zeros((0, 3, 3))
+        return PointArrays(z33, z33, z3, z3, z3, q, z33, z33, np.zeros(0))
+    idx = np.array(rows, dtype=np.intp)
+    a, u, l1, l2, s, e, f, scale = (np.array([x[j] for x in geo], dtype=float)[idx]
+                                    for j in range(8))
+    return PointArrays(a, u, l1, l2, s, q, e, f, scale)
+
+
+def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
+    """The Geometry of canonical case data blocks (one row each)."""
+    return point_arrays(datas).geometry()
 
 
 def residual(g: Geometry, w: np.ndarray) -> np.ndarray:

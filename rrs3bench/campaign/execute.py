@@ -37,7 +37,7 @@ from .store import (
     w_columns,
     w_of,
 )
-from .verdict import point_verdict
+from .verdict import point_verdicts
 
 WATCHDOG_S = 30.0
 
@@ -47,7 +47,10 @@ class _Chunk:
     points: list[Point]
     pending: int = 0
     boxes: list[dict[str, np.ndarray]] = field(default_factory=list)
-    max_cond: dict[int, float] = field(default_factory=dict)
+    conds: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.values = {p.index: p.values for p in self.points}
 
 
 @dataclass
@@ -80,13 +83,21 @@ def start_client(scheduler: str | None, workers: int | None):
     return Client(cluster), cluster
 
 
-def _task(camp: Campaign, chunk: int, spec, seed: int, pts: list[Point]) -> dict[str, Any]:
-    cls = get(spec.name).cls
-    opts = resolved_options(cls, spec.options) if cls else dict(spec.options)
-    return {"chunk": chunk, "label": spec.label, "solver": spec.name, "options": opts,
-            "seed": seed, "timeout": camp.timeout,
-            "mode": mode_of(spec.name, opts, spec.label in camp.in_process),
-            "points": [(p.index, p.data) for p in pts]}
+def _task_heads(camp: Campaign) -> dict[str, dict[str, Any]]:
+    """Per label, the task fields every chunk shares (the registry is read once)."""
+    out = {}
+    for spec in camp.specs:
+        entry = get(spec.name)
+        cls = entry.cls if entry else None
+        opts = resolved_options(cls, spec.options) if cls else dict(spec.options)
+        out[spec.label] = {"label": spec.label, "solver": spec.name, "options": opts,
+                           "timeout": camp.timeout,
+                           "mode": mode_of(spec.name, opts, spec.label in camp.in_process)}
+    return out
+
+
+def _task(head: dict[str, Any], chunk: int, seed: int, pts: list[Point]) -> dict[str, Any]:
+    return dict(head, chunk=chunk, seed=seed, points=[(p.index, p.data) for p in pts])
 
 
 def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
@@ -102,6 +113,7 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     rschema = runs_schema(field_cols)
     pschema = points_schema(field_cols)
     chunks: dict[int, _Chunk] = {}
+    heads = _task_heads(camp)
     summary = Summary()
     bars = _bars(camp, done, progress)
     nworkers = max(1, len(client.scheduler_info().get("workers", {})))
@@ -118,13 +130,13 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
                             and camp.runs_point(spec.label, p.index)
                             and (p.index, spec.label, seed) not in done]
                     if mine:
-                        todo.append(_task(camp, c, spec, seed, mine))
+                        todo.append(_task(heads[spec.label], c, seed, mine))
             if not todo and c in have_points:
                 continue
             ch.pending = len(todo)
             chunks[c] = ch
             if any(p.index in done_points for p in pts):
-                _reload(store, ch)          # runs stored by an earlier, interrupted campaign run
+                _reload(store, camp, ch)    # runs stored by an earlier, interrupted run
             if not todo:
                 _finish_chunk(store, camp, c, ch, pschema)
                 del chunks[c]
@@ -204,31 +216,29 @@ def _culprit(t: dict[str, Any], why: str | None = None) -> dict[str, Any]:
 
 def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dict,
                   rschema: pa.Schema, summary: Summary, bars: dict) -> None:
-    by_index = {p.index: p for p in ch.points}
     rows = result["runs"]
-    cols: dict[str, list] = {n: [] for n in rschema.names}
+    n = len(rows)
+    cols: dict[str, Any] = {c: [ch.values[r["point"]][c] for r in rows]
+                            for c in camp.field_columns}
+    cols["label"] = [t["label"]] * n
+    cols["solver"] = [t["solver"]] * n
+    cols["seed"] = [t["seed"]] * n
+    for k in ("point", "status", "message", "time_s", "n_solutions", "n_real"):
+        cols[k] = [r[k] for r in rows]
+    for k in PATH_KEYS:
+        cols[f"paths_{k}"] = [r[f"paths_{k}"] for r in rows]
     for r in rows:
-        p = by_index[r["point"]]
-        for c in camp.field_columns:
-            cols[c].append(p.values[c])
-        cols["label"].append(t["label"])
-        cols["solver"].append(t["solver"])
-        cols["seed"].append(t["seed"])
-        for k in ("point", "status", "message", "time_s", "n_solutions", "n_real"):
-            cols[k].append(r[k])
-        for k in PATH_KEYS:
-            cols[f"paths_{k}"].append(r[f"paths_{k}"])
         summary.by_status[r["status"]] = summary.by_status.get(r["status"], 0) + 1
     runs = pa.table(cols, schema=rschema)
     sol = result["solutions"]
     stab = None
     if len(sol["point"]):
-        pts = sol["point"]
-        index = np.zeros(len(pts), dtype=np.int64)
-        for k in range(1, len(pts)):
-            index[k] = index[k - 1] + 1 if pts[k] == pts[k - 1] else 0
-        data = {"point": pts, "label": [t["label"]] * len(pts),
-                "seed": np.full(len(pts), t["seed"]), "index": index, **w_columns(sol["w"]),
+        pts = np.asarray(sol["point"], dtype=np.int64)
+        first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
+        index = np.arange(len(pts)) - np.repeat(first, np.diff(np.r_[first, len(pts)]))
+        data = {"point": pts, "label": pa.array([t["label"]] * len(pts), pa.string()),
+                "seed": np.full(len(pts), t["seed"], dtype=np.int64), "index": index,
+                **w_columns(sol["w"]),
                 "real": sol["real"], "residual": sol["residual"],
                 "condition": sol["condition"], "certified": sol["certified"],
                 "certified_real": sol["certified_real"],
@@ -237,18 +247,26 @@ def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dic
         c = sol["certified"]
         ch.boxes.append({"point": pts[c], "centre": sol["box_centre"][c],
                          "radius": sol["box_radius"][c], "real": sol["certified_real"][c],
-                         "nonreal": sol["certified_nonreal"][c]})
-        for p, cond in zip(pts.tolist(), sol["condition"].tolist(), strict=True):
-            if np.isfinite(cond) and cond > ch.max_cond.get(p, 0.0):
-                ch.max_cond[p] = cond
+                         "nonreal": sol["certified_nonreal"][c],
+                         "run": np.full((int(np.sum(c)), 2), _run_key(camp, t["label"],
+                                                                      t["seed"]))})
+        ch.conds.append((pts, sol["condition"]))
     store.write_task(runs, stab)
-    summary.runs_done += len(rows)
+    summary.runs_done += n
     bar = bars.get(t["label"])
     if bar is not None:
-        bar.update(len(rows))
+        bar.update(n)
 
 
-def _reload(store: Store, ch: _Chunk) -> None:
+def _run_key(camp: Campaign, label: str, seed: int) -> tuple[int, int]:
+    """A run's place in the campaign (label, then seed, in file order): the verdict takes the
+    boxes in this order, whatever order the tasks finished in."""
+    labels = [s.label for s in camp.specs]
+    return (labels.index(label) if label in labels else len(labels),
+            camp.seeds.index(seed) if seed in camp.seeds else len(camp.seeds))
+
+
+def _reload(store: Store, camp: Campaign, ch: _Chunk) -> None:
     """Certified boxes of runs an earlier campaign run stored for this chunk (recomputed from
     the stored solutions: a resumed chunk's verdict covers every run)."""
     from .closure import geometry_of
@@ -262,55 +280,75 @@ def _reload(store: Store, ch: _Chunk) -> None:
     g = geometry_of([by_index[int(p)].data for p in pts])
     cert = certify(g, w_of(t))
     c = cert.certified
+    keys = {(lab, seed): _run_key(camp, lab, seed) for lab in set(t["label"].to_pylist())
+            for seed in set(t["seed"].to_pylist())}
+    run = np.array([keys[k] for k in zip(t["label"].to_pylist(), t["seed"].to_pylist(),
+                                         strict=True)], dtype=np.int64).reshape(-1, 2)
     ch.boxes.append({"point": pts[c], "centre": cert.boxes()[c], "radius": cert.radius[c],
-                     "real": cert.real[c], "nonreal": cert.nonreal[c]})
-    for p, cond in zip(pts.tolist(), t["condition"].to_numpy().tolist(), strict=True):
-        if np.isfinite(cond) and cond > ch.max_cond.get(p, 0.0):
-            ch.max_cond[p] = cond
+                     "real": cert.real[c], "nonreal": cert.nonreal[c], "run": run[c]})
+    ch.conds.append((pts, t["condition"].to_numpy(zero_copy_only=False)))
+
+
+def _max_condition(ch: _Chunk) -> dict[int, float]:
+    """Per point, the largest finite condition number of its solutions (all runs)."""
+    if not ch.conds:
+        return {}
+    pts = np.concatenate([p for p, _ in ch.conds])
+    cond = np.concatenate([np.asarray(c, dtype=float) for _, c in ch.conds])
+    ok = np.isfinite(cond) & (cond > 0)
+    pts, cond = pts[ok], cond[ok]
+    if not len(pts):
+        return {}
+    order = np.argsort(pts, kind="stable")
+    pts, cond = pts[order], cond[order]
+    first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
+    return dict(zip(pts[first].tolist(), np.maximum.reduceat(cond, first).tolist(),
+                    strict=True))
 
 
 def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.Schema) -> None:
-    boxes = {k: np.concatenate([b[k] for b in ch.boxes]) if ch.boxes else None
-             for k in ("point", "centre", "radius", "real", "nonreal")}
-    cols: dict[str, list] = {n: [] for n in pschema.names}
-    cert: dict[str, list] = {"point": [], "index": [], "w": [], "real": [], "box_radius": []}
-    for p in ch.points:
-        cols["point"].append(p.index)
-        for k in camp.field_columns:
-            cols[k].append(p.values[k])
-        explicit = dict(zip(EXPLICIT_COLUMNS, p.explicit or [None] * len(EXPLICIT_COLUMNS),
-                            strict=True))
-        for k in EXPLICIT_COLUMNS:
-            if k in cols and k not in camp.field_columns:
-                cols[k].append(explicit[k])
-        cols["status"].append(p.status)
-        cols["reason"].append(p.reason)
-        if p.status != "valid":
-            for k in ("verdict", "verdict_reason", "n_certified", "n_real", "max_condition"):
-                cols[k].append(None)
-            continue
-        if boxes["point"] is not None:
-            m = boxes["point"] == p.index
-            v = point_verdict(boxes["centre"][m], boxes["radius"][m], boxes["real"][m],
-                              boxes["nonreal"][m])
-        else:
-            v = point_verdict(np.zeros((0, 18)), np.zeros(0), np.zeros(0, bool),
-                              np.zeros(0, bool))
-        cols["verdict"].append(v.status)
-        cols["verdict_reason"].append(v.reason)
-        cols["n_certified"].append(v.n_certified)
-        cols["n_real"].append(v.n_real)
-        cols["max_condition"].append(ch.max_cond.get(p.index))
-        for k in range(len(v.radius)):
-            cert["point"].append(p.index)
-            cert["index"].append(k)
-            cert["w"].append(v.roots[k, :9] + 1j * v.roots[k, 9:])
-            cert["real"].append(bool(v.real[k]))
-            cert["box_radius"].append(float(v.radius[k]))
-    w = np.array(cert["w"]).reshape(-1, 9)
-    ctab = pa.table({"point": cert["point"], "index": cert["index"], **w_columns(w),
-                     "real": cert["real"], "box_radius": cert["box_radius"]},
-                    schema=CERTIFIED_SCHEMA)
+    pts = ch.points
+    valid = [p for p in pts if p.status == "valid"]
+    cols: dict[str, Any] = {"point": [p.index for p in pts]}
+    for k in camp.field_columns:
+        cols[k] = [p.values[k] for p in pts]
+    explicit = [p.explicit or [None] * len(EXPLICIT_COLUMNS) for p in pts]
+    for j, k in enumerate(EXPLICIT_COLUMNS):
+        if k in pschema.names and k not in camp.field_columns:
+            cols[k] = [e[j] for e in explicit]
+    cols["status"] = [p.status for p in pts]
+    cols["reason"] = [p.reason for p in pts]
+    if ch.boxes:
+        b = {k: np.concatenate([x[k] for x in ch.boxes])
+             for k in ("point", "centre", "radius", "real", "nonreal", "run")}
+        order = np.lexsort((b["run"][:, 1], b["run"][:, 0]))
+        b = {k: v[order] for k, v in b.items()}
+        verdicts = point_verdicts(np.array([p.index for p in valid], dtype=np.int64),
+                                  b["point"], b["centre"], b["radius"], b["real"], b["nonreal"])
+    else:
+        verdicts = point_verdicts(np.array([p.index for p in valid], dtype=np.int64),
+                                  np.zeros(0, np.int64), np.zeros((0, 18)), np.zeros(0),
+                                  np.zeros(0, bool), np.zeros(0, bool))
+    by_point = dict(zip((p.index for p in valid), verdicts, strict=True))
+    max_cond = _max_condition(ch)
+    none = (None, None, None, None, None)
+    vals = [(v.status, v.reason, v.n_certified, v.n_real, max_cond.get(p.index))
+            if (v := by_point.get(p.index)) is not None else none for p in pts]
+    for j, k in enumerate(("verdict", "verdict_reason", "n_certified", "n_real",
+                           "max_condition")):
+        cols[k] = [x[j] for x in vals]
+    kept = [(p.index, by_point[p.index]) for p in valid if len(by_point[p.index].radius)]
+    if kept:
+        roots = np.concatenate([v.roots for _, v in kept])
+        ctab = pa.table({"point": np.concatenate([np.full(len(v.radius), p, dtype=np.int64)
+                                                  for p, v in kept]),
+                         "index": np.concatenate([np.arange(len(v.radius)) for _, v in kept]),
+                         **w_columns(roots[:, :9] + 1j * roots[:, 9:]),
+                         "real": np.concatenate([v.real for _, v in kept]).astype(bool),
+                         "box_radius": np.concatenate([v.radius for _, v in kept])},
+                        schema=CERTIFIED_SCHEMA)
+    else:
+        ctab = CERTIFIED_SCHEMA.empty_table()
     store.write_chunk(c, pa.table(cols, schema=pschema), ctab)
 
 

@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from .closure import DISTINCT_TOL, Geometry, MechanismCase, geometry_of, measure
+from .closure import DISTINCT_TOL, Geometry, MechanismCase, PointArrays, measure, point_arrays
 from .krawczyk import certify
 
 PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
@@ -39,43 +39,51 @@ def _run_row(point: int, status: str, message: str | None = None, time_s: float 
     return row
 
 
-def _solve_batched(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+def _solve_batched(task: dict[str, Any], arrays: PointArrays
+                   ) -> tuple[list[dict], list[np.ndarray | None]]:
     """sylvester's float path over the whole chunk at once (solvers/sylvester/batched.py); the
     FKPs it declines go to the exact path one by one, as SylvesterSolver does. time_s of a
     batched FKP is its share of the batch."""
     from solvers.sylvester import ORDERS
     from solvers.sylvester.batched import solve_fast_batch
-    from solvers.sylvester.exact import solve_exact
 
     opts = task["options"]
     var = ORDERS.index(opts.get("order", "t1"))
-    cases = [MechanismCase(data) for _, data in task["points"]]
+    n = len(task["points"])
     t0 = time.perf_counter()
     try:
-        fast = solve_fast_batch([c.mechanism for c in cases], var, task["seed"])
+        fast = solve_fast_batch(arrays, var, task["seed"])
     except Exception as exc:
-        fast = [(None, f"batched float path raised {type(exc).__name__}: {exc}")] * len(cases)
-    share = (time.perf_counter() - t0) / max(1, len(cases))
+        fast = [(None, f"batched float path raised {type(exc).__name__}: {exc}")] * n
+    share = (time.perf_counter() - t0) / max(1, n)
     rows, raws = [], []
-    for (p, _), case, (w, why) in zip(task["points"], cases, fast, strict=True):
+    for (p, data), (w, why) in zip(task["points"], fast, strict=True):
         if w is not None:
             rows.append(_run_row(p, "ok", None, share))
             raws.append(w)
             continue
-        t1 = time.perf_counter()
-        try:
-            out = solve_exact(None, case, var, opts.get("backend", "flint"), task["seed"])
-            w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
-                 if out.solutions else np.zeros((0, 9), dtype=complex))
-            msg = "; ".join(x for x in (f"fast path fell back to exact: {why}", out.message)
-                            if x)
-            rows.append(_run_row(p, "ok", msg, share + time.perf_counter() - t1))
-            raws.append(w)
-        except Exception as exc:
-            rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
-                                 share + time.perf_counter() - t1))
-            raws.append(None)
+        row, w = _solve_exact_one(p, data, var, opts, task["seed"], why)
+        row["time_s"] += share
+        rows.append(row)
+        raws.append(w)
     return rows, raws
+
+
+def _solve_exact_one(p: int, data: dict[str, Any], var: int, opts: dict[str, Any], seed: int,
+                     why: str | None) -> tuple[dict, np.ndarray | None]:
+    """One FKP the float path declined, by sylvester's exact path."""
+    from solvers.sylvester.exact import solve_exact
+
+    t1 = time.perf_counter()
+    try:
+        out = solve_exact(None, MechanismCase(data), var, opts.get("backend", "flint"), seed)
+        w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
+             if out.solutions else np.zeros((0, 9), dtype=complex))
+        msg = "; ".join(x for x in (f"fast path fell back to exact: {why}", out.message) if x)
+        return _run_row(p, "ok", msg, time.perf_counter() - t1), w
+    except Exception as exc:
+        return _run_row(p, "error", f"{type(exc).__name__}: {exc}",
+                        time.perf_counter() - t1), None
 
 
 def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
@@ -193,6 +201,29 @@ def _distinct(g: Geometry, w: np.ndarray, res: np.ndarray) -> np.ndarray:
     return np.array(kept, dtype=int)
 
 
+def _distinct_all(g: Geometry, w: np.ndarray, res: np.ndarray, pts: np.ndarray,
+                  first: np.ndarray, counts: np.ndarray) -> np.ndarray:
+    """_distinct over every run of a chunk: rows first[k] .. first[k] + counts[k] - 1 are point
+    k's candidates. The pairwise test is one padded array; a run with a pair closer than the
+    tolerance is merged by _distinct itself."""
+    n_p, k_max = len(first), int(counts.max())
+    rank = np.arange(len(pts)) - np.repeat(first, counts)
+    slot = np.repeat(np.arange(n_p), counts)
+    pad = np.full((n_p, k_max, 9), np.nan + 0j)
+    pad[slot, rank] = w
+    d = np.max(np.abs(pad[:, :, None, :] - pad[:, None, :, :]), axis=3)
+    d[:, np.arange(k_max), np.arange(k_max)] = np.inf
+    tol = DISTINCT_TOL * g.scale[first]
+    close = np.any(d <= tol[:, None, None], axis=(1, 2))
+    keep = np.ones(len(pts), dtype=bool)
+    for k in np.flatnonzero(close):
+        idx = np.arange(first[k], first[k] + counts[k])
+        mine = np.zeros(len(idx), dtype=bool)
+        mine[_distinct(g.take(idx), w[idx], res[idx])] = True
+        keep[idx] = mine
+    return np.flatnonzero(keep)
+
+
 def run_chunk_pickled(payload: bytes) -> dict[str, Any]:
     """run_chunk on a pickled task: Dask then ships one bytes object instead of walking the
     task's nested point data looking for dependencies."""
@@ -205,35 +236,36 @@ def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
     """Solve the task's points; finalize and certify all their solutions at once."""
     t0 = time.perf_counter()
     mode = task["mode"]
+    arrays = point_arrays([d for _, d in task["points"]])
     try:
-        solve = {"batched": _solve_batched, "isolated": _solve_isolated,
-                 "in_process": _solve_in_process}[mode]
-        rows, raws = solve(task)
+        if mode == "batched":
+            rows, raws = _solve_batched(task, arrays)
+        else:
+            solve = {"isolated": _solve_isolated, "in_process": _solve_in_process}[mode]
+            rows, raws = solve(task)
     except Exception:
         msg = "chunk failed: " + traceback.format_exc(limit=3).strip().splitlines()[-1]
         rows = [_run_row(p, "error", msg) for p, _ in task["points"]]
         raws = [None] * len(rows)
-    datas = dict(task["points"])
-    pts, ws = [], []
-    for row, w in zip(rows, raws, strict=True):
+    slot, ws = [], []
+    for k, w in enumerate(raws):
         if w is None:
             continue
         w = w[np.all(np.isfinite(w), axis=1)] if w.size else w.reshape(0, 9)
-        pts.extend([row["point"]] * len(w))
+        slot.append(np.full(len(w), k))
         ws.append(w)
     sol: dict[str, Any] = {"point": np.zeros(0, dtype=np.int64)}
-    if pts:
+    if ws and sum(len(w) for w in ws):
         w_all = np.concatenate(ws)
-        pts_a = np.array(pts, dtype=np.int64)
-        uniq = sorted(set(pts))
-        g_u = geometry_of([datas[p] for p in uniq])
-        g = g_u.take(np.searchsorted(uniq, pts_a))
+        slot_a = np.concatenate(slot)
+        point_ids = np.array([p for p, _ in task["points"]], dtype=np.int64)
+        pts_a = point_ids[slot_a]
+        g = arrays.geometry().take(slot_a)
         res, cond, real = measure(g, w_all)
-        keep = []
-        for p in uniq:
-            idx = np.flatnonzero(pts_a == p)
-            keep.extend(idx[_distinct(g.take(idx), w_all[idx], res[idx])].tolist())
-        keep = np.array(sorted(keep, key=lambda k: (pts_a[k], not real[k], res[k])), dtype=int)
+        first = np.flatnonzero(np.r_[True, slot_a[1:] != slot_a[:-1]])
+        counts = np.diff(np.r_[first, len(slot_a)])
+        keep = _distinct_all(g, w_all, res, pts_a, first, counts)
+        keep = keep[np.lexsort((res[keep], ~real[keep], pts_a[keep]))]
         w_k = w_all[keep]
         w_k = np.where(real[keep][:, None], w_k.real + 0j, w_k)
         g_k = g.take(keep)
@@ -242,10 +274,15 @@ def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
                "condition": cond[keep], "certified": cert.certified,
                "certified_real": cert.real, "certified_nonreal": cert.nonreal,
                "box_radius": cert.radius, "box_centre": cert.boxes()}
+        n_sol = np.bincount(slot_a[keep], minlength=len(rows))
+        n_real = np.bincount(slot_a[keep], weights=real[keep], minlength=len(rows))
+        for k, row in enumerate(rows):
+            if row["status"] == "ok":
+                row["n_solutions"] = int(n_sol[k])
+                row["n_real"] = int(n_real[k])
+    else:
         for row in rows:
             if row["status"] == "ok":
-                mine = sol["point"] == row["point"]
-                row["n_solutions"] = int(np.sum(mine))
-                row["n_real"] = int(np.sum(sol["real"][mine]))
+                row["n_solutions"], row["n_real"] = 0, 0
     return {"chunk": task["chunk"], "label": task["label"], "seed": task["seed"],
             "runs": rows, "solutions": sol, "task_s": time.perf_counter() - t0}

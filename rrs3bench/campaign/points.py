@@ -3,11 +3,16 @@
 Point index p = sample_index · n_grid + grid_index, the grid index row-major with the first key
 slowest. Points are built per chunk (a range of indices), so memory does not grow with the
 campaign. A point whose case fails validation is kept with status `invalid` and the reason.
+
+Inputs never make a case invalid, and the validated geometry does not depend on them: a chunk
+validates each distinct geometry once (a q grid on one base case: once per campaign) and its
+points share that canonical geometry, with their own inputs — the same data build_point makes.
 """
 
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -15,7 +20,7 @@ import numpy as np
 
 from ..case import case_from_data
 from ..errors import InputError
-from .fields import apply, current, explicit_values
+from .fields import Field, apply, current, explicit_values
 from .spec import Campaign
 
 
@@ -92,10 +97,90 @@ def build_point(camp: Campaign, p: int) -> Point:
     return Point(p, flat, case.data, explicit_values(case.data), "valid")
 
 
+@dataclass(frozen=True)
+class _Template:
+    """A validated geometry: the canonical data (inputs left to each point) and its explicit
+    geometry columns, or the reason it is invalid."""
+
+    canon: dict[str, Any] | None
+    explicit: list[float] | None
+    reason: str | None
+
+
+_MAX_TEMPLATES = 4096
+
+
+def _template(camp: Campaign, key: tuple, geo: list[tuple[Field, tuple[float, ...]]]) -> _Template:
+    """The template of one geometry, cached on the campaign (a bounded number of them)."""
+    cache = camp.__dict__.setdefault("_point_templates", {})
+    t = cache.get(key)
+    if t is not None:
+        return t
+    data = copy.deepcopy(camp.base)
+    data["name"] = f"{camp.name}-geometry"
+    for f, v in geo:
+        apply(data, f, v)
+    try:
+        canon = case_from_data(data, file=f"{camp.file} geometry").data
+        t = _Template(canon, explicit_values(canon)[:-3], None)
+    except InputError as exc:
+        t = _Template(None, None, exc.message if exc.field is None
+                      else f"{exc.field}: {exc.message}")
+    if len(cache) >= _MAX_TEMPLATES:
+        cache.clear()
+    cache[key] = t
+    return t
+
+
+def _chunk_values(camp: Campaign, lo: int, hi: int) -> dict[str, list[tuple[float, ...]]]:
+    """Field name -> its values at points lo..hi-1 (as point_values, for a range at once)."""
+    s_idx, g_idx = np.divmod(np.arange(lo, hi), camp.n_grid)
+    out: dict[str, list[tuple[float, ...]]] = {}
+    if camp.sample:
+        rows = _samples(camp)[s_idx].tolist()
+        k = 0
+        for s in camp.sample:
+            w = s.field.width
+            out[s.field.name] = [tuple(r[k:k + w]) for r in rows]
+            k += w
+    if camp.grid:
+        idx = np.unravel_index(g_idx, [len(a.values) for a in camp.grid])
+        for ax, i in zip(camp.grid, idx, strict=True):
+            out[ax.field.name] = [(ax.values[j],) for j in i.tolist()]
+    return out
+
+
 def chunk_points(camp: Campaign, chunk: int) -> list[Point]:
+    """The points of one chunk, each as build_point makes it (see the module docstring)."""
     lo = chunk * camp.chunk
     hi = min(lo + camp.chunk, camp.n_points)
-    return [build_point(camp, p) for p in range(lo, hi)]
+    vals = _chunk_values(camp, lo, hi)
+    geo_fields = [f for f in camp.fields if f.kind != "input"]
+    in_fields = [(f, int(f.name[1]) - 1, f.name.endswith("_deg"))
+                 for f in camp.fields if f.kind == "input"]
+    base_q = [float(x) for x in camp.base["inputs"]["q_rad"]]
+    out = []
+    for k, p in enumerate(range(lo, hi)):
+        geo = [(f, vals[f.name][k]) for f in geo_fields]
+        t = _template(camp, tuple(v for _, v in geo), geo)
+        flat: dict[str, float] = {}
+        for f in camp.fields:
+            flat.update(zip(f.columns, vals[f.name][k], strict=True))
+        if t.canon is None:
+            out.append(Point(p, flat, None, None, "invalid", t.reason))
+            continue
+        q = list(base_q)
+        for f, i, deg in in_fields:
+            v = vals[f.name][k][0]
+            q[i] = math.radians(v) if deg else v
+        if not all(math.isfinite(x) for x in q):
+            out.append(build_point(camp, p))        # the case validation says why
+            continue
+        data = dict(t.canon)
+        data["name"] = f"{camp.name}-p{p}"
+        data["inputs"] = {"q_rad": q}
+        out.append(Point(p, flat, data, t.explicit + q, "valid"))
+    return out
 
 
 def n_chunks(camp: Campaign) -> int:

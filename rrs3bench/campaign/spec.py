@@ -10,6 +10,7 @@ import difflib
 import hashlib
 import tomllib
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -73,11 +74,11 @@ class Campaign:
     def n_points(self) -> int:
         return self.n_grid * (self.sample_count if self.sample else 1)
 
-    @property
+    @cached_property
     def fields(self) -> list[Field]:
         return [s.field for s in self.sample] + [a.field for a in self.grid]
 
-    @property
+    @cached_property
     def field_columns(self) -> list[str]:
         return [c for f in self.fields for c in f.columns]
 

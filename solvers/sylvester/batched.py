@@ -31,17 +31,23 @@ def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
                      x[..., 0] * y[..., 1] - x[..., 1] * y[..., 0]], axis=-1)
 
 
+def mechanism_arrays(mechs) -> tuple[np.ndarray, ...]:
+    """(A, u, l1, l2, s, q) stacked over N mechanisms: from a list of rrs3bench Mechanisms, or
+    from an object that already holds them as arrays a, u, l1, l2, s, q (leading axis N)."""
+    if hasattr(mechs, "q"):
+        return mechs.a, mechs.u, mechs.l1, mechs.l2, mechs.s, mechs.q
+    return tuple(np.array([getattr(m, k) for m in mechs], dtype=float).reshape((len(mechs),) + sh)
+                 for k, sh in (("base_points", (3, 3)), ("joint_axes", (3, 3)),
+                               ("lower_links", (3,)), ("upper_links", (3,)),
+                               ("platform_sides", (3,)), ("q_rad", (3,))))
+
+
 class Batch:
     """Float data of N mechanisms (leading axis N), as fast.float_system makes for one."""
 
     def __init__(self, mechs, shifts: np.ndarray) -> None:
-        self.a = np.array([m.base_points for m in mechs], dtype=float)
-        u = np.array([m.joint_axes for m in mechs], dtype=float)
+        self.a, u, l1, self.l2, self.s, q = mechanism_arrays(mechs)
         self.u = u
-        l1 = np.array([m.lower_links for m in mechs], dtype=float)
-        self.l2 = np.array([m.upper_links for m in mechs], dtype=float)
-        self.s = np.array([m.platform_sides for m in mechs], dtype=float)
-        q = np.array([m.q_rad for m in mechs], dtype=float)
         e = _cross(u, np.broadcast_to(np.array([0.0, 0.0, 1.0]), u.shape))
         self.e = e / np.sqrt(np.sum(e * e, axis=2))[..., None]
         self.f = _cross(self.e, u)
@@ -55,7 +61,7 @@ class Batch:
         bv = self.l2[..., None] * (-sa[None, :, None] * self.e + ca[None, :, None] * self.f)
         bij = self.b[:, _I] - self.b[:, _J]
         ai, bi, aj, bj = av[:, _I], bv[:, _I], av[:, _J], bv[:, _J]
-        n = len(mechs)
+        n = self.a.shape[0]
         m = np.empty((n, 3, 3, 3))
         m[:, :, 0, 0] = (self.l2[:, _I] ** 2 + self.l2[:, _J] ** 2 + np.sum(bij * bij, axis=2)
                          - self.s ** 2)
@@ -157,13 +163,14 @@ def _quad(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None, str | None]]:
     """Per FKP: (w (16, 9), None) when the float path vouches for its answer, else
-    (None, why not) — the batched twin of fast.solve_fast."""
-    n = len(mechs)
-    if n == 0:
-        return []
+    (None, why not) — the batched twin of fast.solve_fast. `mechs`: a list of Mechanisms or
+    arrays (see mechanism_arrays)."""
     rng = np.random.default_rng(seed)
     shifts = np.array([float(s) for s in draw_shifts(rng)])
     bt = Batch(mechs, shifts)
+    n = bt.a.shape[0]
+    if n == 0:
+        return []
     why: list[str | None] = [None] * n
 
     def decline(mask: np.ndarray, reason: str) -> None:
