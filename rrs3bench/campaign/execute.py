@@ -64,6 +64,7 @@ class Summary:
 def start_client(scheduler: str | None, workers: int | None):
     """A Client: to an existing scheduler, or to a new LocalCluster (one process per core)."""
     import logging
+    import warnings
 
     import dask
     from distributed import Client, LocalCluster
@@ -71,6 +72,9 @@ def start_client(scheduler: str | None, workers: int | None):
     # KilledWorker is handled here (split, culprit stored as error): Dask's own log lines about
     # it would only clutter stderr.
     logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    # the scheduler's small HTTP server (not the dashboard) takes another port when 8787 is
+    # taken, and says so
+    warnings.filterwarnings("ignore", message="Port .* is already in use")
     if scheduler:
         return Client(scheduler, timeout="20s"), None
     n = workers or os.cpu_count() or 1
@@ -156,40 +160,44 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
             if len(pending) >= limit:
                 break
 
-    refill()
-    while pending:
-        try:
-            finished, _ = wait(list(pending), timeout=WATCHDOG_S, return_when="FIRST_COMPLETED")
-        except TimeoutError:
-            _heal(client, cluster)
-            continue
-        for fut in finished:
-            t = pending.pop(fut)
-            try:
-                result = fut.result()
-            except KilledWorker:
-                if len(t["points"]) > 1 or not t.get("last_try"):
-                    # split; a single FKP gets one more try alone before it is the culprit (a
-                    # task that only shared a worker with the culprit would die with it)
-                    summary.splits += 1
-                    parts = ([t["points"][:len(t["points"]) // 2],
-                              t["points"][len(t["points"]) // 2:]]
-                             if len(t["points"]) > 1 else [t["points"]])
-                    chunks[t["chunk"]].pending += len(parts) - 1
-                    for part in parts:
-                        submit(dict(t, points=part, last_try=len(part) == 1))
-                    continue
-                result = _culprit(t)
-            except Exception as exc:        # anything else Dask raises: the task's FKPs fail
-                result = _culprit(t, f"task failed in Dask: {type(exc).__name__}: {exc}")
-            fut.release()
-            _store_result(store, camp, chunks[t["chunk"]], t, result, rschema, summary, bars)
-            ch = chunks[t["chunk"]]
-            ch.pending -= 1
-            if ch.pending == 0:
-                _finish_chunk(store, camp, t["chunk"], ch, pschema)
-                del chunks[t["chunk"]]
+    store.start_writer()
+    try:
         refill()
+        while pending:
+            try:
+                finished, _ = wait(list(pending), timeout=WATCHDOG_S, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                _heal(client, cluster)
+                continue
+            for fut in finished:
+                t = pending.pop(fut)
+                try:
+                    result = fut.result()
+                except KilledWorker:
+                    if len(t["points"]) > 1 or not t.get("last_try"):
+                        # split; a single FKP gets one more try alone before it is the culprit (a
+                        # task that only shared a worker with the culprit would die with it)
+                        summary.splits += 1
+                        parts = ([t["points"][:len(t["points"]) // 2],
+                                  t["points"][len(t["points"]) // 2:]]
+                                 if len(t["points"]) > 1 else [t["points"]])
+                        chunks[t["chunk"]].pending += len(parts) - 1
+                        for part in parts:
+                            submit(dict(t, points=part, last_try=len(part) == 1))
+                        continue
+                    result = _culprit(t)
+                except Exception as exc:        # anything else Dask raises: the task's FKPs fail
+                    result = _culprit(t, f"task failed in Dask: {type(exc).__name__}: {exc}")
+                fut.release()
+                _store_result(store, camp, chunks[t["chunk"]], t, result, rschema, summary, bars)
+                ch = chunks[t["chunk"]]
+                ch.pending -= 1
+                if ch.pending == 0:
+                    _finish_chunk(store, camp, t["chunk"], ch, pschema)
+                    del chunks[t["chunk"]]
+            refill()
+    finally:
+        store.flush()
     for b in bars.values():
         b.close()
     return summary
@@ -323,32 +331,29 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
              for k in ("point", "centre", "radius", "real", "nonreal", "run")}
         order = np.lexsort((b["run"][:, 1], b["run"][:, 0]))
         b = {k: v[order] for k, v in b.items()}
-        verdicts = point_verdicts(np.array([p.index for p in valid], dtype=np.int64),
-                                  b["point"], b["centre"], b["radius"], b["real"], b["nonreal"])
     else:
-        verdicts = point_verdicts(np.array([p.index for p in valid], dtype=np.int64),
-                                  np.zeros(0, np.int64), np.zeros((0, 18)), np.zeros(0),
-                                  np.zeros(0, bool), np.zeros(0, bool))
-    by_point = dict(zip((p.index for p in valid), verdicts, strict=True))
+        b = {"point": np.zeros(0, np.int64), "centre": np.zeros((0, 18)),
+             "radius": np.zeros(0), "real": np.zeros(0, bool), "nonreal": np.zeros(0, bool)}
+    v = point_verdicts(np.array([p.index for p in valid], dtype=np.int64), b["point"],
+                       b["centre"], b["radius"], b["real"], b["nonreal"])
+    slot = {p.index: j for j, p in enumerate(valid)}
     max_cond = _max_condition(ch)
-    none = (None, None, None, None, None)
-    vals = [(v.status, v.reason, v.n_certified, v.n_real, max_cond.get(p.index))
-            if (v := by_point.get(p.index)) is not None else none for p in pts]
-    for j, k in enumerate(("verdict", "verdict_reason", "n_certified", "n_real",
-                           "max_condition")):
-        cols[k] = [x[j] for x in vals]
-    kept = [(p.index, by_point[p.index]) for p in valid if len(by_point[p.index].radius)]
-    if kept:
-        roots = np.concatenate([v.roots for _, v in kept])
-        ctab = pa.table({"point": np.concatenate([np.full(len(v.radius), p, dtype=np.int64)
-                                                  for p, v in kept]),
-                         "index": np.concatenate([np.arange(len(v.radius)) for _, v in kept]),
-                         **w_columns(roots[:, :9] + 1j * roots[:, 9:]),
-                         "real": np.concatenate([v.real for _, v in kept]).astype(bool),
-                         "box_radius": np.concatenate([v.radius for _, v in kept])},
-                        schema=CERTIFIED_SCHEMA)
-    else:
-        ctab = CERTIFIED_SCHEMA.empty_table()
+    for k in ("verdict", "verdict_reason", "n_certified", "n_real", "max_condition"):
+        cols[k] = [None] * len(pts)
+    for i, p in enumerate(pts):
+        j = slot.get(p.index)
+        if j is None:
+            continue
+        cols["verdict"][i] = v.status[j]
+        cols["verdict_reason"][i] = v.reason[j]
+        cols["n_certified"][i] = v.n_certified[j]
+        cols["n_real"][i] = v.n_real[j]
+        cols["max_condition"][i] = max_cond.get(p.index)
+    first = np.flatnonzero(np.r_[True, v.point[1:] != v.point[:-1]])
+    index = np.arange(len(v.point)) - np.repeat(first, np.diff(np.r_[first, len(v.point)]))
+    ctab = pa.table({"point": v.point, "index": index,
+                     **w_columns(v.roots[:, :9] + 1j * v.roots[:, 9:]),
+                     "real": v.real, "box_radius": v.radius}, schema=CERTIFIED_SCHEMA)
     store.write_chunk(c, pa.table(cols, schema=pschema), ctab)
 
 

@@ -17,8 +17,10 @@ from __future__ import annotations
 import json
 import os
 import platform
+import queue
 import re
 import sys
+import threading
 from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
@@ -69,11 +71,56 @@ def points_schema(field_cols: list[str]) -> pa.Schema:
 
 
 class Store:
-    """A campaign store directory."""
+    """A campaign store directory. With start_writer(), parts are written by one background
+    thread in the order they were handed over (a runs part still after its solutions part), so
+    that encoding and fsync overlap the wait for the next task; flush() waits for them."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self._next: int | None = None
+        self._queue: queue.Queue | None = None
+        self._thread: threading.Thread | None = None
+        self._error: BaseException | None = None
+
+    # ------------------------------------------------------------------ background writes
+    def start_writer(self, depth: int = 16) -> None:
+        if self._thread is not None:
+            return
+        self._queue = queue.Queue(maxsize=depth)
+        self._thread = threading.Thread(target=self._drain, name="rrs3bench-store",
+                                        daemon=True)
+        self._thread.start()
+
+    def _drain(self) -> None:
+        while True:
+            item = self._queue.get()
+            try:
+                if item is None:
+                    return
+                if self._error is None:
+                    _write_table(*item)
+            except BaseException as exc:        # handed to the caller by _write / flush
+                self._error = exc
+            finally:
+                self._queue.task_done()
+
+    def _write(self, path: Path, table: pa.Table) -> None:
+        if self._error is not None:
+            raise self._error
+        if self._queue is None:
+            _write_table(path, table)
+        else:
+            self._queue.put((path, table))
+
+    def flush(self) -> None:
+        """Wait for every part handed over; stop the writer; raise what it raised."""
+        if self._thread is not None:
+            self._queue.put(None)
+            self._thread.join()
+            self._thread, self._queue = None, None
+        if self._error is not None:
+            err, self._error = self._error, None
+            raise err
 
     # ------------------------------------------------------------------ opening
     def open_for(self, camp: Campaign, labels_versions: dict[str, str | None]) -> dict:
@@ -157,14 +204,14 @@ class Store:
     def write_task(self, runs: pa.Table, solutions: pa.Table | None) -> int:
         n = self._number()
         if solutions is not None and solutions.num_rows:
-            _write_table(self.path / "solutions" / f"part-{n:05d}.parquet", solutions)
-        _write_table(self.path / "runs" / f"part-{n:05d}.parquet", runs)
+            self._write(self.path / "solutions" / f"part-{n:05d}.parquet", solutions)
+        self._write(self.path / "runs" / f"part-{n:05d}.parquet", runs)
         return n
 
     def write_chunk(self, chunk: int, points: pa.Table, certified: pa.Table) -> None:
         if certified.num_rows:
-            _write_table(self.path / "certified" / f"part-{chunk:05d}.parquet", certified)
-        _write_table(self.path / "points" / f"part-{chunk:05d}.parquet", points)
+            self._write(self.path / "certified" / f"part-{chunk:05d}.parquet", certified)
+        self._write(self.path / "points" / f"part-{chunk:05d}.parquet", points)
 
 
 def _versions() -> dict[str, str]:

@@ -56,81 +56,123 @@ def point_verdict(centre: np.ndarray, radius: np.ndarray, real: np.ndarray,
     return _verdict_of(centre[kept_a], radius[kept_a], real[kept_a], nonreal[kept_a])
 
 
-#: Bound on the elements of one batch's (points, boxes, boxes, 18) overlap array.
-_BATCH_ELEMENTS = 1_000_000
+@dataclass
+class ChunkVerdicts:
+    """point_verdict of many points: per point (in the order asked) status, reason,
+    n_certified, n_real; the kept boxes of all of them, grouped by point in kept order."""
+
+    status: list[str]
+    reason: list[str | None]
+    n_certified: list[int]
+    n_real: list[int | None]
+    point: np.ndarray        # (m,) the point of each kept box
+    roots: np.ndarray        # (m, 18)
+    radius: np.ndarray       # (m,)
+    real: np.ndarray         # (m,)
 
 
 def point_verdicts(points: np.ndarray, box_point: np.ndarray, centre: np.ndarray,
-                   radius: np.ndarray, real: np.ndarray,
-                   nonreal: np.ndarray) -> list[PointVerdict]:
-    """point_verdict for every point of `points` at once, from the boxes of all of them (box k
-    belongs to point box_point[k]; each point's boxes in the order given). The same verdicts as
-    one point_verdict call per point, with the greedy merge run over a batch of points at a
-    time (padded to the largest number of boxes)."""
-    out: dict[int, PointVerdict] = {}
-    empty = PointVerdict("unverified", "no certified solution", 0, None,
-                         np.zeros((0, 18)), np.zeros(0), np.zeros(0, dtype=bool))
-    if box_point.size == 0:
-        return [empty for _ in points]
-    # each point's boxes, then the conjugates of its non-real ones, as point_verdict does
+                   radius: np.ndarray, real: np.ndarray, nonreal: np.ndarray) -> ChunkVerdicts:
+    """point_verdict for every point of `points` at once (box k belongs to point box_point[k];
+    each point's boxes in the order given), with the same result. Overlapping pairs are found
+    by a sweep along the coordinate that varies most, then tested in all 18 coordinates (the
+    test of krawczyk.disjoint); the greedy merge runs over all points together, one rank of
+    the merge order at a time."""
+    points = np.asarray(points, dtype=np.int64)
     conj = np.flatnonzero(nonreal)
     flipped = centre[conj].copy()
     flipped[:, 9:] *= -1
-    grp = np.concatenate([box_point, box_point[conj]])
-    c = np.concatenate([centre, flipped])
+    grp = np.concatenate([box_point, box_point[conj]]).astype(np.int64)
+    c = np.concatenate([centre, flipped]).reshape(-1, 18)
     r = np.concatenate([radius, radius[conj]])
-    re = np.concatenate([real, real[conj]])
-    nr = np.concatenate([nonreal, nonreal[conj]])
+    re = np.concatenate([real, real[conj]]).astype(bool)
+    nr = np.concatenate([nonreal, nonreal[conj]]).astype(bool)
     tail = np.concatenate([np.zeros(len(box_point), bool), np.ones(len(conj), bool)])
-    # within a point: the original boxes in their order, then the conjugates in theirs; sorted
-    # classified first, then by radius (ties by that position), as np.lexsort in point_verdict
-    pos = np.lexsort((np.arange(len(grp)), tail, grp))
-    idx = pos[np.lexsort((r[pos], ~(re[pos] | nr[pos]), grp[pos]))]   # stable: ties keep pos
-    g_sorted = grp[idx]
-    starts = np.flatnonzero(np.r_[True, g_sorted[1:] != g_sorted[:-1]])
-    counts = np.diff(np.r_[starts, len(idx)])
-    uniq = g_sorted[starts]
-    rank = np.arange(len(idx)) - np.repeat(starts, counts)
-    k_max = int(counts.max())
-    per = max(1, _BATCH_ELEMENTS // (k_max * k_max * 18))
-    for b0 in range(0, len(uniq), per):
-        b1 = min(b0 + per, len(uniq))
-        sel = slice(int(starts[b0]), int(starts[b1 - 1] + counts[b1 - 1]))
-        rows = np.repeat(np.arange(b1 - b0), counts[b0:b1])
-        cols = rank[sel]
-        kk = int(counts[b0:b1].max())
-        cb = np.zeros((b1 - b0, kk, 18))
-        rb = np.zeros((b1 - b0, kk))
-        valid = np.zeros((b1 - b0, kk), dtype=bool)
-        cb[rows, cols] = c[idx[sel]]
-        rb[rows, cols] = r[idx[sel]]
-        valid[rows, cols] = True
-        gap = np.abs(cb[:, :, None, :] - cb[:, None, :, :])
-        dis = np.any(gap > (rb[:, :, None] + rb[:, None, :])[..., None] * (1 + 1e-12), axis=3)
-        mask = np.zeros_like(valid)
-        for j in range(kk):
-            mask[:, j] = valid[:, j] & np.all(dis[:, j, :] | ~mask, axis=1)
-        for q in range(b1 - b0):
-            s0, n = int(starts[b0 + q]), int(counts[b0 + q])
-            keep = idx[s0:s0 + n][mask[q, :n]]
-            out[int(uniq[b0 + q])] = _verdict_of(c[keep], r[keep], re[keep], nr[keep])
-    return [out.get(int(p), empty) for p in points]
+    n = len(grp)
+    # merge order: per point the original boxes, then the conjugates; classified first, then
+    # by radius, ties by that position (np.lexsort is stable)
+    pos = np.lexsort((np.arange(n), tail, grp))
+    idx = pos[np.lexsort((r[pos], ~(re[pos] | nr[pos]), grp[pos]))]
+    starts = np.flatnonzero(np.r_[True, grp[idx][1:] != grp[idx][:-1]]) if n else idx
+    rank = np.empty(n, dtype=np.int64)
+    rank[idx] = np.arange(n) - np.repeat(starts, np.diff(np.r_[starts, n]))
+    early, late = _overlapping_pairs(grp, c, r)
+    swap = rank[early] > rank[late]
+    early, late = np.where(swap, late, early), np.where(swap, early, late)
+    kept = np.ones(n, dtype=bool)
+    if len(late):
+        by = np.argsort(rank[late], kind="stable")
+        early, late = early[by], late[by]
+        cut = np.flatnonzero(np.r_[True, rank[late][1:] != rank[late][:-1], True])
+        for s0, s1 in zip(cut[:-1], cut[1:], strict=True):
+            e, lt = early[s0:s1], late[s0:s1]
+            kept[lt[kept[e]]] = False
+    k_idx = idx[kept[idx]]
+    kp = grp[k_idx]
+    sorter = np.argsort(points, kind="stable")
+    slot = sorter[np.searchsorted(points, kp, sorter=sorter)]
+    m = len(points)
+    n_cert = np.bincount(slot, minlength=m)
+    n_real = np.bincount(slot, weights=re[k_idx], minlength=m).astype(int)
+    uncl = np.bincount(slot, weights=~(re[k_idx] | nr[k_idx]), minlength=m).astype(int)
+    out = ChunkVerdicts([], [], [], [], kp, c[k_idx], r[k_idx], re[k_idx])
+    for j in range(m):
+        if n_cert[j] == 0:
+            st, why = "unverified", "no certified solution"
+        else:
+            st, why = _status(int(n_cert[j]), int(uncl[j]))
+        out.status.append(st)
+        out.reason.append(why)
+        out.n_certified.append(int(n_cert[j]))
+        out.n_real.append(int(n_real[j]) if st == "verified" else None)
+    return out
+
+
+def _overlapping_pairs(grp: np.ndarray, c: np.ndarray, r: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (a, b) of boxes of the same point that overlap: not disjoint by krawczyk.disjoint's
+    test |c_a − c_b| > (r_a + r_b)(1 + 1e-12) in any coordinate. Candidates come from a sweep
+    along one coordinate, sorted within each point: b follows a by at most r_a + the point's
+    largest radius (with the same rounding, so no overlapping pair is missed)."""
+    none = np.zeros(0, dtype=np.int64)
+    if len(grp) < 2:
+        return none, none
+    k = int(np.argmax(np.ptp(c, axis=0)))
+    s = np.lexsort((c[:, k], grp))
+    gs, cs, rs = grp[s], c[s, k], r[s]
+    first = np.flatnonzero(np.r_[True, gs[1:] != gs[:-1]])
+    rmax = np.repeat(np.maximum.reduceat(rs, first), np.diff(np.r_[first, len(s)]))
+    bound = (rs + rmax) * (1 + 1e-12)
+    aa, bb = [], []
+    for o in range(1, len(s)):
+        ok = (gs[o:] == gs[:-o]) & (cs[o:] - cs[:-o] <= bound[:-o])
+        if not ok.any():
+            break
+        aa.append(s[:-o][ok])
+        bb.append(s[o:][ok])
+    if not aa:
+        return none, none
+    a, b = np.concatenate(aa), np.concatenate(bb)
+    gap = np.abs(c[a] - c[b])
+    overlap = ~np.any(gap > ((r[a] + r[b]) * (1 + 1e-12))[:, None], axis=1)
+    return a[overlap], b[overlap]
+
+
+def _status(n: int, unclassified: int) -> tuple[str, str | None]:
+    if n == N_SOLUTIONS and unclassified == 0:
+        return "verified", None
+    if n > N_SOLUTIONS:
+        return "unverified", f"{n} disjoint certified boxes: more than 16"
+    if unclassified:
+        return "unverified", (f"{unclassified} certified box(es) neither real nor excluding "
+                              f"the real space")
+    return "unverified", f"{n} of 16 solutions certified"
 
 
 def _verdict_of(centre: np.ndarray, radius: np.ndarray, real: np.ndarray,
                 nonreal: np.ndarray) -> PointVerdict:
     """The verdict of a point from its kept (pairwise disjoint) boxes, in order."""
-    n_real = int(np.sum(real))
-    unclassified = int(np.sum(~(real | nonreal)))
     n = len(radius)
-    if n == N_SOLUTIONS and unclassified == 0:
-        status, reason = "verified", None
-    elif n > N_SOLUTIONS:
-        status, reason = "unverified", f"{n} disjoint certified boxes: more than 16"
-    elif unclassified:
-        status, reason = "unverified", (f"{unclassified} certified box(es) neither real nor "
-                                        f"excluding the real space")
-    else:
-        status, reason = "unverified", f"{n} of 16 solutions certified"
-    return PointVerdict(status, reason, n, n_real if status == "verified" else None,
+    status, reason = _status(n, int(np.sum(~(real | nonreal))))
+    return PointVerdict(status, reason, n, int(np.sum(real)) if status == "verified" else None,
                         centre, radius, real)
