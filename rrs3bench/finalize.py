@@ -32,8 +32,8 @@ from .geometry import pose_of
 from .problem import PolynomialSystem
 from .result import Solution
 from .solver import RawSolution
+from .tolerance import REAL_TOL
 
-REAL_TOL = 1e-8
 DISTINCT_TOL = 1e-6
 VOUCH = 0.1     # a candidate's root within 0.1 × the distance to the other candidate
 

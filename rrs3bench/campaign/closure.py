@@ -10,9 +10,9 @@ from typing import Any
 import numpy as np
 
 from ..case import Mechanism
+from ..tolerance import REAL_TOL
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
-REAL_TOL = 1e-8          # as rrs3bench.finalize
 DISTINCT_TOL = 1e-6
 
 
@@ -143,21 +143,33 @@ def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
     return jac
 
 
+def _steps(jac: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(Newton steps J⁻¹ f, rows where J is finite and non-singular); a zero step elsewhere.
+    One batched solve; an exactly singular J (LinAlgError) is found by its determinant."""
+    ok = np.all(np.isfinite(jac), axis=(1, 2))
+    step = np.zeros(f.shape, dtype=np.result_type(jac.dtype, f.dtype))
+    try:
+        step[ok] = np.linalg.solve(jac[ok], f[ok][..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        ok &= np.abs(np.linalg.det(np.where(ok[:, None, None], jac, 0))) > 0
+        step[ok] = np.linalg.solve(jac[ok], f[ok][..., None])[..., 0]
+    return step, ok
+
+
 def newton(g: Geometry, w: np.ndarray, steps: int = 3) -> np.ndarray:
     """A few Newton steps on every row; a row keeps a step only when its residual drops."""
     x = np.array(w, dtype=complex)
-    r = np.max(np.abs(residual(g, x)), axis=1)
+    f = residual(g, x)
+    r = np.max(np.abs(f), axis=1)
     for _ in range(steps):
-        jac = jacobian(g, x)
-        ok = np.all(np.isfinite(jac), axis=(1, 2)) & (np.abs(np.linalg.det(jac)) > 0)
+        step, ok = _steps(jacobian(g, x), f)
         if not np.any(ok):
             break
-        step = np.zeros_like(x)
-        step[ok] = np.linalg.solve(jac[ok], residual(g, x[ok])[..., None])[..., 0]
         cand = x - step
-        rc = np.max(np.abs(residual(g, cand)), axis=1)
+        fc = residual(g, cand)
+        rc = np.max(np.abs(fc), axis=1)
         better = ok & np.isfinite(rc) & (rc < r)
-        x[better], r[better] = cand[better], rc[better]
+        x[better], r[better], f[better] = cand[better], rc[better], fc[better]
     return x
 
 

@@ -78,8 +78,12 @@ def start_client(scheduler: str | None, workers: int | None):
     if scheduler:
         return Client(scheduler, timeout="20s"), None
     n = workers or os.cpu_count() or 1
+    # forkserver: the worker processes fork from one server process that imported Dask once
+    # (spawn re-imports everything in each worker: ~0.5 s of start-up more per campaign run);
+    # unlike fork, the server does not inherit this process's threads
     dask.config.set({"distributed.scheduler.allowed-failures": 1,
                      "distributed.worker.daemon": False,
+                     "distributed.worker.multiprocessing-method": "forkserver",
                      "distributed.logging.distributed": "error"})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=40)

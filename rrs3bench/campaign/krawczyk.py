@@ -78,9 +78,14 @@ def _coefficients(g: Geometry, x: np.ndarray) -> tuple[np.ndarray, ...]:
     ok = np.all(np.isfinite(jac), axis=(1, 2))
     y = np.zeros_like(jac)
     with np.errstate(all="ignore"):
-        good = ok & (np.abs(np.linalg.det(jac)) > 0)
-        if np.any(good):
-            y[good] = np.linalg.inv(jac[good])
+        good = ok.copy()
+        try:        # one batched inverse; an exactly singular J is found by its determinant
+            if np.any(good):
+                y[good] = np.linalg.inv(jac[good])
+        except np.linalg.LinAlgError:
+            good &= np.abs(np.linalg.det(np.where(ok[:, None, None], jac, 0))) > 0
+            if np.any(good):
+                y[good] = np.linalg.inv(jac[good])
         ok = good & np.all(np.isfinite(y), axis=(1, 2))
         y[~ok] = 0.0
         yr, yi = np.abs(y.real), np.abs(y.imag)

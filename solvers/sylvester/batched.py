@@ -221,9 +221,14 @@ def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None
         theta = np.where(np.isfinite(theta), theta, 0)
         for _ in range(NEWTON_ITERATIONS):
             g, jac = bt.sides_residual(rows, theta)
-            good = np.all(np.isfinite(jac), axis=(1, 2)) & (np.abs(np.linalg.det(jac)) > 0)
+            good = np.all(np.isfinite(jac), axis=(1, 2))
             jac[~good] = np.eye(3)
-            step = np.linalg.solve(jac, g[..., None])[..., 0]
+            try:        # one solve; an exactly singular J is found by its determinant
+                step = np.linalg.solve(jac, g[..., None])[..., 0]
+            except np.linalg.LinAlgError:
+                good &= np.abs(np.linalg.det(jac)) > 0
+                jac[~good] = np.eye(3)
+                step = np.linalg.solve(jac, g[..., None])[..., 0]
             step = np.where(good[:, None] & np.isfinite(step), step, 0)
             theta = theta - step
             if np.max(np.abs(step), initial=0.0) < NEWTON_TOL:

@@ -11,8 +11,8 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.finalize import REAL_TOL
 from rrs3bench.solver import RawSolution, SolveOutput
+from rrs3bench.tolerance import REAL_TOL
 
 from .balls import RootOutcome, lift_all
 from .closure import size_relative_failures

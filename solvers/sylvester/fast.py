@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.finalize import REAL_TOL
 from rrs3bench.solver import RawSolution, SolveOutput
+from rrs3bench.tolerance import REAL_TOL
 
 from .backsub import PAIR_TOL, side_matrix
 from .closure import CLOSURE_TOL, closure_residuals, worst_failure
