@@ -74,3 +74,41 @@ def test_points_off_their_root_are_not_certified(solved):
     cb = certify(gb, both)
     v = point_verdict(cb.boxes(), cb.radius, cb.real, cb.nonreal)
     assert v.n_certified == 16 and v.status == "verified"
+
+
+def test_point_verdicts_match_point_verdict_on_overlapping_boxes():
+    """The chunk-wide verdict (sweep for overlapping pairs, greedy merge by rank over all
+    points) against point_verdict point by point, on random clusters of overlapping boxes:
+    the same statuses, counts and kept boxes in the same order."""
+    from rrs3bench.campaign.verdict import point_verdicts
+
+    rng = np.random.default_rng(5)
+    for _ in range(60):
+        pt, c, r, re, nr = [], [], [], [], []
+        for p in range(int(rng.integers(1, 6))):
+            centres = rng.normal(size=(int(rng.integers(1, 8)), 18))
+            for _ in range(int(rng.integers(0, 40))):
+                x = centres[rng.integers(len(centres))] + rng.normal(size=18) * 10 ** rng.uniform(
+                    -4, -1)
+                is_real = rng.random() < 0.3
+                if is_real:
+                    x[9:] = 0
+                pt.append(7 * p)
+                c.append(x)
+                r.append(10 ** rng.uniform(-3, -1))
+                re.append(is_real)
+                nr.append(not is_real and rng.random() < 0.7)
+        if not pt:
+            continue
+        pt, c, r, re, nr = map(np.array, (pt, c, r, re, nr))
+        asked = np.r_[np.unique(pt), [999]]             # 999: a point without boxes
+        vs = point_verdicts(asked, pt, c, r, re, nr)
+        for j, p in enumerate(asked):
+            m = pt == p
+            one = point_verdict(c[m].reshape(-1, 18), r[m], re[m], nr[m])
+            assert (one.status, one.reason, one.n_certified, one.n_real) == (
+                vs.status[j], vs.reason[j], vs.n_certified[j], vs.n_real[j])
+            k = vs.point == p
+            assert np.array_equal(one.roots, vs.roots[k])
+            assert np.array_equal(one.radius, vs.radius[k])
+            assert np.array_equal(one.real, vs.real[k])

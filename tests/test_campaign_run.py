@@ -216,6 +216,51 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
     assert len(pts) == 6 and all(v == "verified" for _, v in pts)
 
 
+def test_timeouts_inside_a_dask_worker(client, tmp_path):
+    """in_process: a hanging solve becomes a timeout run and the next FKP runs; batched: a
+    batch over timeout × FKPs is solved FKP by FKP, and an FKP over its timeout is a timeout
+    run (1 µs: no solve fits)."""
+    camp = _campaign(tmp_path, """
+    name = "slow"
+    case = "default"
+    solvers = ["sf=sylvester", "test-hang", "test-raise"]
+    options = ["sf.method=float"]
+    in_process = ["test-hang", "test-raise"]
+    timeout = 0.5
+    chunk = 3
+    [grid]
+    q1_deg = [0, 90, 3]
+    [subset]
+    test-hang = {first = 2}
+    test-raise = {first = 1}
+    """)
+    t0 = time.monotonic()
+    _run(client, camp, tmp_path / "s")
+    assert time.monotonic() - t0 < 30
+    by = {(r[0], r[1]): r for r in _table(tmp_path / "s", "runs",
+                                          ["point", "label", "status", "message"])}
+    assert [by[(p, "sf")][2] for p in range(3)] == ["ok"] * 3
+    assert [by[(p, "test-hang")][2] for p in (0, 1)] == ["timeout", "timeout"]
+    assert "timed out after 0.5 s" in by[(0, "test-hang")][3]
+    assert by[(0, "test-raise")][2] == "error" and "asked to fail" in by[(0, "test-raise")][3]
+    fast = _campaign(tmp_path, """
+    name = "tight"
+    case = "default"
+    solvers = ["sf=sylvester"]
+    options = ["sf.method=float"]
+    timeout = 1e-6
+    chunk = 4
+    [grid]
+    q1_deg = [0, 90, 4]
+    """, "t.toml")
+    _run(client, fast, tmp_path / "t")
+    rows = _table(tmp_path / "t", "runs", ["point", "status", "message"])
+    assert [r[1] for r in rows] == ["timeout"] * 4
+    assert all("the batch of 4 took more than" in r[2] for r in rows)
+    pts = _table(tmp_path / "t", "points", ["point", "verdict", "verdict_reason"])
+    assert [p[1:] for p in pts] == [("unverified", "no certified solution")] * 4
+
+
 def _free_port() -> int:
     with socket.socket() as s:
         s.bind(("127.0.0.1", 0))

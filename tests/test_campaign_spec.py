@@ -121,3 +121,22 @@ def test_sample_is_seeded_and_invalid_geometries_are_kept(tmp_path):
     ul = np.array([[p.values[f"upper_links_{i}"] for i in (1, 2, 3)] for p in good])
     # each entry drawn on its own, each sample shared by its two grid points
     assert np.all(np.abs(ul / 0.45 - 1) <= 0.1) and len(np.unique(ul)) == 3 * len(good) // 2
+
+
+@pytest.mark.parametrize("grid", [
+    "[grid]\nq1_deg = [0, 90, 7]\nq3_rad = [-1, 1, 3]\n",                 # one geometry
+    "[sample]\ncount = 9\nseed = 5\nlower_link = {uniform = [-0.05, 0.3]}\n"
+    "q2_deg = {uniform = [-90, 90]}\n[grid]\nq1_deg = [0, 10, 2]\n",      # some invalid
+    "[grid]\nupper_links_2 = [0.3, 0.6, 4]\nq2_deg = [10, 20, 3]\n",      # explicit form
+])
+def test_chunk_points_match_build_point(tmp_path, grid):
+    """chunk_points validates each geometry once; every point must be what build_point (the
+    whole case validated per point) makes, bit for bit."""
+    camp = load_campaign(_write(tmp_path, GOOD + "chunk = 5\n" + grid))
+    for c in range(-(-camp.n_points // camp.chunk)):
+        for fast in chunk_points(camp, c):
+            slow = build_point(camp, fast.index)
+            assert (fast.values, fast.data, fast.status, fast.reason) == (
+                slow.values, slow.data, slow.status, slow.reason)
+            assert [float(x).hex() for x in fast.explicit or []] == [
+                float(x).hex() for x in slow.explicit or []]

@@ -62,6 +62,10 @@ class PointArrays:
     f: np.ndarray
     scale: np.ndarray      # (n,) Mechanism.scale
 
+    def take(self, idx: Any) -> PointArrays:
+        return PointArrays(*(getattr(self, k)[idx] for k in
+                             ("a", "u", "l1", "l2", "s", "q", "e", "f", "scale")))
+
     def geometry(self) -> Geometry:
         """The closure Geometry: B_i as rrs3bench.geometry.elbow_points computes it."""
         b = self.a + self.l1[..., None] * (np.cos(self.q)[..., None] * self.e

@@ -20,6 +20,7 @@ import numpy as np
 
 from .closure import DISTINCT_TOL, Geometry, MechanismCase, PointArrays, measure, point_arrays
 from .krawczyk import certify
+from .watchdog import call_with_timeout
 
 PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
 
@@ -43,17 +44,24 @@ def _solve_batched(task: dict[str, Any], arrays: PointArrays
                    ) -> tuple[list[dict], list[np.ndarray | None]]:
     """sylvester's float path over the whole chunk at once (solvers/sylvester/batched.py); the
     FKPs it declines go to the exact path one by one, as SylvesterSolver does. time_s of a
-    batched FKP is its share of the batch."""
+    batched FKP is its share of the batch. Time limits: the batch gets timeout × FKPs; past
+    that, each FKP is solved alone within `timeout` (float path, then exact if declined), and
+    so is each exact fallback: an FKP over its limit is a timeout run."""
     from solvers.sylvester import ORDERS
     from solvers.sylvester.batched import solve_fast_batch
 
     opts = task["options"]
     var = ORDERS.index(opts.get("order", "t1"))
-    n = len(task["points"])
+    n, limit = len(task["points"]), task["timeout"]
     t0 = time.perf_counter()
-    try:
-        fast = solve_fast_batch(arrays, var, task["seed"])
-    except Exception as exc:
+    out = call_with_timeout(lambda: solve_fast_batch(arrays, var, task["seed"]), limit * n)
+    if out.status == "timeout":
+        return _solve_alone(task, arrays, var, f"the batch of {n} took more than "
+                                               f"{limit * n:g} s")
+    if out.status == "ok":
+        fast = out.value
+    else:
+        exc = out.error
         fast = [(None, f"batched float path raised {type(exc).__name__}: {exc}")] * n
     share = (time.perf_counter() - t0) / max(1, n)
     rows, raws = [], []
@@ -62,11 +70,57 @@ def _solve_batched(task: dict[str, Any], arrays: PointArrays
             rows.append(_run_row(p, "ok", None, share))
             raws.append(w)
             continue
-        row, w = _solve_exact_one(p, data, var, opts, task["seed"], why)
-        row["time_s"] += share
+        row, w = _exact_within(p, data, var, opts, task["seed"], why, limit)
+        if row["time_s"] is not None:
+            row["time_s"] += share
         rows.append(row)
         raws.append(w)
     return rows, raws
+
+
+def _solve_alone(task: dict[str, Any], arrays: PointArrays, var: int, why_alone: str
+                 ) -> tuple[list[dict], list[np.ndarray | None]]:
+    """Each FKP of a batch that overran its limit on its own, within the campaign's timeout."""
+    from solvers.sylvester.batched import solve_fast_batch
+
+    limit, seed, opts = task["timeout"], task["seed"], task["options"]
+    rows, raws = [], []
+    for k, (p, data) in enumerate(task["points"]):
+        t0 = time.perf_counter()
+        out = call_with_timeout(lambda k=k: solve_fast_batch(arrays.take([k]), var, seed)[0],
+                                limit)
+        if out.status == "timeout":
+            rows.append(_timeout_row(p, limit, out.stuck, why_alone))
+            raws.append(None)
+            continue
+        w, why = out.value if out.status == "ok" else (None, f"float path raised "
+                                                             f"{type(out.error).__name__}")
+        if w is not None:
+            rows.append(_run_row(p, "ok", f"solved alone: {why_alone}", time.perf_counter() - t0))
+            raws.append(w)
+            continue
+        row, w = _exact_within(p, data, var, opts, seed, why,
+                               max(1e-9, limit - (time.perf_counter() - t0)))
+        rows.append(row)
+        raws.append(w)
+    return rows, raws
+
+
+def _timeout_row(p: int, limit: float, stuck: bool, why: str | None = None) -> dict[str, Any]:
+    msg = f"timed out after {limit:g} s (in the Dask worker"
+    msg += "; still running in a daemon thread)" if stuck else "; interrupted)"
+    return _run_row(p, "timeout", msg + (f"; {why}" if why else ""))
+
+
+def _exact_within(p: int, data: dict[str, Any], var: int, opts: dict[str, Any], seed: int,
+                  why: str | None, limit: float) -> tuple[dict, np.ndarray | None]:
+    """_solve_exact_one within `limit` seconds (else a timeout run)."""
+    out = call_with_timeout(lambda: _solve_exact_one(p, data, var, opts, seed, why), limit)
+    if out.status == "ok":
+        return out.value
+    if out.status == "timeout":
+        return _timeout_row(p, limit, out.stuck, f"exact path after: {why}"), None
+    return _run_row(p, "error", f"{type(out.error).__name__}: {out.error}"), None
 
 
 def _solve_exact_one(p: int, data: dict[str, Any], var: int, opts: dict[str, Any], seed: int,
@@ -87,26 +141,38 @@ def _solve_exact_one(p: int, data: dict[str, Any], var: int, opts: dict[str, Any
 
 
 def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
+    """Each FKP by the solver in this Dask worker, within the campaign's timeout (watchdog.py:
+    past it the solve is interrupted and the FKP is a timeout run)."""
     from rrs3bench.case import case_from_data
     from rrs3bench.problem import build_system
     from rrs3bench.registry import get
 
     cls = get(task["solver"]).cls
+    limit = task["timeout"]
     rows, raws = [], []
+
+    def one(p: int, data: dict[str, Any]):
+        case = case_from_data(data, file=f"point {p}")
+        return cls().solve(build_system(case), case, dict(task["options"]), task["seed"])
+
     for p, data in task["points"]:
         t0 = time.perf_counter()
-        try:
-            case = case_from_data(data, file=f"point {p}")
-            out = cls().solve(build_system(case), case, dict(task["options"]), task["seed"])
+        res = call_with_timeout(lambda p=p, data=data: one(p, data), limit)
+        if res.status == "timeout":
+            rows.append(_timeout_row(p, limit, res.stuck))
+            raws.append(None)
+        elif res.status == "error":
+            exc = res.error
+            rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
+                                 time.perf_counter() - t0))
+            raws.append(None)
+        else:
+            out = res.value
             w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
                  if out.solutions else np.zeros((0, 9), dtype=complex))
             rows.append(_run_row(p, "ok", out.message, time.perf_counter() - t0,
                                  out.paths.to_json() if out.paths else None))
             raws.append(w)
-        except Exception as exc:
-            rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
-                                 time.perf_counter() - t0))
-            raws.append(None)
     return rows, raws
 
 
