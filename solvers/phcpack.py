@@ -16,8 +16,6 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.formats import phc_polynomials
-from rrs3bench.problem import reduced_system
 from rrs3bench.solver import NotApplicable, Option, PathStats, RawSolution, SolveOutput, Solver
 
 INSTALL = ("install Debian's phcpy: `apt-get install python3-phcpy phcpack`, then `make setup` "
@@ -91,7 +89,11 @@ class PhcpySolver(Solver):
         if options["system"] == "reduced":
             if not case.is_mechanism:
                 raise NotApplicable("system=reduced applies to mechanism cases only")
+            from rrs3bench.problem import reduced_system
+
             target = reduced_system(case)
+        from rrs3bench.formats import phc_polynomials
+
         pols, mapping = phc_polynomials(target)
         py2c_set_seed(int(seed))
         printout = io.StringIO()

@@ -7,7 +7,8 @@ phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS of the main p
 the largest worker for 1,000 and 10,000 points (they should be about equal: chunked writes,
 nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
 (default 2500), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2);
-BENCH_PHCPY_ONLY=1 for the phcpy part alone.
+BENCH_PHCPY_ONLY=1 for the phcpy part alone, BENCH_SYLVESTER_ONLY=1 for the sylvester rows
+alone.
 """
 
 from __future__ import annotations
@@ -111,6 +112,8 @@ def main() -> int:
             ("homotopy (isolated worker)", "homotopy", [], n_h)]
     if os.environ.get("BENCH_PHCPY_ONLY"):
         rows = []
+    if os.environ.get("BENCH_SYLVESTER_ONLY"):
+        rows, n_p = rows[:2], 0
     if n_p:
         rows += [("phcpy (1 worker)", "phcpy", [], n_p)]
     results = {}

@@ -13,10 +13,12 @@ from __future__ import annotations
 import importlib.util
 from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as dist_version
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from rrs3bench.problem import PolynomialSystem
 from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+
+if TYPE_CHECKING:
+    from rrs3bench.problem import PolynomialSystem
 
 INSTALL = "install it with `make setup` (extra [bertini]) or `pip install bertini==2.0.0`"
 #: (precision, endgame) -> class of bertini.nag_algorithm
@@ -40,6 +42,8 @@ def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
     subs = {s: big_l * s for s in system.symbols}
     eqs = tuple(sp.expand(e.xreplace(subs) / big_l ** d)
                 for e, d in zip(system.equations, system.degrees, strict=True))
+    from rrs3bench.problem import PolynomialSystem
+
     return PolynomialSystem(system.name, system.symbols, eqs, 1.0, system.kind)
 
 
@@ -68,6 +72,8 @@ def set_final_tolerance(solver: Any, tol: float) -> float | None:
 def rotated(system: PolynomialSystem, turn: int) -> PolynomialSystem:
     """The same system with its equations rotated left by `turn` places."""
     eqs = system.equations[turn:] + system.equations[:turn]
+    from rrs3bench.problem import PolynomialSystem
+
     return PolynomialSystem(system.name, system.symbols, eqs, system.scale, system.kind)
 
 
