@@ -82,22 +82,33 @@ class Batch:
         m = self.fc[:, k]
         return np.swapaxes(m, 1, 2) if swapped else m
 
+    def _at(self, rows: np.ndarray) -> tuple[np.ndarray, ...]:
+        """(B, e, f, l2[..., None], s², scale²[:, None]) gathered at FKP rows; the last rows
+        asked are kept, since Newton asks for the same rows at every iteration."""
+        key = getattr(self, "_rows_key", None)
+        if key is not None and key[0] is rows:
+            return key[1]
+        out = (self.b[rows], self.e[rows], self.f[rows], self.l2[rows][..., None],
+               self.s[rows] ** 2, (self.scale[rows] ** 2)[:, None])
+        self._rows_key = (rows, out)
+        return out
+
     def points(self, rows: np.ndarray, theta: np.ndarray) -> np.ndarray:
         """C_i (r, 3, 3) of angles theta (r, 3) for FKP rows."""
+        b, e, f, l2, _, _ = self._at(rows)
         c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
-        return self.b[rows] + self.l2[rows][..., None] * (c * self.e[rows] + s * self.f[rows])
+        return b + l2 * (c * e + s * f)
 
     def sides_residual(self, rows: np.ndarray, theta: np.ndarray):
+        b, e, f, l2, s_sq, s2 = self._at(rows)
         c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
-        e, f, l2 = self.e[rows], self.f[rows], self.l2[rows][..., None]
-        pts = self.b[rows] + l2 * (c * e + s * f)
+        pts = b + l2 * (c * e + s * f)
         dpts = l2 * (-s * e + c * f)
         d = pts[:, _I] - pts[:, _J]
-        g = np.sum(d * d, axis=2) - self.s[rows] ** 2
+        g = np.sum(d * d, axis=2) - s_sq
         jac = np.zeros((theta.shape[0], 3, 3), dtype=complex)
         jac[:, _K, _I] = 2 * np.sum(d * dpts[:, _I], axis=2)
         jac[:, _K, _J] = -2 * np.sum(d * dpts[:, _J], axis=2)
-        s2 = (self.scale[rows] ** 2)[:, None]
         return g / s2, jac / s2[..., None]
 
 
