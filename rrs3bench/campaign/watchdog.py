@@ -5,17 +5,22 @@ runs in a helper thread and the task's thread waits for it with a deadline. Past
 the helper gets an asynchronous `Overtime` exception (PyThreadState_SetAsyncExc), which stops
 Python code at its next bytecode; the caller returns `timeout` either way, after a short grace
 period. A helper blocked inside one C call (a sleep, a native library that never returns) cannot
-be stopped that way: it is left behind as a daemon thread and the campaign goes on — isolated
+be stopped that way: it is abandoned as a daemon thread and the campaign goes on — isolated
 mode, which kills a process, is the mode for solvers that hang in native code.
+
+One helper thread is kept and reused (a new thread per call would make glibc hand out new
+malloc arenas, and the worker's memory would grow with the campaign); a new one replaces a
+helper that is abandoned.
 """
 
 from __future__ import annotations
 
 import ctypes
+import queue
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 #: Seconds the caller waits, after the deadline, for an interrupted helper to stop.
@@ -35,37 +40,78 @@ class Outcome:
     stuck: bool = False             # timeout, and the helper did not stop within the grace
 
 
+@dataclass
+class _Job:
+    fn: Callable[[], Any]
+    done: threading.Event = field(default_factory=threading.Event)
+    result: dict[str, Any] = field(default_factory=dict)
+
+
+class _Helper:
+    """A daemon thread that runs jobs one at a time."""
+
+    def __init__(self) -> None:
+        self.jobs: queue.SimpleQueue[_Job] = queue.SimpleQueue()
+        self.thread = threading.Thread(target=self._run, name="rrs3bench-timed", daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        while True:
+            try:
+                job = self.jobs.get()
+                try:
+                    job.result["value"] = job.fn()
+                except Overtime:
+                    job.result["overtime"] = True
+                except BaseException as exc:        # handed to the caller
+                    job.result["error"] = exc
+                finally:
+                    job.done.set()
+            except Overtime:        # an interruption that came after its job had finished
+                continue
+
+
+_HELPER: list[_Helper] = []
+_LOCK = threading.Lock()
+
+
+def _helper() -> _Helper:
+    with _LOCK:
+        if not _HELPER:
+            _HELPER.append(_Helper())
+        return _HELPER[0]
+
+
 def call_with_timeout(fn: Callable[[], Any], timeout: float,
                       grace: float = GRACE_S) -> Outcome:
-    """Run fn() in a helper thread; its Outcome within `timeout` seconds (plus, when it has to
-    be interrupted, a grace period of at most `grace` and at most `timeout`)."""
-    box: dict[str, Any] = {}
-
-    def target() -> None:
-        try:
-            box["value"] = fn()
-        except Overtime:
-            box["overtime"] = True
-        except BaseException as exc:        # handed to the caller
-            box["error"] = exc
-
-    th = threading.Thread(target=target, name="rrs3bench-timed", daemon=True)
+    """Run fn() in the helper thread; its Outcome within `timeout` seconds (plus, when it has
+    to be interrupted, a grace period of at most `grace` and at most `timeout`). A result that
+    arrives after the deadline is a timeout too, as in isolated mode."""
+    helper = _helper()
+    job = _Job(fn)
     t0 = time.monotonic()
-    th.start()
-    th.join(timeout)
-    if th.is_alive():
-        _interrupt(th)
-        th.join(min(grace, timeout))
-        return Outcome("timeout", stuck=th.is_alive())
+    helper.jobs.put(job)
+    if not job.done.wait(timeout):
+        _interrupt(helper.thread)
+        if not job.done.wait(min(grace, timeout)):
+            with _LOCK:             # abandon it: the next call gets a new helper
+                if _HELPER and _HELPER[0] is helper:
+                    _HELPER.clear()
+            return Outcome("timeout", stuck=True)
+        _clear(helper.thread)       # not raised yet: it must not hit the next job
+        return Outcome("timeout")
     if time.monotonic() - t0 > timeout:
-        # done, but after its deadline (a thread can finish its work before the caller gets
-        # the GIL back to look at the clock): late is a timeout, as in isolated mode
         return Outcome("timeout")
-    if "error" in box:
-        return Outcome("error", error=box["error"])
-    if box.get("overtime"):
+    if "error" in job.result:
+        return Outcome("error", error=job.result["error"])
+    if job.result.get("overtime"):
         return Outcome("timeout")
-    return Outcome("ok", box.get("value"))
+    return Outcome("ok", job.result.get("value"))
+
+
+def _clear(th: threading.Thread) -> None:
+    """Withdraw an Overtime not raised yet in thread th."""
+    ctypes.pythonapi.PyThreadState_SetAsyncExc(ctypes.c_ulong(th.ident), None)
 
 
 def _interrupt(th: threading.Thread) -> None:
