@@ -116,13 +116,18 @@ def _try(g: Geometry, x: np.ndarray, w: np.ndarray) -> np.ndarray:
     r0 = np.maximum(np.maximum(8 * delta, 2 * off),
                     1e-14 * np.maximum(scale, np.max(np.abs(x), axis=1)))
     out = np.full(x.shape[0], np.nan)
+    todo = np.flatnonzero(ok)            # rows still climbing the ladder
     for k in range(N_RADII):
-        r = r0 * 16.0 ** k
-        r = np.where(r <= MAX_RADIUS * scale, r, np.nan)
+        r = r0[todo] * 16.0 ** k
+        live = r <= MAX_RADIUS * scale[todo]         # a radius only grows: past it, done
+        todo, r = todo[live], r[live]
+        if not len(todo):
+            break
         rr = r[:, None]
-        bound = _up(_up(c0 + _up(rr * c1)) + _up(rr * _up(rr * c2)))
-        passed = ok & np.isfinite(r) & np.all(bound < rr, axis=1) & np.isnan(out)
-        out[passed] = r[passed]
+        bound = _up(_up(c0[todo] + _up(rr * c1[todo])) + _up(rr * _up(rr * c2[todo])))
+        passed = np.all(bound < rr, axis=1)
+        out[todo[passed]] = r[passed]
+        todo = todo[~passed]
     return out
 
 
