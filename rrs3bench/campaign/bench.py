@@ -10,7 +10,7 @@ nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTO
 200: homotopy with campaign=isolated, one FKP per isolate-worker job), BENCH_PHCPY_POINTS
 (default 20), BENCH_WORKERS (default 2); BENCH_PARTS, a comma-separated selection of
 sylvester, homotopy, homotopy-isolated, phcpy (default: sylvester,homotopy,phcpy);
-BENCH_PHCPY_ONLY=1 is BENCH_PARTS=phcpy.
+BENCH_PHCPY_ONLY=1 is BENCH_PARTS=phcpy, BENCH_SYLVESTER_ONLY=1 is BENCH_PARTS=sylvester.
 """
 
 from __future__ import annotations
@@ -106,6 +106,8 @@ def main() -> int:
     parts = set(os.environ.get("BENCH_PARTS", "sylvester,homotopy,phcpy").split(","))
     if os.environ.get("BENCH_PHCPY_ONLY"):
         parts = {"phcpy"}
+    if os.environ.get("BENCH_SYLVESTER_ONLY"):
+        parts = {"sylvester"}
     n_p = int(os.environ.get("BENCH_PHCPY_POINTS", "20")) if "phcpy" in parts else 0
     workers = int(os.environ.get("BENCH_WORKERS", "2"))
     floor = roots_floor()

@@ -37,7 +37,7 @@ from .store import (
     w_columns,
     w_of,
 )
-from .verdict import point_verdict
+from .verdict import point_verdicts
 
 WATCHDOG_S = 30.0
 
@@ -47,7 +47,10 @@ class _Chunk:
     points: list[Point]
     pending: int = 0
     boxes: list[dict[str, np.ndarray]] = field(default_factory=list)
-    max_cond: dict[int, float] = field(default_factory=dict)
+    conds: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
+
+    def __post_init__(self) -> None:
+        self.values = {p.index: p.values for p in self.points}
 
 
 @dataclass
@@ -61,6 +64,7 @@ class Summary:
 def start_client(scheduler: str | None, workers: int | None):
     """A Client: to an existing scheduler, or to a new LocalCluster (one process per core)."""
     import logging
+    import warnings
 
     import dask
     from distributed import Client, LocalCluster
@@ -68,11 +72,18 @@ def start_client(scheduler: str | None, workers: int | None):
     # KilledWorker is handled here (split, culprit stored as error): Dask's own log lines about
     # it would only clutter stderr.
     logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    # the scheduler's small HTTP server (not the dashboard) takes another port when 8787 is
+    # taken, and says so
+    warnings.filterwarnings("ignore", message="Port .* is already in use")
     if scheduler:
         return Client(scheduler, timeout="20s"), None
     n = workers or os.cpu_count() or 1
+    # forkserver: the worker processes fork from one server process that imported Dask once
+    # (spawn re-imports everything in each worker: ~0.5 s of start-up more per campaign run);
+    # unlike fork, the server does not inherit this process's threads
     dask.config.set({"distributed.scheduler.allowed-failures": 1,
                      "distributed.worker.daemon": False,
+                     "distributed.worker.multiprocessing-method": "forkserver",
                      "distributed.logging.distributed": "error"})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=40)
@@ -80,13 +91,21 @@ def start_client(scheduler: str | None, workers: int | None):
     return Client(cluster), cluster
 
 
-def _task(camp: Campaign, chunk: int, spec, seed: int, pts: list[Point]) -> dict[str, Any]:
-    cls = get(spec.name).cls
-    opts = resolved_options(cls, spec.options) if cls else dict(spec.options)
-    return {"chunk": chunk, "label": spec.label, "solver": spec.name, "options": opts,
-            "seed": seed, "timeout": camp.timeout,
-            "mode": mode_of(spec.name, opts, spec.label in camp.in_process),
-            "points": [(p.index, p.data) for p in pts]}
+def _task_heads(camp: Campaign) -> dict[str, dict[str, Any]]:
+    """Per label, the task fields every chunk shares (the registry is read once)."""
+    out = {}
+    for spec in camp.specs:
+        entry = get(spec.name)
+        cls = entry.cls if entry else None
+        opts = resolved_options(cls, spec.options) if cls else dict(spec.options)
+        out[spec.label] = {"label": spec.label, "solver": spec.name, "options": opts,
+                           "timeout": camp.timeout,
+                           "mode": mode_of(spec.name, opts, spec.label in camp.in_process)}
+    return out
+
+
+def _task(head: dict[str, Any], chunk: int, seed: int, pts: list[Point]) -> dict[str, Any]:
+    return dict(head, chunk=chunk, seed=seed, points=[(p.index, p.data) for p in pts])
 
 
 def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
@@ -102,6 +121,7 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     rschema = runs_schema(field_cols)
     pschema = points_schema(field_cols)
     chunks: dict[int, _Chunk] = {}
+    heads = _task_heads(camp)
     summary = Summary()
     bars = _bars(camp, done, progress)
     nworkers = max(1, len(client.scheduler_info().get("workers", {})))
@@ -118,13 +138,13 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
                             and camp.runs_point(spec.label, p.index)
                             and (p.index, spec.label, seed) not in done]
                     if mine:
-                        todo.append(_task(camp, c, spec, seed, mine))
+                        todo.append(_task(heads[spec.label], c, seed, mine))
             if not todo and c in have_points:
                 continue
             ch.pending = len(todo)
             chunks[c] = ch
             if any(p.index in done_points for p in pts):
-                _reload(store, ch)          # runs stored by an earlier, interrupted campaign run
+                _reload(store, camp, ch)    # runs stored by an earlier, interrupted run
             if not todo:
                 _finish_chunk(store, camp, c, ch, pschema)
                 del chunks[c]
@@ -144,40 +164,44 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
             if len(pending) >= limit:
                 break
 
-    refill()
-    while pending:
-        try:
-            finished, _ = wait(list(pending), timeout=WATCHDOG_S, return_when="FIRST_COMPLETED")
-        except TimeoutError:
-            _heal(client, cluster)
-            continue
-        for fut in finished:
-            t = pending.pop(fut)
-            try:
-                result = fut.result()
-            except KilledWorker:
-                if len(t["points"]) > 1 or not t.get("last_try"):
-                    # split; a single FKP gets one more try alone before it is the culprit (a
-                    # task that only shared a worker with the culprit would die with it)
-                    summary.splits += 1
-                    parts = ([t["points"][:len(t["points"]) // 2],
-                              t["points"][len(t["points"]) // 2:]]
-                             if len(t["points"]) > 1 else [t["points"]])
-                    chunks[t["chunk"]].pending += len(parts) - 1
-                    for part in parts:
-                        submit(dict(t, points=part, last_try=len(part) == 1))
-                    continue
-                result = _culprit(t)
-            except Exception as exc:        # anything else Dask raises: the task's FKPs fail
-                result = _culprit(t, f"task failed in Dask: {type(exc).__name__}: {exc}")
-            fut.release()
-            _store_result(store, camp, chunks[t["chunk"]], t, result, rschema, summary, bars)
-            ch = chunks[t["chunk"]]
-            ch.pending -= 1
-            if ch.pending == 0:
-                _finish_chunk(store, camp, t["chunk"], ch, pschema)
-                del chunks[t["chunk"]]
+    store.start_writer()
+    try:
         refill()
+        while pending:
+            try:
+                finished, _ = wait(list(pending), timeout=WATCHDOG_S, return_when="FIRST_COMPLETED")
+            except TimeoutError:
+                _heal(client, cluster)
+                continue
+            for fut in finished:
+                t = pending.pop(fut)
+                try:
+                    result = fut.result()
+                except KilledWorker:
+                    if len(t["points"]) > 1 or not t.get("last_try"):
+                        # split; a single FKP gets one more try alone before it is the culprit (a
+                        # task that only shared a worker with the culprit would die with it)
+                        summary.splits += 1
+                        parts = ([t["points"][:len(t["points"]) // 2],
+                                  t["points"][len(t["points"]) // 2:]]
+                                 if len(t["points"]) > 1 else [t["points"]])
+                        chunks[t["chunk"]].pending += len(parts) - 1
+                        for part in parts:
+                            submit(dict(t, points=part, last_try=len(part) == 1))
+                        continue
+                    result = _culprit(t)
+                except Exception as exc:        # anything else Dask raises: the task's FKPs fail
+                    result = _culprit(t, f"task failed in Dask: {type(exc).__name__}: {exc}")
+                fut.release()
+                _store_result(store, camp, chunks[t["chunk"]], t, result, rschema, summary, bars)
+                ch = chunks[t["chunk"]]
+                ch.pending -= 1
+                if ch.pending == 0:
+                    _finish_chunk(store, camp, t["chunk"], ch, pschema)
+                    del chunks[t["chunk"]]
+            refill()
+    finally:
+        store.flush()
     for b in bars.values():
         b.close()
     return summary
@@ -204,31 +228,29 @@ def _culprit(t: dict[str, Any], why: str | None = None) -> dict[str, Any]:
 
 def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dict,
                   rschema: pa.Schema, summary: Summary, bars: dict) -> None:
-    by_index = {p.index: p for p in ch.points}
     rows = result["runs"]
-    cols: dict[str, list] = {n: [] for n in rschema.names}
+    n = len(rows)
+    cols: dict[str, Any] = {c: [ch.values[r["point"]][c] for r in rows]
+                            for c in camp.field_columns}
+    cols["label"] = [t["label"]] * n
+    cols["solver"] = [t["solver"]] * n
+    cols["seed"] = [t["seed"]] * n
+    for k in ("point", "status", "message", "time_s", "n_solutions", "n_real"):
+        cols[k] = [r[k] for r in rows]
+    for k in PATH_KEYS:
+        cols[f"paths_{k}"] = [r[f"paths_{k}"] for r in rows]
     for r in rows:
-        p = by_index[r["point"]]
-        for c in camp.field_columns:
-            cols[c].append(p.values[c])
-        cols["label"].append(t["label"])
-        cols["solver"].append(t["solver"])
-        cols["seed"].append(t["seed"])
-        for k in ("point", "status", "message", "time_s", "n_solutions", "n_real"):
-            cols[k].append(r[k])
-        for k in PATH_KEYS:
-            cols[f"paths_{k}"].append(r[f"paths_{k}"])
         summary.by_status[r["status"]] = summary.by_status.get(r["status"], 0) + 1
     runs = pa.table(cols, schema=rschema)
     sol = result["solutions"]
     stab = None
     if len(sol["point"]):
-        pts = sol["point"]
-        index = np.zeros(len(pts), dtype=np.int64)
-        for k in range(1, len(pts)):
-            index[k] = index[k - 1] + 1 if pts[k] == pts[k - 1] else 0
-        data = {"point": pts, "label": [t["label"]] * len(pts),
-                "seed": np.full(len(pts), t["seed"]), "index": index, **w_columns(sol["w"]),
+        pts = np.asarray(sol["point"], dtype=np.int64)
+        first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
+        index = np.arange(len(pts)) - np.repeat(first, np.diff(np.r_[first, len(pts)]))
+        data = {"point": pts, "label": pa.array([t["label"]] * len(pts), pa.string()),
+                "seed": np.full(len(pts), t["seed"], dtype=np.int64), "index": index,
+                **w_columns(sol["w"]),
                 "real": sol["real"], "residual": sol["residual"],
                 "condition": sol["condition"], "certified": sol["certified"],
                 "certified_real": sol["certified_real"],
@@ -237,18 +259,26 @@ def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dic
         c = sol["certified"]
         ch.boxes.append({"point": pts[c], "centre": sol["box_centre"][c],
                          "radius": sol["box_radius"][c], "real": sol["certified_real"][c],
-                         "nonreal": sol["certified_nonreal"][c]})
-        for p, cond in zip(pts.tolist(), sol["condition"].tolist(), strict=True):
-            if np.isfinite(cond) and cond > ch.max_cond.get(p, 0.0):
-                ch.max_cond[p] = cond
+                         "nonreal": sol["certified_nonreal"][c],
+                         "run": np.full((int(np.sum(c)), 2), _run_key(camp, t["label"],
+                                                                      t["seed"]))})
+        ch.conds.append((pts, sol["condition"]))
     store.write_task(runs, stab)
-    summary.runs_done += len(rows)
+    summary.runs_done += n
     bar = bars.get(t["label"])
     if bar is not None:
-        bar.update(len(rows))
+        bar.update(n)
 
 
-def _reload(store: Store, ch: _Chunk) -> None:
+def _run_key(camp: Campaign, label: str, seed: int) -> tuple[int, int]:
+    """A run's place in the campaign (label, then seed, in file order): the verdict takes the
+    boxes in this order, whatever order the tasks finished in."""
+    labels = [s.label for s in camp.specs]
+    return (labels.index(label) if label in labels else len(labels),
+            camp.seeds.index(seed) if seed in camp.seeds else len(camp.seeds))
+
+
+def _reload(store: Store, camp: Campaign, ch: _Chunk) -> None:
     """Certified boxes of runs an earlier campaign run stored for this chunk (recomputed from
     the stored solutions: a resumed chunk's verdict covers every run)."""
     from .closure import geometry_of
@@ -262,55 +292,72 @@ def _reload(store: Store, ch: _Chunk) -> None:
     g = geometry_of([by_index[int(p)].data for p in pts])
     cert = certify(g, w_of(t))
     c = cert.certified
+    keys = {(lab, seed): _run_key(camp, lab, seed) for lab in set(t["label"].to_pylist())
+            for seed in set(t["seed"].to_pylist())}
+    run = np.array([keys[k] for k in zip(t["label"].to_pylist(), t["seed"].to_pylist(),
+                                         strict=True)], dtype=np.int64).reshape(-1, 2)
     ch.boxes.append({"point": pts[c], "centre": cert.boxes()[c], "radius": cert.radius[c],
-                     "real": cert.real[c], "nonreal": cert.nonreal[c]})
-    for p, cond in zip(pts.tolist(), t["condition"].to_numpy().tolist(), strict=True):
-        if np.isfinite(cond) and cond > ch.max_cond.get(p, 0.0):
-            ch.max_cond[p] = cond
+                     "real": cert.real[c], "nonreal": cert.nonreal[c], "run": run[c]})
+    ch.conds.append((pts, t["condition"].to_numpy(zero_copy_only=False)))
+
+
+def _max_condition(ch: _Chunk) -> dict[int, float]:
+    """Per point, the largest finite condition number of its solutions (all runs)."""
+    if not ch.conds:
+        return {}
+    pts = np.concatenate([p for p, _ in ch.conds])
+    cond = np.concatenate([np.asarray(c, dtype=float) for _, c in ch.conds])
+    ok = np.isfinite(cond) & (cond > 0)
+    pts, cond = pts[ok], cond[ok]
+    if not len(pts):
+        return {}
+    order = np.argsort(pts, kind="stable")
+    pts, cond = pts[order], cond[order]
+    first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
+    return dict(zip(pts[first].tolist(), np.maximum.reduceat(cond, first).tolist(),
+                    strict=True))
 
 
 def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.Schema) -> None:
-    boxes = {k: np.concatenate([b[k] for b in ch.boxes]) if ch.boxes else None
-             for k in ("point", "centre", "radius", "real", "nonreal")}
-    cols: dict[str, list] = {n: [] for n in pschema.names}
-    cert: dict[str, list] = {"point": [], "index": [], "w": [], "real": [], "box_radius": []}
-    for p in ch.points:
-        cols["point"].append(p.index)
-        for k in camp.field_columns:
-            cols[k].append(p.values[k])
-        explicit = dict(zip(EXPLICIT_COLUMNS, p.explicit or [None] * len(EXPLICIT_COLUMNS),
-                            strict=True))
-        for k in EXPLICIT_COLUMNS:
-            if k in cols and k not in camp.field_columns:
-                cols[k].append(explicit[k])
-        cols["status"].append(p.status)
-        cols["reason"].append(p.reason)
-        if p.status != "valid":
-            for k in ("verdict", "verdict_reason", "n_certified", "n_real", "max_condition"):
-                cols[k].append(None)
+    pts = ch.points
+    valid = [p for p in pts if p.status == "valid"]
+    cols: dict[str, Any] = {"point": [p.index for p in pts]}
+    for k in camp.field_columns:
+        cols[k] = [p.values[k] for p in pts]
+    explicit = [p.explicit or [None] * len(EXPLICIT_COLUMNS) for p in pts]
+    for j, k in enumerate(EXPLICIT_COLUMNS):
+        if k in pschema.names and k not in camp.field_columns:
+            cols[k] = [e[j] for e in explicit]
+    cols["status"] = [p.status for p in pts]
+    cols["reason"] = [p.reason for p in pts]
+    if ch.boxes:
+        b = {k: np.concatenate([x[k] for x in ch.boxes])
+             for k in ("point", "centre", "radius", "real", "nonreal", "run")}
+        order = np.lexsort((b["run"][:, 1], b["run"][:, 0]))
+        b = {k: v[order] for k, v in b.items()}
+    else:
+        b = {"point": np.zeros(0, np.int64), "centre": np.zeros((0, 18)),
+             "radius": np.zeros(0), "real": np.zeros(0, bool), "nonreal": np.zeros(0, bool)}
+    v = point_verdicts(np.array([p.index for p in valid], dtype=np.int64), b["point"],
+                       b["centre"], b["radius"], b["real"], b["nonreal"])
+    slot = {p.index: j for j, p in enumerate(valid)}
+    max_cond = _max_condition(ch)
+    for k in ("verdict", "verdict_reason", "n_certified", "n_real", "max_condition"):
+        cols[k] = [None] * len(pts)
+    for i, p in enumerate(pts):
+        j = slot.get(p.index)
+        if j is None:
             continue
-        if boxes["point"] is not None:
-            m = boxes["point"] == p.index
-            v = point_verdict(boxes["centre"][m], boxes["radius"][m], boxes["real"][m],
-                              boxes["nonreal"][m])
-        else:
-            v = point_verdict(np.zeros((0, 18)), np.zeros(0), np.zeros(0, bool),
-                              np.zeros(0, bool))
-        cols["verdict"].append(v.status)
-        cols["verdict_reason"].append(v.reason)
-        cols["n_certified"].append(v.n_certified)
-        cols["n_real"].append(v.n_real)
-        cols["max_condition"].append(ch.max_cond.get(p.index))
-        for k in range(len(v.radius)):
-            cert["point"].append(p.index)
-            cert["index"].append(k)
-            cert["w"].append(v.roots[k, :9] + 1j * v.roots[k, 9:])
-            cert["real"].append(bool(v.real[k]))
-            cert["box_radius"].append(float(v.radius[k]))
-    w = np.array(cert["w"]).reshape(-1, 9)
-    ctab = pa.table({"point": cert["point"], "index": cert["index"], **w_columns(w),
-                     "real": cert["real"], "box_radius": cert["box_radius"]},
-                    schema=CERTIFIED_SCHEMA)
+        cols["verdict"][i] = v.status[j]
+        cols["verdict_reason"][i] = v.reason[j]
+        cols["n_certified"][i] = v.n_certified[j]
+        cols["n_real"][i] = v.n_real[j]
+        cols["max_condition"][i] = max_cond.get(p.index)
+    first = np.flatnonzero(np.r_[True, v.point[1:] != v.point[:-1]])
+    index = np.arange(len(v.point)) - np.repeat(first, np.diff(np.r_[first, len(v.point)]))
+    ctab = pa.table({"point": v.point, "index": index,
+                     **w_columns(v.roots[:, :9] + 1j * v.roots[:, 9:]),
+                     "real": v.real, "box_radius": v.radius}, schema=CERTIFIED_SCHEMA)
     store.write_chunk(c, pa.table(cols, schema=pschema), ctab)
 
 
