@@ -1,7 +1,8 @@
 """Load and validate a case (TOML file, or the `case.data` block of a results JSON) into a `Case`.
 
-Two kinds of case: a 3-RRS mechanism (explicit geometry or the symmetric shorthand, expanded to
-the explicit form on load) and a generic polynomial system (`[system]`). Every problem is reported
+Two kinds of case: a mechanism of the 2R1T family (`kind`, default 3-RRS; explicit geometry or
+the symmetric shorthand, expanded to the explicit form on load by rrs3bench.mechanisms) and a
+generic polynomial system (`[system]`). Every problem is reported
 as an `InputError` naming the file and the dotted field, so the CLI can print one line and exit 2.
 """
 
@@ -9,54 +10,25 @@ from __future__ import annotations
 
 import difflib
 import hashlib
-import math
 import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from .errors import InputError
+from .mechanisms import DEFAULT_KIND, KINDS, Mechanism, kind_named
+from .validate import Validator, typename
 
 #: Repository folder of the shipped cases (CASE arguments that are not paths are looked up here).
 CASES_DIR = Path(__file__).resolve().parent.parent / "cases"
 
-TOP_KEYS = ("name", "description", "source", "length_unit", "geometry", "inputs", "published",
-            "expected", "system")
-EXPLICIT_KEYS = ("base_points", "joint_axes", "lower_links", "upper_links", "platform_sides")
-SYMMETRIC_KEYS = ("base_circumradius", "base_side", "platform_side", "platform_circumradius",
-                  "lower_link", "upper_link", "leg_azimuths_deg")
-INPUT_KEYS = ("q_deg", "q_rad")
+TOP_KEYS = ("name", "description", "source", "length_unit", "kind", "geometry", "inputs",
+            "published", "expected", "system")
 EXPECTED_KEYS = ("solutions", "real", "source")
 SYSTEM_KEYS = ("variables", "equations", "report_variable")
 MECHANISM_VARIABLES = tuple(f"w{i}" for i in range(1, 10))
-K = np.array([0.0, 0.0, 1.0])
-
-
-@dataclass(frozen=True)
-class Mechanism:
-    """A 3-RRS geometry in explicit form plus its inputs; arrays are float64, axes unit length."""
-
-    base_points: np.ndarray      # (3, 3): A1, A2, A3
-    joint_axes: np.ndarray       # (3, 3): u1..u3, unit
-    lower_links: np.ndarray      # (3,): l1_i
-    upper_links: np.ndarray      # (3,): l2_i
-    platform_sides: np.ndarray   # (3,): s12, s23, s31
-    q_rad: np.ndarray            # (3,)
-
-    @property
-    def scale(self) -> float:
-        """The case's length scale: the largest link, platform side or base side."""
-        a = self.base_points
-        base_sides = [np.linalg.norm(a[i] - a[(i + 1) % 3]) for i in range(3)]
-        return float(max(*self.lower_links, *self.upper_links, *self.platform_sides, *base_sides))
-
-    def with_inputs(self, q_rad: Any) -> Mechanism:
-        """The same geometry at other inputs (for sweeps and round trips)."""
-        q = np.asarray(q_rad, dtype=float).reshape(3)
-        return Mechanism(self.base_points, self.joint_axes, self.lower_links, self.upper_links,
-                         self.platform_sides, q)
+#: Case.kind of a generic polynomial system.
+SYSTEM_KIND = "system"
 
 
 @dataclass(frozen=True)
@@ -87,6 +59,11 @@ class Case:
     @property
     def is_mechanism(self) -> bool:
         return self.mechanism is not None
+
+    @property
+    def kind(self) -> str:
+        """The mechanism's kind ("3-RRS", "3-RPS", "3-PRS"), or "system" for a generic one."""
+        return self.mechanism.kind if self.mechanism is not None else SYSTEM_KIND
 
     @property
     def variables(self) -> tuple[str, ...]:
@@ -177,81 +154,11 @@ def list_cases() -> list[Path]:
     return sorted(CASES_DIR.glob("**/*.toml"))
 
 
-# ----------------------------------------------------------------------------- validation helpers
-
-class _V:
-    """Validation context: the file label, so every error names it."""
-
-    def __init__(self, file: str) -> None:
-        self.file = file
-
-    def fail(self, fld: str | None, msg: str) -> InputError:
-        return InputError(self.file, fld, msg)
-
-    def table(self, d: Any, fld: str) -> dict[str, Any]:
-        if not isinstance(d, dict):
-            raise self.fail(fld, f"must be a table, got {_typename(d)}")
-        return d
-
-    def known_keys(self, d: dict[str, Any], allowed: tuple[str, ...], prefix: str) -> None:
-        for key in d:
-            if key not in allowed:
-                near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-                hint = f" (did you mean '{near[0]}'?)" if near else ""
-                raise self.fail(_join(prefix, key), f"unknown key{hint}")
-
-    def require(self, d: dict[str, Any], key: str, prefix: str) -> Any:
-        if key not in d:
-            raise self.fail(_join(prefix, key), "missing key")
-        return d[key]
-
-    def string(self, v: Any, fld: str) -> str:
-        if not isinstance(v, str):
-            raise self.fail(fld, f"must be a string, got {_typename(v)}")
-        return v
-
-    def number(self, v: Any, fld: str, positive: bool = False) -> float:
-        if isinstance(v, bool) or not isinstance(v, int | float):
-            raise self.fail(fld, f"must be a number, got {_typename(v)}")
-        x = float(v)
-        if not math.isfinite(x):
-            raise self.fail(fld, f"must be finite, got {v}")
-        if positive and x <= 0:
-            raise self.fail(fld, f"must be positive, got {v}")
-        return x
-
-    def integer(self, v: Any, fld: str) -> int:
-        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
-            raise self.fail(fld, f"must be a non-negative integer, got {v!r}")
-        return int(v)
-
-    def vector(self, v: Any, fld: str, n: int, positive: bool = False) -> np.ndarray:
-        if not isinstance(v, list) or len(v) != n:
-            got = f"{len(v)} entries" if isinstance(v, list) else _typename(v)
-            raise self.fail(fld, f"must be a list of {n} numbers, got {got}")
-        return np.array([self.number(x, f"{fld}[{i}]", positive) for i, x in enumerate(v)])
-
-    def matrix3(self, v: Any, fld: str) -> np.ndarray:
-        if not isinstance(v, list) or len(v) != 3:
-            got = f"{len(v)} entries" if isinstance(v, list) else _typename(v)
-            raise self.fail(fld, f"must be a list of 3 points [x, y, z], got {got}")
-        return np.array([self.vector(row, f"{fld}[{i}]", 3) for i, row in enumerate(v)])
-
-
-def _join(prefix: str, key: str) -> str:
-    return f"{prefix}.{key}" if prefix else key
-
-
-def _typename(v: Any) -> str:
-    return {dict: "a table", list: "a list", str: "a string", bool: "a boolean"}.get(
-        type(v), type(v).__name__)
-
-
 # ----------------------------------------------------------------------------- the case itself
 
 def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
     """Validate a parsed case (TOML or the JSON `case.data`) and build the `Case`."""
-    v = _V(file)
+    v = Validator(file)
     d = v.table(data, "")
     v.known_keys(d, TOP_KEYS, "")
     name = v.string(v.require(d, "name", ""), "name")
@@ -263,7 +170,7 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
     expected = _expected(v, d["expected"]) if "expected" in d else None
 
     if "system" in d:
-        for key in ("geometry", "inputs"):
+        for key in ("kind", "geometry", "inputs"):
             if key in d:
                 raise v.fail(key, "a [system] case takes no mechanism keys")
         system = _system(v, d["system"])
@@ -283,17 +190,10 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
         return Case(name, description, source, unit, file, sha256, system=system,
                     published=published, expected=expected, data=canon)
 
-    geometry = v.table(v.require(d, "geometry", ""), "geometry")
-    inputs = v.table(v.require(d, "inputs", ""), "inputs")
-    mech = _mechanism(v, geometry, inputs)
+    mech = _mechanism(v, d)
     published = _published(v, d["published"]) if "published" in d else None
     canon = {"name": name, "description": description, "length_unit": unit,
-             "geometry": {"base_points": mech.base_points.tolist(),
-                          "joint_axes": mech.joint_axes.tolist(),
-                          "lower_links": mech.lower_links.tolist(),
-                          "upper_links": mech.upper_links.tolist(),
-                          "platform_sides": mech.platform_sides.tolist()},
-             "inputs": {"q_rad": mech.q_rad.tolist()}}
+             **mechanism_data(mech)}
     if source is not None:
         canon["source"] = source
     if published is not None:
@@ -307,87 +207,35 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
 def mechanism_case(mech: Mechanism, name: str, description: str = "",
                    expected: dict[str, Any] | None = None) -> Case:
     """A Case built in code (random geometries in tests and benchmarks), validated like a file."""
-    data: dict[str, Any] = {
-        "name": name, "description": description,
-        "geometry": {"base_points": np.asarray(mech.base_points).tolist(),
-                     "joint_axes": np.asarray(mech.joint_axes).tolist(),
-                     "lower_links": np.asarray(mech.lower_links).tolist(),
-                     "upper_links": np.asarray(mech.upper_links).tolist(),
-                     "platform_sides": np.asarray(mech.platform_sides).tolist()},
-        "inputs": {"q_rad": np.asarray(mech.q_rad).tolist()}}
+    data: dict[str, Any] = {"name": name, "description": description, **mechanism_data(mech)}
     if expected:
         data["expected"] = expected
     return case_from_data(data, file=f"<{name}>")
 
 
-def _mechanism(v: _V, g: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
-    explicit = [k for k in g if k in EXPLICIT_KEYS]
-    symmetric = [k for k in g if k in SYMMETRIC_KEYS]
-    v.known_keys(g, EXPLICIT_KEYS + SYMMETRIC_KEYS, "geometry")
-    if explicit and symmetric:
-        raise v.fail(f"geometry.{symmetric[0]}",
-                     f"symmetric shorthand mixed with the explicit form (geometry.{explicit[0]})")
-    if symmetric:
-        a, u, l1, l2, s = _symmetric(v, g)
-    else:
-        a = v.matrix3(v.require(g, "base_points", "geometry"), "geometry.base_points")
-        u = v.matrix3(v.require(g, "joint_axes", "geometry"), "geometry.joint_axes")
-        l1 = v.vector(v.require(g, "lower_links", "geometry"), "geometry.lower_links", 3, True)
-        l2 = v.vector(v.require(g, "upper_links", "geometry"), "geometry.upper_links", 3, True)
-        s = v.vector(v.require(g, "platform_sides", "geometry"), "geometry.platform_sides", 3, True)
-    for i in range(3):
-        n = np.linalg.norm(u[i])
-        fld = f"geometry.joint_axes[{i}]"
-        if n == 0 or not np.isfinite(n):
-            raise v.fail(fld, "axis has zero length")
-        u[i] = u[i] / n
-        if np.linalg.norm(np.cross(u[i], K)) < 1e-9:
-            raise v.fail(fld, "axis is parallel to k = (0, 0, 1); the limb plane would be level")
-    for x, y, z in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
-        if s[x] >= s[y] + s[z]:
-            raise v.fail("geometry.platform_sides",
-                         f"sides {s.tolist()} break the triangle inequality "
-                         f"(side {x + 1} >= sum of the other two)")
-    v.known_keys(inputs, INPUT_KEYS, "inputs")
-    has = [k for k in INPUT_KEYS if k in inputs]
-    if len(has) != 1:
-        raise v.fail("inputs", "give exactly one of q_deg or q_rad"
-                     + (" (both given)" if has else " (neither given)"))
-    q = v.vector(inputs[has[0]], f"inputs.{has[0]}", 3)
-    if has[0] == "q_deg":
-        q = np.deg2rad(q)
-    return Mechanism(a, u, l1, l2, s, q)
+def _mechanism(v: Validator, d: dict[str, Any]) -> Mechanism:
+    """The mechanism of a case: its `kind` (default 3-RRS) reads `[geometry]` and `[inputs]`."""
+    name = v.string(d.get("kind", DEFAULT_KIND), "kind")
+    if name not in KINDS:
+        near = difflib.get_close_matches(name, list(KINDS), n=1, cutoff=0.5)
+        hint = f" (did you mean '{near[0]}'?)" if near else ""
+        raise v.fail("kind", f"unknown mechanism kind {name!r}{hint}; known: "
+                             f"{', '.join(KINDS)}")
+    geometry = v.table(v.require(d, "geometry", ""), "geometry")
+    inputs = v.table(v.require(d, "inputs", ""), "inputs")
+    return kind_named(name).parse(v, geometry, inputs)
 
 
-def _symmetric(v: _V, g: dict[str, Any]):
-    def one_of(a: str, b: str) -> tuple[str, float]:
-        if a in g and b in g:
-            raise v.fail(f"geometry.{b}", f"give only one of {a} and {b}")
-        if a not in g and b not in g:
-            raise v.fail(f"geometry.{a}", f"missing key (or give {b})")
-        key = a if a in g else b
-        return key, v.number(g[key], f"geometry.{key}", positive=True)
-
-    kb, rb = one_of("base_circumradius", "base_side")
-    kp, sp_ = one_of("platform_side", "platform_circumradius")
-    radius = rb if kb == "base_circumradius" else rb / math.sqrt(3.0)
-    side = sp_ if kp == "platform_side" else sp_ * math.sqrt(3.0)
-    l1 = v.number(v.require(g, "lower_link", "geometry"), "geometry.lower_link", positive=True)
-    l2 = v.number(v.require(g, "upper_link", "geometry"), "geometry.upper_link", positive=True)
-    phis = v.vector(g.get("leg_azimuths_deg", [90.0, 210.0, 330.0]), "geometry.leg_azimuths_deg", 3)
-    ph = np.deg2rad(phis)
-    cos, sin = _snap(np.cos(ph)), _snap(np.sin(ph))
-    a = np.stack([radius * cos, radius * sin, np.zeros(3)], axis=1)
-    u = np.stack([-sin, cos, np.zeros(3)], axis=1)
-    return a, u, np.full(3, l1), np.full(3, l2), np.full(3, side)
+def mechanism_data(mech: Mechanism) -> dict[str, Any]:
+    """The canonical `kind`, `geometry` and `inputs` of a mechanism (no `kind` for 3-RRS, the
+    default, so that today's result files keep their form)."""
+    geometry, inputs = mech.kind_object.canonical(mech)
+    out: dict[str, Any] = {} if mech.kind == DEFAULT_KIND else {"kind": mech.kind}
+    out.update(geometry=geometry, inputs=inputs)
+    return out
 
 
-def _snap(x: np.ndarray) -> np.ndarray:
-    """Round-off of cos/sin at multiples of 90° (6e-17 for cos 90°) set to exact 0."""
-    return np.where(np.abs(x) < 1e-15, 0.0, x)
-
-
-def _expected(v: _V, e: Any) -> dict[str, Any]:
+def _expected(v: Validator, e: Any) -> dict[str, Any]:
     e = v.table(e, "expected")
     v.known_keys(e, EXPECTED_KEYS, "expected")
     out: dict[str, Any] = {}
@@ -402,7 +250,7 @@ def _expected(v: _V, e: Any) -> dict[str, Any]:
     return out
 
 
-def _published(v: _V, p: Any) -> dict[str, Any]:
+def _published(v: Validator, p: Any) -> dict[str, Any]:
     p = v.table(p, "published")
     out: dict[str, Any] = {}
     for key, val in p.items():
@@ -436,7 +284,7 @@ GENERIC_PUBLISHED_KEYS = ("source", "note", "generating", "solutions", "rco", "c
 COUNT_KEYS = ("n", "D", "bz", "bs", "mv", "sols", "note")
 
 
-def published_generic(v: _V, p: Any, n: int) -> dict[str, Any]:
+def published_generic(v: Validator, p: Any, n: int) -> dict[str, Any]:
     """`[published]` of a generic system: `solutions = [[[re, im], ...], ...]` (n pairs each, in
     the case's variable order), optional `rco` (one inverse condition number per solution, as
     the source prints it), `generating = true` when the listed solutions are only generators
@@ -451,7 +299,7 @@ def published_generic(v: _V, p: Any, n: int) -> dict[str, Any]:
     if "generating" in p:
         if not isinstance(p["generating"], bool):
             raise v.fail("published.generating", f"must be true or false, got "
-                                                 f"{_typename(p['generating'])}")
+                                                 f"{typename(p['generating'])}")
         out["generating"] = p["generating"]
     if "solutions" in p:
         sols = p["solutions"]
@@ -462,7 +310,7 @@ def published_generic(v: _V, p: Any, n: int) -> dict[str, Any]:
         for i, sol in enumerate(sols):
             fld = f"published.solutions[{i}]"
             if not isinstance(sol, list) or len(sol) != n:
-                got = f"{len(sol)} entries" if isinstance(sol, list) else _typename(sol)
+                got = f"{len(sol)} entries" if isinstance(sol, list) else typename(sol)
                 raise v.fail(fld, f"must be a list of {n} [re, im] pairs (one per variable), "
                                   f"got {got}")
             out["solutions"].append([v.vector(c, f"{fld}[{j}]", 2).tolist()
@@ -492,7 +340,7 @@ def _n(k: int, noun: str) -> str:
     return f"{k} {noun}" + ("" if k == 1 else "s")
 
 
-def _system(v: _V, s: Any) -> GenericSystem:
+def _system(v: Validator, s: Any) -> GenericSystem:
     s = v.table(s, "system")
     v.known_keys(s, SYSTEM_KEYS, "system")
     names = v.require(s, "variables", "system")

@@ -241,13 +241,18 @@ def cmd_ik(args: argparse.Namespace) -> int:
     except UnreachableError as exc:
         raise InputError("command line", "--w" if args.w is not None else "--pose",
                          f"unreachable for case {case.name!r}: {exc}") from None
-    print(f"case {case.name}: inputs that place C1..C3 at "
+    print(f"case {case.name} ({mech.kind}): inputs that place C1..C3 at "
           f"w = [{', '.join(f'{x:.12g}' for x in w)}]")
-    print(f"{'limb':<5} {'branch 1 (deg)':>16} {'branch 2 (deg)':>16} "
-          f"{'branch 1 (rad)':>20} {'branch 2 (rad)':>20}")
+    kind = mech.kind_object
+    units = [unit for unit, _ in kind.input_columns(0.0)]
+    nb = q.shape[1]
+    heads = [f"{kind.input_symbol}" + (f" branch {b + 1}" if nb > 1 else "") + f" ({unit})"
+             for unit in units for b in range(nb)]
+    print(f"{'limb':<5} " + " ".join(f"{h:>22}" for h in heads))
     for i in range(3):
-        d = np.degrees(q[i])
-        print(f"{i + 1:<5} {d[0]:>16.10f} {d[1]:>16.10f} {q[i, 0]:>20.16f} {q[i, 1]:>20.16f}")
+        cols = [dict(kind.input_columns(x)) for x in q[i]]
+        print(f"{i + 1:<5} " + " ".join(f"{cols[b][unit]:>22.14f}"
+                                        for unit in units for b in range(nb)))
     return 0
 
 

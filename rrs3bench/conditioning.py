@@ -23,7 +23,7 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
-from .case import Case, Mechanism
+from .case import Case, mechanism_data
 
 
 @dataclass(frozen=True)
@@ -69,14 +69,9 @@ class Frame:
             return self.case
         m = self.case.mechanism
         L = self.length
-        mech = Mechanism((m.base_points - self.centre) / L, m.joint_axes, m.lower_links / L,
-                         m.upper_links / L, m.platform_sides / L, m.q_rad)
+        mech = m.moved(self.centre, L)
         data = dict(self.case.data)
-        geom = dict(data.get("geometry", {}))
-        geom.update(base_points=mech.base_points.tolist(), lower_links=mech.lower_links.tolist(),
-                    upper_links=mech.upper_links.tolist(),
-                    platform_sides=mech.platform_sides.tolist())
-        data["geometry"] = geom
+        data.update(mechanism_data(mech))
         return replace(self.case, mechanism=mech, data=data)
 
     def degree_scale(self, degrees: tuple[int, ...]) -> np.ndarray:

@@ -1,8 +1,9 @@
-"""Kinematics of the 3-RRS manipulator: limb frames, B_i, inverse kinematics, pose of a solution.
+"""Kinematics shared by every mechanism kind: limb frames, circle centres B_i, inverse kinematics
+(per kind, rrs3bench.mechanisms), pose of a solution.
 
-Conventions (design.md § Conventions): e_i = unit(u_i × k), f_i = e_i × u_i, B_i = A_i +
-l1_i (cos q_i e_i + sin q_i f_i); pose Rot = [x_p y_p z_p] with y_p = unit(C1 − C),
-z_p = unit((C2 − C1) × (C3 − C1)), x_p = y_p × z_p, angles Rot = Rz(yaw)·Ry(pitch)·Rx(roll).
+Conventions (design.md § Conventions): e_i = unit(u_i × k), f_i = e_i × u_i; pose Rot =
+[x_p y_p z_p] with y_p = unit(C1 − C), z_p = unit((C2 − C1) × (C3 − C1)), x_p = y_p × z_p,
+angles Rot = Rz(yaw)·Ry(pitch)·Rx(roll).
 """
 
 from __future__ import annotations
@@ -11,27 +12,20 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .case import K, Mechanism
-
-
-class UnreachableError(ValueError):
-    """Inverse kinematics has no solution for this pose (the message says which limb and why)."""
+from .mechanisms import Mechanism, UnreachableError  # noqa: F401 (UnreachableError: re-exported)
+from .mechanisms.base import limb_frames as frames
 
 
 def limb_frames(mech: Mechanism) -> tuple[np.ndarray, np.ndarray]:
     """The in-plane basis (e_i, f_i) of each limb, as two (3, 3) arrays of rows."""
-    e = np.cross(mech.joint_axes, K)
-    e /= np.linalg.norm(e, axis=1, keepdims=True)
-    f = np.cross(e, mech.joint_axes)
-    return e, f
+    return frames(mech.joint_axes)
 
 
-def elbow_points(mech: Mechanism, q_rad: np.ndarray | None = None) -> np.ndarray:
-    """B_1..B_3 as a (3, 3) array, for the case's inputs or the given ones."""
-    q = mech.q_rad if q_rad is None else np.asarray(q_rad, dtype=float)
-    e, f = limb_frames(mech)
-    return mech.base_points + mech.lower_links[:, None] * (
-        np.cos(q)[:, None] * e + np.sin(q)[:, None] * f)
+def elbow_points(mech: Mechanism, inputs: np.ndarray | None = None) -> np.ndarray:
+    """B_1..B_3, the centres of the circles C_1..C_3 move on (the elbows of a 3-RRS), at the
+    case's inputs or the given ones."""
+    m = mech if inputs is None else mech.with_inputs(inputs)
+    return m.kind_object.centres(m)
 
 
 def points_of(w: np.ndarray) -> np.ndarray:
@@ -40,7 +34,8 @@ def points_of(w: np.ndarray) -> np.ndarray:
 
 
 def inverse_kinematics(mech: Mechanism, w: np.ndarray, tol: float = 1e-7) -> np.ndarray:
-    """Inputs q_i that place C1..C3 at w: a (3, 2) array, both elbow branches per limb.
+    """Inputs that place C1..C3 at w: (3, branches) — both elbow branches of a 3-RRS limb (q in
+    radians), both slider positions of a 3-PRS limb, the leg length of a 3-RPS limb.
 
     Raises UnreachableError when a C_i is off its limb plane, out of the limb's reach, or the
     points do not form the case's platform (tolerances relative to the length scale).
@@ -52,33 +47,7 @@ def inverse_kinematics(mech: Mechanism, w: np.ndarray, tol: float = 1e-7) -> np.
         if abs(got - want) > tol * scale:
             pair = ("C1-C2", "C2-C3", "C3-C1")[k]
             raise UnreachableError(f"|{pair}| = {got:.9g} but the platform side is {want:.9g}")
-    e, f = limb_frames(mech)
-    out = np.empty((3, 2))
-    for i in range(3):
-        d = c[i] - mech.base_points[i]
-        off = float(d @ mech.joint_axes[i])
-        if abs(off) > tol * scale:
-            raise UnreachableError(f"C{i + 1} is {off:.3g} off limb {i + 1}'s plane")
-        px, py = float(d @ e[i]), float(d @ f[i])
-        r = np.hypot(px, py)
-        l1, l2 = mech.lower_links[i], mech.upper_links[i]
-        if r == 0:
-            raise UnreachableError(f"C{i + 1} sits on joint A{i + 1}'s axis")
-        cq = (r * r + l1 * l1 - l2 * l2) / (2 * l1 * r)
-        if abs(cq) > 1 + tol:
-            raise UnreachableError(
-                f"C{i + 1} is out of limb {i + 1}'s reach (distance {r:.6g} from A{i + 1}, "
-                f"links {l1:.6g} and {l2:.6g})")
-        phi = np.arctan2(py, px)
-        a = np.arccos(np.clip(cq, -1.0, 1.0))
-        out[i] = [_wrap(phi + a), _wrap(phi - a)]
-    return out
-
-
-def _wrap(x: float) -> float:
-    """An angle in (−π, π]."""
-    y = (x + np.pi) % (2 * np.pi) - np.pi
-    return float(np.pi if y == -np.pi else y)
+    return mech.kind_object.inverse_kinematics(mech, c, tol)
 
 
 @dataclass(frozen=True)

@@ -104,6 +104,7 @@ def closure_equations(mech: Mechanism, exact: bool = False) -> tuple[tuple[sp.Sy
     w = sp.symbols("w1:10")
     c = [sp.Matrix(w[3 * i:3 * i + 3]) for i in range(3)]
     b = elbow_points(mech)
+    radii = mech.kind_object.radii(mech)
     a = mech.base_points
     u = mech.joint_axes
     eqs: list[sp.Expr] = []
@@ -112,7 +113,7 @@ def closure_equations(mech: Mechanism, exact: bool = False) -> tuple[tuple[sp.Sy
                                  for k in range(3))))
     for i in range(3):
         d = [c[i][k] - _num(b[i, k], exact) for k in range(3)]
-        eqs.append(sp.expand(sum(x * x for x in d) - _num(mech.upper_links[i], exact) ** 2))
+        eqs.append(sp.expand(sum(x * x for x in d) - _num(radii[i], exact) ** 2))
     for i, j in ((0, 1), (1, 2), (2, 0)):
         d = [c[i][k] - c[j][k] for k in range(3)]
         eqs.append(sp.expand(sum(x * x for x in d) - _num(mech.platform_sides[i], exact) ** 2))

@@ -10,6 +10,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from .case import SYSTEM_KIND
+
 if TYPE_CHECKING:
     from .case import Case
     from .problem import PolynomialSystem
@@ -72,7 +74,9 @@ class Solver:
     summary: ClassVar[str] = ""
     default: ClassVar[bool] = True          # joins the default set of `solve` (test solvers: False)
     test_only: ClassVar[bool] = False       # `rrs3bench solvers` lists it only with --all
-    mechanism_only: ClassVar[bool] = False  # not_applicable to generic systems
+    #: The case kinds it solves (rrs3bench.case.Case.kind: a mechanism kind such as "3-RRS", or
+    #: "system" for a generic polynomial system); None: every case. Others are not_applicable.
+    kinds: ClassVar[tuple[str, ...] | None] = None
     fresh_worker_per_solve: ClassVar[bool] = False   # Bertini: repeatable only in a new process
     options: ClassVar[dict[str, Option]] = {}
 
@@ -91,9 +95,12 @@ class Solver:
         one solve carries the worker's start-up. Default: nothing."""
 
     def check_applicable(self, case: Case) -> None:
-        if self.mechanism_only and not case.is_mechanism:
-            raise NotApplicable(f"{self.name} solves 3-RRS mechanism cases only; "
-                                f"{case.name!r} is a generic polynomial system")
+        if self.kinds is not None and case.kind not in self.kinds:
+            what = ("a generic polynomial system" if case.kind == SYSTEM_KIND
+                    else f"a {case.kind} mechanism")
+            solves = ", ".join("generic systems" if k == SYSTEM_KIND else k for k in self.kinds)
+            raise NotApplicable(f"{self.name} solves {solves} cases only; {case.name!r} is "
+                                f"{what}")
 
     def solve(self, system: PolynomialSystem, case: Case, options: dict[str, Any],
               seed: int) -> SolveOutput:

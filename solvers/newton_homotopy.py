@@ -93,12 +93,13 @@ def _box(case, sysr, half_width: float) -> tuple[np.ndarray, np.ndarray]:
         return np.zeros(sysr.n), np.full(sysr.n, half_width or 2.0)
     mech = case.mechanism
     names = list(sysr.variables)
+    reach = mech.kind_object.reach(mech)
     centre, half = np.zeros(len(names)), np.zeros(len(names))
     for j, name in enumerate(names):
         k = int(name[1:]) - 1          # w1..w9: point k // 3, coordinate k % 3
         i, c = divmod(k, 3)
         centre[j] = mech.base_points[i, c]
-        half[j] = half_width or (mech.lower_links[i] + mech.upper_links[i])
+        half[j] = half_width or reach[i]
     return centre, half
 
 

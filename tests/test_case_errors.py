@@ -30,6 +30,10 @@ platform_sides = {sides}
 q_deg = [60, 75, 50]
 """
 AXES = "[[-1, 0, 0], [0.5, -0.866, 0], [0.5, 0.866, 0]]"
+RPS = 'name = "x"\nkind = "3-RPS"\n[geometry]\nbase_side = 0.6\nplatform_side = 0.3\n'
+PRS = ('name = "x"\nkind = "3-PRS"\n[geometry]\nbase_points = [[0, 0.34, 0], [-0.3, -0.17, 0], '
+       '[0.3, -0.17, 0]]\njoint_axes = {axes}\nlinks = [0.4, 0.4, 0.4]\n'
+       'platform_sides = [0.3, 0.3, 0.3]\n{rails}[inputs]\nh = [0.1, -0.2, 0.3]\n')
 
 CASES = {
     "not_toml": ("name = [unclosed", None, "not valid TOML"),
@@ -65,6 +69,20 @@ CASES = {
                     "geometry.base_side", "mixed with the explicit form"),
     "both_alternatives": ('name = "x"\n' + GOOD_GEOMETRY + "base_circumradius = 0.3\n"
                           + GOOD_INPUTS, "geometry.base_side", "only one of"),
+    "unknown_kind": ('name = "x"\nkind = "3-RPR"\n' + GOOD_GEOMETRY + GOOD_INPUTS, "kind",
+                     "unknown mechanism kind '3-RPR'"),
+    "kind_with_system": ('name = "g"\nkind = "3-RPS"\n[system]\nvariables = ["x"]\n'
+                         'equations = ["x - 1"]\n', "kind", "takes no mechanism keys"),
+    "q_in_rps": (RPS + GOOD_INPUTS, "inputs.q_deg", "unknown key"),
+    "rrs_link_in_rps": (RPS + "lower_link = 0.25\n[inputs]\nd = [1, 1, 1]\n",
+                        "geometry.lower_link", "unknown key"),
+    "non_positive_leg": (RPS + "[inputs]\nd = [1, 0, 1]\n", "inputs.d[1]", "positive"),
+    "axis_not_perpendicular_to_rail": (PRS.format(axes="[[-1, 0, 0.1], [0.5, -0.866, 0], "
+                                                       "[0.5, 0.866, 0]]", rails=""),
+                                       "geometry.joint_axes[0]", "perpendicular to its rail"),
+    "both_rail_forms": (PRS.format(axes=AXES, rails="rail_direction = [0, 0, 1]\n"
+                                   "rail_directions = [[0, 0, 1], [0, 0, 1], [0, 0, 1]]\n"),
+                        "geometry.rail_direction", "only one of"),
     "generic_unknown_symbol": ('name = "g"\n[system]\nvariables = ["x", "y"]\n'
                                'equations = ["x^2 - z", "x + y"]\n',
                                "system.equations[0]", "unknown symbol 'z'"),

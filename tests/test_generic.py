@@ -199,13 +199,15 @@ def test_any_variable_name_parses_as_written():
 
 class _MechanismOnly(Solver):
     name = "mechanism-only-test"
-    mechanism_only = True
+    kinds = ("3-RRS",)
 
 
-def test_mechanism_only_solver_is_not_applicable_to_generic_systems(cases, shipped):
+def test_a_solver_applies_only_to_its_kinds(cases, shipped):
     with pytest.raises(NotApplicable, match="generic polynomial system"):
         _MechanismOnly().check_applicable(cases["cyclic-5"])
-    _MechanismOnly().check_applicable(shipped["default"])      # a mechanism: no exception
+    with pytest.raises(NotApplicable, match="a 3-PRS mechanism"):
+        _MechanismOnly().check_applicable(load_case("3prs-16-real"))
+    _MechanismOnly().check_applicable(shipped["default"])      # a 3-RRS: no exception
     for name in GENERAL:                                        # the general ones apply
         from rrs3bench.registry import get
         get(name).cls().check_applicable(cases["cyclic-5"])

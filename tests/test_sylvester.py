@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from helpers import same_solution_set
-from rrs3bench.case import Mechanism, mechanism_case
+from rrs3bench.case import mechanism_case
 from rrs3bench.geometry import inverse_kinematics, limb_frames, platform_points
+from rrs3bench.mechanisms import rrs
 from rrs3bench.runner import SolverSpec, solve_cases
 from solvers.sylvester.halfangle import draw_shifts, half_angle_system
 from solvers.sylvester.resultant import eliminate_flint, eliminate_sympy
@@ -169,7 +170,7 @@ def theta_pi_case(case, solution: np.ndarray):
     l1[0] = float(np.linalg.norm(d))
     q = m.q_rad.copy()
     q[0] = float(np.arctan2(d @ f[0], d @ e[0]))
-    mech = Mechanism(m.base_points, m.joint_axes, l1, m.upper_links, m.platform_sides, q)
+    mech = rrs(m.base_points, m.joint_axes, l1, m.upper_links, m.platform_sides, q)
     return mechanism_case(mech, f"{case.name}-theta-pi", "a solution at θ_1 = π")
 
 
@@ -180,7 +181,7 @@ def no_real_case():
     phi = np.radians([90.0, 210.0, 330.0])
     base = np.stack([r * np.cos(phi), r * np.sin(phi), np.zeros(3)], axis=1)
     axes = np.stack([-np.sin(phi), np.cos(phi), np.zeros(3)], axis=1)
-    mech = Mechanism(base, axes, np.full(3, l1), np.full(3, l2), np.full(3, s),
+    mech = rrs(base, axes, np.full(3, l1), np.full(3, l2), np.full(3, s),
                      np.radians([40.0, 70.0, 100.0]))
     return mechanism_case(mech, "no-real", "no real solution")
 
@@ -291,7 +292,7 @@ def integer_case():
     C3 = (−8, 3, 0). Limbs 1 and 3 lie in parallel planes: a degenerate geometry."""
     a = np.array([[0.0, 0, 0], [-8, -3, 0], [-8, -4, 0]])
     u = np.array([[1.0, 0, 0], [0, 1, 0], [-1, 0, 0]])
-    mech = Mechanism(a, u, np.full(3, 2.0), np.full(3, 5.0), np.array([7.0, 9.0, 8.0]),
+    mech = rrs(a, u, np.full(3, 2.0), np.full(3, 5.0), np.array([7.0, 9.0, 8.0]),
                      np.zeros(3))
     w = np.array([0, 3, 0, -2, -3, 3, -8, 3, 0], dtype=float)
     return mechanism_case(mech, "theta-pi-exact", "a solution exactly at θ_1 = π"), w

@@ -9,8 +9,9 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Mechanism
+from ..case import case_from_data
 from ..geometry import elbow_points
+from ..mechanisms import DEFAULT_KIND, Mechanism, rrs
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
 REAL_TOL = 1e-8          # as rrs3bench.finalize
@@ -39,12 +40,15 @@ class MechanismCase:
 
     def __init__(self, data: dict[str, Any]) -> None:
         g = data["geometry"]
-        self.mechanism = Mechanism(np.array(g["base_points"], dtype=float),
-                                   np.array(g["joint_axes"], dtype=float),
-                                   np.array(g["lower_links"], dtype=float),
-                                   np.array(g["upper_links"], dtype=float),
-                                   np.array(g["platform_sides"], dtype=float),
-                                   np.array(data["inputs"]["q_rad"], dtype=float))
+        if data.get("kind", DEFAULT_KIND) != DEFAULT_KIND:
+            self.mechanism = case_from_data(data, "<campaign point>").mechanism
+        else:
+            self.mechanism = rrs(np.array(g["base_points"], dtype=float),
+                                 np.array(g["joint_axes"], dtype=float),
+                                 np.array(g["lower_links"], dtype=float),
+                                 np.array(g["upper_links"], dtype=float),
+                                 np.array(g["platform_sides"], dtype=float),
+                                 np.array(data["inputs"]["q_rad"], dtype=float))
         self.scale = self.mechanism.scale
 
 
@@ -60,7 +64,7 @@ def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
     return Geometry(np.array([m.base_points for m in mechs]).reshape(-1, 3, 3),
                     np.array([m.joint_axes for m in mechs]).reshape(-1, 3, 3),
                     np.array([elbow_points(m) for m in mechs]).reshape(-1, 3, 3),
-                    np.array([m.upper_links for m in mechs]).reshape(-1, 3),
+                    np.array([m.kind_object.radii(m) for m in mechs]).reshape(-1, 3),
                     np.array([m.platform_sides for m in mechs]).reshape(-1, 3),
                     np.array([m.scale for m in mechs]))
 

@@ -57,18 +57,16 @@ def _parameters(cv: CrossValidation) -> str:
     def vec(v: np.ndarray) -> str:
         return "(" + ", ".join(num(x, 8) for x in v) + ")"
 
+    kind = m.kind_object
     rows = [
         ["base joint A_i", "A_i", *[vec(p) for p in m.base_points], u],
         ["joint axis u_i (unit)", "u_i", *[vec(p) for p in m.joint_axes], "–"],
-        ["lower link |A_iB_i|", "l1_i", *[num(x, 10) for x in m.lower_links], u],
-        ["upper link |B_iC_i|", "l2_i", *[num(x, 10) for x in m.upper_links], u],
-        ["platform sides s12, s23, s31", "s_ij", *[num(x, 10) for x in m.platform_sides], u],
-        ["input angle q_i", "q_i", *[num(float(np.degrees(x)), 10) for x in m.q_rad], "deg"],
-        ["input angle q_i", "q_i", *[num(float(x), 12) for x in m.q_rad], "rad"],
+        *kind.parameter_rows(m, u, num),
     ]
     head = ["parameter", "symbol", "limb 1", "limb 2", "limb 3", "unit"]
-    return ("**Table 1 — parameters** (explicit form; q_i is measured from e_i = unit(u_i × k) "
-            f"towards f_i = e_i × u_i; length scale {num(case.scale, 8)} {u}).\n\n"
+    what = "" if m.kind == "3-RRS" else f"a {m.kind}; "
+    return (f"**Table 1 — parameters** ({what}explicit form; {kind.input_meaning}; "
+            f"length scale {num(case.scale, 8)} {u}).\n\n"
             + table(head, rows, ["l", "l", "r", "r", "r", "l"]))
 
 
@@ -80,8 +78,7 @@ def _equations(cv: CrossValidation) -> str:
         out.append("Closure equations (C_1 = (w_1, w_2, w_3), C_2 = (w_4, w_5, w_6), "
                    "C_3 = (w_7, w_8, w_9)):\n\n```math\n\\begin{aligned}\n"
                    "(C_i - A_i)\\cdot u_i &= 0, & i &= 1, 2, 3\\\\\n"
-                   "\\lVert C_i - B_i\\rVert^2 &= l_{2,i}^2, & "
-                   "B_i &= A_i + l_{1,i}(\\cos q_i\\, e_i + \\sin q_i\\, f_i)\\\\\n"
+                   + case.mechanism.kind_object.leg_latex + "\\\\\n"
                    "\\lVert C_i - C_j\\rVert^2 &= s_{ij}^2, & (i, j) &= (1,2), (2,3), (3,1)\n"
                    "\\end{aligned}\n```\n")
         out.append("With this case's numbers (coefficients rounded to 8 significant digits "
@@ -560,7 +557,7 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
 def _title(case) -> str:
     """The report's title: the case and what kind of problem it is."""
     if case.is_mechanism:
-        return (f"{case.name}: forward kinematics of a 3-RRS parallel manipulator, "
+        return (f"{case.name}: forward kinematics of a {case.kind} parallel manipulator, "
                 "cross-validated")
     n = len(case.variables)
     return (f"{case.name}: a polynomial system of {n} equation{'s' if n != 1 else ''} in "

@@ -26,7 +26,8 @@ def _plt():
 
 
 def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path) -> None:
-    """One 3-D panel per real solution: base triangle, limbs A_i–B_i–C_i, platform C1C2C3."""
+    """One 3-D panel per real solution: base triangle, limbs A_i–B_i–C_i (B_i the centre of C_i's
+    circle: a 3-RRS elbow, a 3-PRS slider, A_i itself for a 3-RPS), platform C1C2C3."""
     plt = _plt()
     mech = case.mechanism
     a = mech.base_points
@@ -74,8 +75,11 @@ def draw_poses(case: Case, poses: list[tuple[str, np.ndarray]], path: str | Path
     from matplotlib.lines import Line2D
 
     handles = [Line2D([], [], color="0.4", lw=1.5, label="base A1A2A3")]
+    mid_point = mech.kind_object.mid_symbol
     handles += [Line2D([], [], color=LIMB_COLOURS[i], lw=1.6, marker="o", ms=3,
-                       label=f"limb {i + 1}: A{i + 1}–B{i + 1}–C{i + 1}") for i in range(3)]
+                       label=f"limb {i + 1}: A{i + 1}–" + (f"{mid_point}{i + 1}–" if mid_point
+                                                          else "") + f"C{i + 1}")
+                for i in range(3)]
     handles.append(Line2D([], [], color="k", lw=2.0, label="platform C1C2C3"))
     fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=7, frameon=False)
     # (no tight_layout: on 3-D axes it costs a full draw per panel); margins leave room for the

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rrs3bench.case import Mechanism
 from rrs3bench.geometry import elbow_points
+from rrs3bench.mechanisms import Mechanism
 
 _SIDES = ((0, 1), (1, 2), (2, 0))
 
@@ -37,7 +37,8 @@ class Closure:
     def of(cls, mech: Mechanism) -> Closure:
         sc = float(mech.scale)
         raw = (np.asarray(mech.base_points, float), elbow_points(mech),
-               np.asarray(mech.upper_links, float), np.asarray(mech.platform_sides, float))
+               np.asarray(mech.kind_object.radii(mech), float),
+               np.asarray(mech.platform_sides, float))
         return cls(raw[0] / sc, np.asarray(mech.joint_axes, float), raw[1] / sc, raw[2] / sc,
                    raw[3] / sc, sc, raw)
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rrs3bench.case import Mechanism
 from rrs3bench.geometry import elbow_points, limb_frames
+from rrs3bench.mechanisms import Mechanism
 
 #: Equation k couples variables PAIRS_I[k] and PAIRS_J[k]: sides C1C2, C2C3, C3C1.
 PAIRS_I = np.array([0, 1, 2])
@@ -39,7 +39,7 @@ class HalfAngle:
         e, f = limb_frames(mech)
         ca, sa = np.cos(alpha)[:, None], np.sin(alpha)[:, None]
         e2, f2 = ca * e + sa * f, -sa * e + ca * f
-        l2 = mech.upper_links[:, None]
+        l2 = np.asarray(mech.kind_object.radii(mech), dtype=float)[:, None]
         return cls(elbow_points(mech), l2 * e2, l2 * f2, np.asarray(mech.platform_sides),
                    mech.scale)
 

@@ -15,6 +15,7 @@ from __future__ import annotations
 import importlib.util
 from typing import Any
 
+from rrs3bench.mechanisms import KINDS
 from rrs3bench.solver import Option, SolveOutput, Solver
 
 ORDERS = ("t1", "t2", "t3")
@@ -24,7 +25,7 @@ class SylvesterSolver(Solver):
     name = "sylvester"
     summary = ("Sylvester dialytic elimination to a degree-16 polynomial, exact (flint/SymPy), "
                "certified roots, back-substitution")
-    mechanism_only = True
+    kinds = tuple(KINDS)        # every mechanism kind, no generic system
     options = {
         "method": Option("exact", "exact (rational elimination, certified roots) or float "
                                   "(floating-point fast path, exact fallback)", ("exact", "float")),

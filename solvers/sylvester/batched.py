@@ -38,17 +38,22 @@ class Batch:
         self.a = np.array([m.base_points for m in mechs], dtype=float)
         u = np.array([m.joint_axes for m in mechs], dtype=float)
         self.u = u
-        l1 = np.array([m.lower_links for m in mechs], dtype=float)
-        self.l2 = np.array([m.upper_links for m in mechs], dtype=float)
         self.s = np.array([m.platform_sides for m in mechs], dtype=float)
-        q = np.array([m.q_rad for m in mechs], dtype=float)
         e = _cross(u, np.broadcast_to(np.array([0.0, 0.0, 1.0]), u.shape))
         self.e = e / np.sqrt(np.sum(e * e, axis=2))[..., None]
         self.f = _cross(self.e, u)
-        self.b = self.a + l1[..., None] * (np.cos(q)[..., None] * self.e
-                                           + np.sin(q)[..., None] * self.f)
-        sides_b = np.sqrt(np.sum((self.a - self.a[:, [1, 2, 0]]) ** 2, axis=2))
-        self.scale = np.max(np.concatenate([l1, self.l2, self.s, sides_b], axis=1), axis=1)
+        if all(m.kind == "3-RRS" for m in mechs):     # the common case, vectorised
+            l1 = np.array([m.lower_links for m in mechs], dtype=float)
+            self.l2 = np.array([m.upper_links for m in mechs], dtype=float)
+            q = np.array([m.inputs for m in mechs], dtype=float)
+            self.b = self.a + l1[..., None] * (np.cos(q)[..., None] * self.e
+                                               + np.sin(q)[..., None] * self.f)
+            sides_b = np.sqrt(np.sum((self.a - self.a[:, [1, 2, 0]]) ** 2, axis=2))
+            self.scale = np.max(np.concatenate([l1, self.l2, self.s, sides_b], axis=1), axis=1)
+        else:
+            self.b = np.array([m.kind_object.centres(m) for m in mechs], dtype=float)
+            self.l2 = np.array([m.kind_object.radii(m) for m in mechs], dtype=float)
+            self.scale = np.array([m.scale for m in mechs], dtype=float)
         ca = (1 - shifts ** 2) / (1 + shifts ** 2)
         sa = 2 * shifts / (1 + shifts ** 2)
         av = self.l2[..., None] * (ca[None, :, None] * self.e + sa[None, :, None] * self.f)

@@ -29,7 +29,7 @@ def closure_residuals(mech, w: np.ndarray, elbows: np.ndarray | None = None,
     # the limb-plane equations are linear: divided by scale, so that /scale² below leaves /scale
     out[:, 0:3] = np.einsum("nik,ik->ni", c - mech.base_points, mech.joint_axes) * sc
     d = c - b
-    out[:, 3:6] = np.sum(d * d, axis=2) - mech.upper_links ** 2
+    out[:, 3:6] = np.sum(d * d, axis=2) - mech.kind_object.radii(mech) ** 2
     for k, (i, j) in enumerate(PAIRS):
         e = c[:, i] - c[:, j]
         out[:, 6 + k] = np.sum(e * e, axis=1) - mech.platform_sides[k] ** 2

@@ -49,10 +49,9 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
     """(3, 3, 3) float coefficients of the side equations (each scaled to max 1), the circles'
     data, the angles α_i — the float twin of halfangle.half_angle_system."""
     e, f = frames(mech.joint_axes)
-    q = np.asarray(mech.q_rad, dtype=float)
-    b = mech.base_points + mech.lower_links[:, None] * (np.cos(q)[:, None] * e
-                                                        + np.sin(q)[:, None] * f)
-    l2 = np.asarray(mech.upper_links, dtype=float)
+    kind = mech.kind_object
+    b = kind.centres(mech)
+    l2 = np.asarray(kind.radii(mech), dtype=float)
     ca = (1 - shifts ** 2) / (1 + shifts ** 2)
     sa = 2 * shifts / (1 + shifts ** 2)
     av = l2[:, None] * (ca[:, None] * e + sa[:, None] * f)
@@ -72,10 +71,7 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
     m[:, 2, 2] = -2 * np.sum(bi * bj, axis=1)
     c = _T.T @ m @ _T                                      # (3, 3, 3), batched
     fc = c / np.max(np.abs(c), axis=(1, 2))[:, None, None]
-    base = mech.base_points
-    sides_b = np.sqrt(np.sum((base - base[[1, 2, 0]]) ** 2, axis=1))
-    scale = float(max(np.max(mech.lower_links), np.max(l2), np.max(s), np.max(sides_b)))
-    return fc, Circles(b, e, f, l2, s, scale), 2 * np.arctan(shifts)
+    return fc, Circles(b, e, f, l2, s, mech.scale), 2 * np.arctan(shifts)
 
 
 def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:

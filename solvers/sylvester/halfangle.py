@@ -1,9 +1,10 @@
-"""The three platform equations of a 3-RRS mechanism in shifted half-angle variables, exactly.
+"""The three platform equations of a mechanism in shifted half-angle variables, exactly.
 
-Limb i's spherical joint moves on a circle in the limb's plane: C_i = B_i + l2_i (cos θ_i e_i +
-sin θ_i f_i) (design.md § Elimination path), with e_i, f_i from `rrs3bench.geometry.limb_frames`.
-Every float of the mechanism (A_i, u_i's frame e_i and f_i, cos q_i and sin q_i, the lengths)
-becomes the rational it equals (python-flint fmpq), so everything below is exact.
+Limb i's spherical joint moves on a circle in the limb's plane: C_i = B_i + r_i (cos θ_i e_i +
+sin θ_i f_i) (design.md § Elimination path), with e_i, f_i from `rrs3bench.geometry.limb_frames`
+and B_i, r_i from the mechanism's kind (for a 3-RRS, the elbow and l2_i). Every float of the
+mechanism (A_i, u_i's frame e_i and f_i, cos q_i and sin q_i, the lengths) becomes the rational
+it equals (python-flint fmpq), so everything below is exact.
 
 With a rational shift s_i = tan(α_i/2) and t_i = tan((θ_i − α_i)/2), the vector
 C_i − B_i = cos φ_i a_i + sin φ_i b_i (φ_i = θ_i − α_i, a_i = l2_i (cos α_i e_i + sin α_i f_i),
@@ -21,8 +22,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from rrs3bench.case import Mechanism
 from rrs3bench.geometry import limb_frames
+from rrs3bench.mechanisms import Mechanism
 
 #: The three side equations as (i, j) limb pairs (0-based): sides s12, s23, s31.
 PAIRS = ((0, 1), (1, 2), (2, 0))
@@ -88,18 +89,14 @@ def _ratio(x: int, big: int) -> float:
 
 
 def exact_data(mech: Mechanism) -> tuple[list[Vec], list[Vec], list[Vec], list, list]:
-    """B_i, e_i, f_i, l2_i and s_ij as exact rationals (floats converted exactly)."""
+    """B_i, e_i, f_i, r_i and s_ij as exact rationals (floats converted exactly; the circle
+    centres B_i computed exactly by the mechanism's kind)."""
     e_f, f_f = limb_frames(mech)
     e = [_vec(r) for r in e_f]
     f = [_vec(r) for r in f_f]
-    b = []
-    for i in range(3):
-        a = _vec(mech.base_points[i])
-        l1 = _q(mech.lower_links[i])
-        cq = _q(math.cos(float(mech.q_rad[i])))
-        sq = _q(math.sin(float(mech.q_rad[i])))
-        b.append(_comb(_q(1.0), a, l1, _comb(cq, e[i], sq, f[i])))
-    l2 = [_q(x) for x in mech.upper_links]
+    kind = mech.kind_object
+    b = [kind.exact_centre(mech, i, _q, e[i], f[i]) for i in range(3)]
+    l2 = [kind.exact_radius(mech, i, _q) for i in range(3)]
     s = [_q(x) for x in mech.platform_sides]
     return b, e, f, l2, s
 
@@ -159,7 +156,7 @@ def half_angle_system(mech: Mechanism, shifts: tuple[Fraction, Fraction, Fractio
     elbows = np.array([[float(x) for x in bi] for bi in b])
     alpha = np.array([2.0 * math.atan(float(x)) for x in shifts])
     return HalfAngleSystem(tuple(coeffs), tuple(shifts), alpha, elbows, e_f, f_f,
-                           np.asarray(mech.upper_links, dtype=float),
+                           np.asarray(mech.kind_object.radii(mech), dtype=float),
                            np.asarray(mech.platform_sides, dtype=float),
                            tuple(b), tuple(a_vec), tuple(b_vec))
 

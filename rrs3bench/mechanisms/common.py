@@ -1,0 +1,85 @@
+"""Case-file pieces every kind shares: the symmetric base and platform shorthand, the platform
+sides, unit joint axes (never parallel to k), a rail direction per limb, one input vector."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from .base import K
+
+SYMMETRIC_BASE_KEYS = ("base_circumradius", "base_side", "platform_side",
+                       "platform_circumradius", "leg_azimuths_deg")
+
+
+def _snap(x: np.ndarray) -> np.ndarray:
+    """Round-off of cos/sin at multiples of 90° (6e-17 for cos 90°) set to exact 0."""
+    return np.where(np.abs(x) < 1e-15, 0.0, x)
+
+
+def shorthand_base(v, g: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A_i on a circle at the leg azimuths (default 90°, 210°, 330°), tangential axes u_i, an
+    equilateral platform: (A, u, sides) of the symmetric shorthand."""
+
+    def one_of(a: str, b: str) -> tuple[str, float]:
+        if a in g and b in g:
+            raise v.fail(f"geometry.{b}", f"give only one of {a} and {b}")
+        if a not in g and b not in g:
+            raise v.fail(f"geometry.{a}", f"missing key (or give {b})")
+        key = a if a in g else b
+        return key, v.number(g[key], f"geometry.{key}", positive=True)
+
+    kb, rb = one_of("base_circumradius", "base_side")
+    kp, sp_ = one_of("platform_side", "platform_circumradius")
+    radius = rb if kb == "base_circumradius" else rb / math.sqrt(3.0)
+    side = sp_ if kp == "platform_side" else sp_ * math.sqrt(3.0)
+    phis = v.vector(g.get("leg_azimuths_deg", [90.0, 210.0, 330.0]), "geometry.leg_azimuths_deg",
+                    3)
+    ph = np.deg2rad(phis)
+    cos, sin = _snap(np.cos(ph)), _snap(np.sin(ph))
+    a = np.stack([radius * cos, radius * sin, np.zeros(3)], axis=1)
+    u = np.stack([-sin, cos, np.zeros(3)], axis=1)
+    return a, u, np.full(3, side)
+
+
+def parse_sides(v, g: dict[str, Any]) -> np.ndarray:
+    return v.vector(v.require(g, "platform_sides", "geometry"), "geometry.platform_sides", 3, True)
+
+
+def normalised_axes(v, u: np.ndarray, key: str = "joint_axes") -> np.ndarray:
+    """Unit axes; an axis of zero length or parallel to k (a level limb plane) is an error."""
+    u = np.array(u, dtype=float)
+    for i in range(3):
+        n = np.linalg.norm(u[i])
+        fld = f"geometry.{key}[{i}]"
+        if n == 0 or not np.isfinite(n):
+            raise v.fail(fld, "axis has zero length")
+        u[i] = u[i] / n
+        if key == "joint_axes" and np.linalg.norm(np.cross(u[i], K)) < 1e-9:
+            raise v.fail(fld, "axis is parallel to k = (0, 0, 1); the limb plane would be level")
+    return u
+
+
+def check_triangle(v, s: np.ndarray) -> None:
+    for x, y, z in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        if s[x] >= s[y] + s[z]:
+            raise v.fail("geometry.platform_sides",
+                         f"sides {s.tolist()} break the triangle inequality "
+                         f"(side {x + 1} >= sum of the other two)")
+
+
+def per_limb(v, g: dict[str, Any], many: str, one: str, positive: bool) -> np.ndarray:
+    """A per-limb length given explicitly (`links = [..]`) or once for all (`link = x`)."""
+    if many in g and one in g:
+        raise v.fail(f"geometry.{one}", f"give only one of {many} and {one}")
+    if one in g:
+        return np.full(3, v.number(g[one], f"geometry.{one}", positive=positive))
+    return v.vector(v.require(g, many, "geometry"), f"geometry.{many}", 3, positive)
+
+
+def one_input(v, inputs: dict[str, Any], key: str, positive: bool) -> np.ndarray:
+    """The kind's single input vector `[inputs] key = [x1, x2, x3]`."""
+    v.known_keys(inputs, (key,), "inputs")
+    return v.vector(v.require(inputs, key, "inputs"), f"inputs.{key}", 3, positive)

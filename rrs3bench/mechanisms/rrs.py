@@ -1,0 +1,174 @@
+"""3-RRS: an actuated revolute joint at A_i (input angle q_i), a passive one at the elbow B_i with
+the same axis u_i, a spherical joint at C_i. B_i = A_i + l1_i (cos q_i e_i + sin q_i f_i), r_i =
+l2_i: the circle of C_i is centred on the elbow."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from .base import Kind, Mechanism, UnreachableError, limb_frames, wrap
+from .common import check_triangle, normalised_axes, parse_sides, shorthand_base
+
+
+def rrs(base_points, joint_axes, lower_links, upper_links, platform_sides, q_rad) -> Mechanism:
+    """A 3-RRS mechanism from its explicit data (arrays as in the case file, q in radians)."""
+    return Mechanism("3-RRS", np.asarray(base_points, float), np.asarray(joint_axes, float),
+                     np.asarray(platform_sides, float), np.asarray(q_rad, float).reshape(3),
+                     {"lower_links": np.asarray(lower_links, float),
+                      "upper_links": np.asarray(upper_links, float)})
+
+
+class RRS(Kind):
+    name = "3-RRS"
+    input_symbol = "q"
+    input_meaning = "q_i is measured from e_i = unit(u_i × k) towards f_i = e_i × u_i"
+    inputs_are_lengths = False
+    length_links = ("lower_links", "upper_links")
+    geometry_keys = ("base_points", "joint_axes", "lower_links", "upper_links", "platform_sides")
+    shorthand_keys = ("base_circumradius", "base_side", "platform_side",
+                      "platform_circumradius", "lower_link", "upper_link", "leg_azimuths_deg")
+    input_keys = ("q_deg", "q_rad")
+    branches = 2
+    leg_latex = (
+        r"\lVert C_i - B_i\rVert^2 &= l_{2,i}^2, & "
+        r"B_i &= A_i + l_{1,i}(\cos q_i\, e_i + \sin q_i\, f_i)")
+    mid_symbol = "B"
+
+    def parse(self, v, g: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
+        v.known_keys(g, self.geometry_keys + self.shorthand_keys, "geometry")
+        explicit = [k for k in g if k in self.geometry_keys]
+        symmetric = [k for k in g if k in self.shorthand_keys]
+        if explicit and symmetric:
+            raise v.fail(f"geometry.{symmetric[0]}", "symmetric shorthand mixed with the "
+                                                     f"explicit form (geometry.{explicit[0]})")
+        if symmetric:
+            a, u, s = shorthand_base(v, g)
+            l1 = np.full(3, v.number(v.require(g, "lower_link", "geometry"),
+                                     "geometry.lower_link", positive=True))
+            l2 = np.full(3, v.number(v.require(g, "upper_link", "geometry"),
+                                     "geometry.upper_link", positive=True))
+        else:
+            a = v.matrix3(v.require(g, "base_points", "geometry"), "geometry.base_points")
+            u = v.matrix3(v.require(g, "joint_axes", "geometry"), "geometry.joint_axes")
+            l1 = v.vector(v.require(g, "lower_links", "geometry"), "geometry.lower_links", 3,
+                          True)
+            l2 = v.vector(v.require(g, "upper_links", "geometry"), "geometry.upper_links", 3,
+                          True)
+            s = parse_sides(v, g)
+        u = normalised_axes(v, u)
+        check_triangle(v, s)
+        v.known_keys(inputs, self.input_keys, "inputs")
+        has = [k for k in self.input_keys if k in inputs]
+        if len(has) != 1:
+            raise v.fail("inputs", "give exactly one of q_deg or q_rad"
+                         + (" (both given)" if has else " (neither given)"))
+        q = v.vector(inputs[has[0]], f"inputs.{has[0]}", 3)
+        if has[0] == "q_deg":
+            q = np.deg2rad(q)
+        return rrs(a, u, l1, l2, s, q)
+
+    def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:
+        return ({"base_points": mech.base_points.tolist(),
+                 "joint_axes": mech.joint_axes.tolist(),
+                 "lower_links": mech.lower_links.tolist(),
+                 "upper_links": mech.upper_links.tolist(),
+                 "platform_sides": mech.platform_sides.tolist()},
+                {"q_rad": mech.inputs.tolist()})
+
+    def centres(self, mech: Mechanism) -> np.ndarray:
+        q = mech.inputs
+        e, f = limb_frames(mech.joint_axes)
+        return mech.base_points + mech.lower_links[:, None] * (
+            np.cos(q)[:, None] * e + np.sin(q)[:, None] * f)
+
+    def radii(self, mech: Mechanism) -> np.ndarray:
+        return mech.upper_links
+
+    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
+        l1 = q(float(mech.lower_links[i]))
+        cq = q(math.cos(float(mech.inputs[i])))
+        sq = q(math.sin(float(mech.inputs[i])))
+        return tuple(q(float(mech.base_points[i, k])) + l1 * (cq * e[k] + sq * f[k])
+                     for k in range(3))
+
+    def lengths(self, mech: Mechanism) -> list[float]:
+        return [*mech.lower_links, *mech.upper_links]
+
+    def reach(self, mech: Mechanism) -> np.ndarray:
+        return mech.lower_links + mech.upper_links
+
+    def inverse_kinematics(self, mech: Mechanism, c: np.ndarray, tol: float) -> np.ndarray:
+        e, f = limb_frames(mech.joint_axes)
+        out = np.empty((3, 2))
+        for i in range(3):
+            d = self.check_plane(mech, c, i, tol)
+            px, py = float(d @ e[i]), float(d @ f[i])
+            r = np.hypot(px, py)
+            l1, l2 = mech.lower_links[i], mech.upper_links[i]
+            if r == 0:
+                raise UnreachableError(f"C{i + 1} sits on joint A{i + 1}'s axis")
+            cq = (r * r + l1 * l1 - l2 * l2) / (2 * l1 * r)
+            if abs(cq) > 1 + tol:
+                raise UnreachableError(
+                    f"C{i + 1} is out of limb {i + 1}'s reach (distance {r:.6g} from "
+                    f"A{i + 1}, links {l1:.6g} and {l2:.6g})")
+            phi = np.arctan2(py, px)
+            a = np.arccos(np.clip(cq, -1.0, 1.0))
+            out[i] = [wrap(phi + a), wrap(phi - a)]
+        return out
+
+    def input_columns(self, x: np.ndarray) -> list[tuple[str, float]]:
+        return [("deg", float(np.degrees(x))), ("rad", float(x))]
+
+    def parameter_rows(self, mech: Mechanism, unit: str, num: Callable) -> list[list[str]]:
+        return [
+            ["lower link |A_iB_i|", "l1_i", *[num(x, 10) for x in mech.lower_links], unit],
+            ["upper link |B_iC_i|", "l2_i", *[num(x, 10) for x in mech.upper_links], unit],
+            ["platform sides s12, s23, s31", "s_ij", *[num(x, 10) for x in mech.platform_sides],
+             unit],
+            ["input angle q_i", "q_i", *[num(float(np.degrees(x)), 10) for x in mech.inputs],
+             "deg"],
+            ["input angle q_i", "q_i", *[num(float(x), 12) for x in mech.inputs], "rad"],
+        ]
+
+    def random(self, rng: np.random.Generator, symmetric: bool) -> Mechanism:
+        big_r = rng.uniform(0.5, 1.5)
+        small_r = big_r * rng.uniform(0.3, 1.0)
+        l1 = big_r * rng.uniform(0.2, 0.8)
+        l2 = big_r * rng.uniform(0.9, 2.0)
+        phi = np.radians([90.0, 210.0, 330.0])
+        if symmetric:
+            base_r = np.full(3, big_r)
+            axis_tilt = np.zeros(3)
+            axis_turn = np.zeros(3)
+            l1s, l2s = np.full(3, l1), np.full(3, l2)
+            sides = np.full(3, small_r * np.sqrt(3.0))
+        else:
+            phi = phi + np.radians(rng.uniform(-15, 15, 3))
+            base_r = big_r * rng.uniform(0.85, 1.15, 3)
+            axis_tilt = np.radians(rng.uniform(-20, 20, 3))
+            axis_turn = np.radians(rng.uniform(-15, 15, 3))
+            l1s = l1 * rng.uniform(0.8, 1.2, 3)
+            l2s = l2 * rng.uniform(0.8, 1.2, 3)
+            sides = random_sides(rng, small_r)
+        base = np.stack([base_r * np.cos(phi), base_r * np.sin(phi),
+                         np.zeros(3) if symmetric else rng.uniform(-0.05, 0.05, 3) * big_r],
+                        axis=1)
+        az = phi + axis_turn
+        axes = np.stack([-np.sin(az) * np.cos(axis_tilt), np.cos(az) * np.cos(axis_tilt),
+                         np.sin(axis_tilt)], axis=1)
+        q = rng.uniform(-np.pi, np.pi, 3)
+        return rrs(base, axes, l1s, l2s, sides, q)
+
+
+def random_sides(rng: np.random.Generator, small_r: float) -> np.ndarray:
+    """Three platform sides near an equilateral triangle of circumradius small_r."""
+    while True:
+        sides = small_r * np.sqrt(3.0) * rng.uniform(0.75, 1.25, 3)
+        if all(sides[i] < sides[(i + 1) % 3] + sides[(i + 2) % 3] - 0.05 * sides.max()
+               for i in range(3)):
+            return sides
