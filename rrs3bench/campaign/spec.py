@@ -129,6 +129,9 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
         raise fail("case", f"cannot read base case {case_arg!r}: {exc}") from None
     if not base_case.is_mechanism:
         raise fail("case", f"base case {case_arg!r} is not a mechanism case")
+    if base_case.kind != "3-RRS":
+        raise fail("case", f"base case {case_arg!r} is a {base_case.kind}: campaigns sweep "
+                           f"3-RRS cases only so far")
 
     solvers = _str_list(d.get("solvers"), "solvers", fail)
     if not solvers:
