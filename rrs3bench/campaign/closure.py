@@ -9,7 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Mechanism
+from ..case import case_from_data
+from ..mechanisms import DEFAULT_KIND, rrs
 from ..tolerance import REAL_TOL
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
@@ -38,12 +39,15 @@ class MechanismCase:
 
     def __init__(self, data: dict[str, Any]) -> None:
         g = data["geometry"]
-        self.mechanism = Mechanism(np.array(g["base_points"], dtype=float),
-                                   np.array(g["joint_axes"], dtype=float),
-                                   np.array(g["lower_links"], dtype=float),
-                                   np.array(g["upper_links"], dtype=float),
-                                   np.array(g["platform_sides"], dtype=float),
-                                   np.array(data["inputs"]["q_rad"], dtype=float))
+        if data.get("kind", DEFAULT_KIND) != DEFAULT_KIND:
+            self.mechanism = case_from_data(data, "<campaign point>").mechanism
+        else:
+            self.mechanism = rrs(np.array(g["base_points"], dtype=float),
+                                 np.array(g["joint_axes"], dtype=float),
+                                 np.array(g["lower_links"], dtype=float),
+                                 np.array(g["upper_links"], dtype=float),
+                                 np.array(g["platform_sides"], dtype=float),
+                                 np.array(data["inputs"]["q_rad"], dtype=float))
         self.scale = self.mechanism.scale
 
 

@@ -46,15 +46,26 @@ class Batch:
     """Float data of N mechanisms (leading axis N), as fast.float_system makes for one."""
 
     def __init__(self, mechs, shifts: np.ndarray) -> None:
-        self.a, u, l1, self.l2, self.s, q = mechanism_arrays(mechs)
+        rrs = hasattr(mechs, "q") or all(m.kind == "3-RRS" for m in mechs)
+        if rrs:                                  # the common case, vectorised
+            self.a, u, l1, self.l2, self.s, q = mechanism_arrays(mechs)
+        else:                                    # other kinds: each one's circles
+            self.a = np.array([m.base_points for m in mechs], dtype=float).reshape(-1, 3, 3)
+            u = np.array([m.joint_axes for m in mechs], dtype=float).reshape(-1, 3, 3)
+            self.s = np.array([m.platform_sides for m in mechs], dtype=float).reshape(-1, 3)
         self.u = u
         e = _cross(u, np.broadcast_to(np.array([0.0, 0.0, 1.0]), u.shape))
         self.e = e / np.sqrt(np.sum(e * e, axis=2))[..., None]
         self.f = _cross(self.e, u)
-        self.b = self.a + l1[..., None] * (np.cos(q)[..., None] * self.e
-                                           + np.sin(q)[..., None] * self.f)
-        sides_b = np.sqrt(np.sum((self.a - self.a[:, [1, 2, 0]]) ** 2, axis=2))
-        self.scale = np.max(np.concatenate([l1, self.l2, self.s, sides_b], axis=1), axis=1)
+        if rrs:
+            self.b = self.a + l1[..., None] * (np.cos(q)[..., None] * self.e
+                                               + np.sin(q)[..., None] * self.f)
+            sides_b = np.sqrt(np.sum((self.a - self.a[:, [1, 2, 0]]) ** 2, axis=2))
+            self.scale = np.max(np.concatenate([l1, self.l2, self.s, sides_b], axis=1), axis=1)
+        else:
+            self.b = np.array([m.kind_object.centres(m) for m in mechs], dtype=float)
+            self.l2 = np.array([m.kind_object.radii(m) for m in mechs], dtype=float)
+            self.scale = np.array([m.scale for m in mechs], dtype=float)
         ca = (1 - shifts ** 2) / (1 + shifts ** 2)
         sa = 2 * shifts / (1 + shifts ** 2)
         av = self.l2[..., None] * (ca[None, :, None] * self.e + sa[None, :, None] * self.f)
