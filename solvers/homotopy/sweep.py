@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.case import K, Mechanism
+from rrs3bench.mechanisms import Mechanism, rrs
+from rrs3bench.mechanisms.base import K
 
 from .formulation import random_turns
 from .parameter import FAST, RECHART, generic_instance
@@ -87,7 +88,7 @@ class Geometries:
         return self.a.shape[0]
 
     def mechanism(self, k: int) -> Mechanism:
-        return Mechanism(self.a[k], self.u[k], self.l1[k], self.l2[k], self.s[k], self.q[k])
+        return rrs(self.a[k], self.u[k], self.l1[k], self.l2[k], self.s[k], self.q[k])
 
     def basis(self, idx: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The turned, l2-scaled bases (u', v') (len(idx), 3, 3) of formulation.HalfAngle."""
