@@ -19,9 +19,11 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
               endgame_radius: float = 0.05, cond_max: float = 1e10,
               to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]] | None = None,
               infinity_tol: float = 1e-8, infinity_guess: float = 1e-2,
-              endgame: bool = True) -> PathResults:
+              infinity_singular: float = 1e-4, endgame: bool = True) -> PathResults:
     """to_affine(X) → (affine points, relative size of the homogenising coordinate) for
-    projective tracking; None for affine tracking (divergence: |x| > opts.max_norm)."""
+    projective tracking; None for affine tracking (divergence: |x| > opts.max_norm). In
+    projective tracking a singular end with |X0|/|X| below infinity_singular (10× that with
+    winding > 1) counts at infinity."""
     p = starts.shape[0]
     one = np.ones(p, complex)
     code = np.full(p, int(PathCode.FAILED))
@@ -70,9 +72,77 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     if endgame and eg.size:
         used_eg[eg] = True
         decided = None if to_affine is None else (lambda e: to_affine(e)[1] < infinity_tol)
-        r = cauchy(hom, a.x[eg], endgame_radius, opts, decided=decided)
+
+        def solves(e: np.ndarray) -> np.ndarray:
+            with np.errstate(all="ignore"):
+                hv, _ = hom.evaluate_h(e, np.ones(e.shape[0], complex))
+                return np.max(np.abs(hv), axis=1) <= 1e-6 * (1 + np.max(np.abs(e), axis=1))
+
+        def near_infinity(e: np.ndarray) -> np.ndarray:
+            if to_affine is None:
+                return np.zeros(e.shape[0], bool)
+            with np.errstate(all="ignore"):
+                return to_affine(e)[1] < infinity_guess
+
+        def accept(e: np.ndarray) -> np.ndarray:
+            """Estimates that solve the target, or lie near infinity."""
+            return solves(e) | near_infinity(e)
+
+        def regular(e: np.ndarray) -> np.ndarray:
+            """Estimates that solve the target closely, away from infinity."""
+            with np.errstate(all="ignore"):
+                hv, _ = hom.evaluate_h(e, np.ones(e.shape[0], complex))
+                close = np.max(np.abs(hv), axis=1) <= 1e-8 * (1 + np.max(np.abs(e), axis=1))
+            return close & ~near_infinity(e)
+
+        def finite_bound(e: np.ndarray, now: np.ndarray | None = None) -> np.ndarray:
+            """Paths not seen heading to infinity (worth another radius or another try): the
+            homogenising coordinate not small, and (given the base points one radius further
+            in) not shrinking."""
+            with np.errstate(all="ignore"):
+                h = to_affine(e)[1]
+                if now is None:
+                    return h >= infinity_guess
+                h_now = to_affine(now)[1]
+                return (h_now >= infinity_guess) & (h_now >= 0.9 * h)
+
+        # projective tracking: more rounds, so that the circles can shrink below a branch
+        # point close to t = 1 (0.05 · 0.25⁹ ≈ 2e-7)
+        r = cauchy(hom, a.x[eg], endgame_radius, opts, decided=decided, accept=accept,
+                   regular=regular, rounds=6 if to_affine is None else 10,
+                   retry=None if to_affine is None else finite_bound)
+        if to_affine is not None:
+            # a branch point close to t = 1 and near the real segment defeats the inward moves
+            # along that segment: once more, from a smaller radius (fewer branch points inside
+            # the circle to pass on the way round), with loops based on the ray t = 1 + i·r
+            last = np.where(np.all(np.isfinite(r.x), axis=1)[:, None], r.x, xend[eg])
+            again = np.flatnonzero(~r.converged & finite_bound(last))
+            rt = endgame_radius / 64
+            mv = track(hom, a.x[eg[again]], (1 - endgame_radius) * one[again],
+                       (1 - rt) * one[again], opts)
+            again = again[mv.ok]
+            if again.size:
+                r2 = cauchy(hom, mv.x[mv.ok], rt, opts, decided=decided, accept=accept,
+                            regular=regular, rounds=8, retry=finite_bound, turn=-np.pi / 2)
+                won = again[r2.converged]
+                for fld in ("x", "winding", "converged", "failed"):
+                    getattr(r, fld)[won] = getattr(r2, fld)[r2.converged]
+        tracked_end = xend.copy()       # where the tracking to t = 1 got
         xend[eg] = np.where(np.isfinite(r.x), r.x, xend[eg])
         winding[eg] = r.winding
+        if to_affine is not None:
+            # a regular endpoint (winding 1) from the endgame: Newton at t = 1 to full accuracy
+            reg = eg[(r.winding == 1) & np.all(np.isfinite(r.x), axis=1)]
+            if reg.size:
+                pol = newton(hom, xend[reg], one[reg], 4, 1e-12)
+                keep = np.all(np.isfinite(pol.x), axis=1) & (pol.last <= pol.first)
+                xend[reg[keep]] = pol.x[keep]
+                # Newton does not settle: not a regular root (a jumped or unfinished loop)
+                lost = reg[~(pol.converged | (pol.last <= 1e-11 * (1 + np.max(
+                    np.abs(pol.x), axis=1))))]
+                winding[lost] = 0
+                for k in lost:
+                    reason[k] = "endgame: winding 1 but Newton at t = 1 does not converge"
         for j, k in enumerate(eg):
             if r.failed[j] or not np.all(np.isfinite(r.x[j])):
                 reason[k] = reason[k] or "endgame: tracking around t = 1 failed"
@@ -88,6 +158,8 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     accuracy[live] = fin.last / (1.0 + np.max(np.abs(fin.x), axis=1))
     if to_affine is not None:
         xa, h0 = to_affine(xend)
+        with np.errstate(all="ignore"):
+            h0_tracked = to_affine(tracked_end)[1] if endgame and eg.size else h0
     else:
         xa = xend
         h0 = 1.0 / (1.0 + np.max(np.abs(xend), axis=1))
@@ -100,16 +172,27 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         elif winding[k] == 0:
             # the endgame could not close its loops (winding above its limit, or tracking
             # failed on the circle): heading to infinity if the chart says so, else failed
-            if h0[k] < infinity_guess:
+            if h0[k] < infinity_guess or (to_affine is not None
+                                          and h0_tracked[k] < infinity_guess):
                 code[k] = PathCode.AT_INFINITY
-                reason[k] = (f"endgame did not close; |X0|/|X| = {h0[k]:.1e} at the end, "
+                far = h0[k] if to_affine is None else min(h0[k], h0_tracked[k])
+                reason[k] = (f"endgame did not close; |X0|/|X| = {far:.1e} at the end, "
                              f"counted at infinity")
             else:
                 code[k] = PathCode.FAILED
         elif res[k] > 1e-6 * (1 + np.max(np.abs(xend[k]))):
-            # the endgame's estimate does not satisfy the system: no solution here
-            code[k] = PathCode.AT_INFINITY if h0[k] < infinity_guess else PathCode.FAILED
+            # the endgame's estimate does not satisfy the system: no solution here; at
+            # infinity if the estimate or (projective) the tracking's end is far out
+            far = h0[k] < infinity_guess or (to_affine is not None
+                                             and h0_tracked[k] < infinity_guess)
+            code[k] = PathCode.AT_INFINITY if far else PathCode.FAILED
             reason[k] = (reason[k] or "") + f"; endgame estimate has residual {res[k]:.1e}"
+        elif to_affine is not None and ((winding[k] > 1 and h0[k] < 10 * infinity_singular)
+                                        or (condition[k] > cond_max
+                                            and h0[k] < infinity_singular)):
+            # singular and this far out on the chart: a path still on its way to infinity
+            code[k] = PathCode.AT_INFINITY
+            reason[k] = f"singular end with |X0|/|X| = {h0[k]:.1e}, counted at infinity"
         elif winding[k] > 1 or condition[k] > cond_max:
             code[k] = PathCode.SINGULAR
         else:
