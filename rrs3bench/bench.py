@@ -208,16 +208,17 @@ def _families(args: argparse.Namespace) -> None:
 
 
 def _corpus(args: argparse.Namespace) -> None:
-    """PHCpack's demo systems: the multi-homogeneous homotopy next to phcpy, and the totals."""
+    """PHCpack's demo systems: the homotopy (start auto: multi-homogeneous) next to phcpy, and
+    the totals."""
     from .case import CASES_DIR, load_case
     from .runner import SolverSpec, solve_cases
 
     cases = [load_case(p) for p in sorted((CASES_DIR / "phcpack-demo").glob("*.toml"))]
-    specs = [SolverSpec("homotopy", "homotopy", {"start": "multihomogeneous"}),
-             SolverSpec("phcpy", "phcpy")]
+    specs = [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy")]
     res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0))
     print()
-    print("PHCpack demo corpus (homotopy: multi-homogeneous start, compiled; phcpy: blackbox)")
+    print("PHCpack demo corpus (homotopy: start auto, the multi-homogeneous start of the fewest "
+          "paths, compiled; phcpy: blackbox)")
     print(f"{'case':<11}{'D':>6}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}"
           f"{'time s':>9}{'published':>10}")
     tot_h = tot_p = 0.0

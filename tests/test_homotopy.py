@@ -71,7 +71,10 @@ FAMILIES = {"cyclic-5": 70, "katsura-5": 32, "noon-3": 21, "eco-5": 8}
 
 def test_total_degree_families():
     cases = [load_case(n) for n in FAMILIES]
-    res = solve_cases(cases, HOM + [SolverSpec("phcpy", "phcpy")], seed=1)
+    # start auto picks a multi-homogeneous start where it has fewer paths (eco-5: 20 of 54);
+    # this test is about the total-degree start
+    res = solve_cases(cases, [SolverSpec("homotopy", "homotopy", {"start": "total-degree"}),
+                              SolverSpec("phcpy", "phcpy")], seed=1)
     for case, rf in zip(cases, res, strict=True):
         run, ref = rf.run("homotopy"), rf.run("phcpy")
         assert run.status == "ok", run.message

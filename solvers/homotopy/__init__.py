@@ -4,7 +4,9 @@ Mechanism cases (default start `structured`): the FKP as three biquadratic half-
 (formulation.py), 16 paths by a coefficient-parameter homotopy from a generic complex instance
 (parameter.py; that instance is solved once per process by the 16-path linear-product start).
 `linear-product` tracks from that start directly; `total-degree` tracks the nine closure
-equations (64 paths) in projective coordinates. Generic systems: total degree, projective.
+equations (64 paths) in projective coordinates. Generic systems: the multi-homogeneous start
+(multihomogeneous.py) when a partition of the variables needs fewer paths than the total degree,
+else total degree, projective.
 All paths advance together (tracker.py); endgame.py handles singular and infinite endpoints.
 """
 
@@ -26,11 +28,15 @@ class HomotopySolver(Solver):
     summary = ("hand-written homotopy continuation (numpy): 16-path structured start for the "
                "FKP, total degree for any system; gamma trick, RK4, Newton, Cauchy endgame")
     options = {
-        "start": Option("auto", "start system: auto (structured for mechanisms, total-degree "
-                                "otherwise), structured, linear-product, total-degree, "
+        "start": Option("auto", "start system: auto (structured for mechanisms; otherwise "
+                                "multihomogeneous: the partition with the fewest paths, one "
+                                "group — total degree, compiled — when none has fewer), "
+                                "structured, linear-product, total-degree (numpy, x^d − 1), "
                                 "multihomogeneous (any system: the partition of the variables "
-                                "with the fewest paths, compiled evaluator)",
+                                "with the fewest paths, or the option partition; compiled)",
                         START_CHOICES),
+        "partition": Option("", "variable groups of the multi-homogeneous start, e.g. "
+                                "'x y | z' (empty: the fewest paths by rrs3bench.bezout)"),
         "step_target": Option(0.0, "wanted relative predictor error per step (0: the start's "
                                    "default, 1e-3 structured, 1e-5 total degree)"),
         "corrector_tol": Option(1e-9, "relative size of the last Newton update"),
@@ -53,8 +59,16 @@ class HomotopySolver(Solver):
         from .tracker import TrackOptions
 
         start = options.get("start", "auto")
+        groups = None
+        if not case.is_mechanism and start in ("auto", "multihomogeneous"):
+            from .multihomogeneous import choose_partition
+            groups, bz = choose_partition(system, options.get("partition", ""))
+            if start == "auto":
+                # fewer paths than the total degree, or (a tie: the one-group partition) the
+                # total-degree count tracked by the same compiled kernels
+                start = "multihomogeneous"
         if start == "auto":
-            start = "structured" if case.is_mechanism else "total-degree"
+            start = "structured"
         if start not in ("total-degree", "multihomogeneous") and not case.is_mechanism:
             raise ValueError(f"start {start!r} needs a mechanism case")
         fast = start not in ("total-degree", "multihomogeneous")
@@ -77,7 +91,7 @@ class HomotopySolver(Solver):
                 return _total_degree(system, rng, opts, radius, seed)
             if start == "multihomogeneous":
                 from .multihomogeneous import solve_multihomogeneous
-                return solve_multihomogeneous(system, rng, opts, radius, seed)
+                return solve_multihomogeneous(system, rng, opts, radius, seed, groups)
             return _mechanism(case, start, rng, opts, radius, seed)
         finally:
             if was:
@@ -140,5 +154,6 @@ def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
     info = {"start": "total-degree", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "total_degree": int(len(x0)), "coordinates": "projective, random affine chart",
             **res.summary()}
-    return SolveOutput(sols, _stats(res), seed=int(seed), info=info)
+    return SolveOutput(sols, _stats(res), seed=int(seed), info=info,
+                       message=f"start total-degree: {len(x0)} paths")
 

@@ -191,17 +191,37 @@ def multihomogeneous(polys, groups: Sequence[Sequence[int]], rng: np.random.Gene
 __all__ = ["multihomogeneous", "Layout", "MultiProjectiveHomotopy", "LinearProductStart"]
 
 
+def choose_partition(system, spec: str = "") -> tuple[list[list[int]], int]:
+    """The variable groups (indices) and their Bézout number: from `spec` ('x y | z', every
+    variable once), or the fewest paths by rrs3bench.bezout."""
+    from rrs3bench.bezout import best_partition, bezout_number, group_degrees
+
+    if not spec.strip():
+        bz, groups = best_partition(system.polys, system.n)
+        return groups, bz
+    names = list(system.variables)
+    groups = [[names.index(v) if v in names else -1 for v in part.split()]
+              for part in spec.split("|")]
+    flat = sorted(k for g in groups for k in g)
+    if any(not g for g in groups) or flat != list(range(len(names))):
+        raise ValueError(f"option partition {spec!r}: every variable of {' '.join(names)} "
+                         f"exactly once, groups separated by '|'")
+    bz = bezout_number(group_degrees(system.polys, groups), [len(g) for g in groups])
+    if bz == 0:
+        raise ValueError(f"option partition {spec!r}: its Bézout number is 0 (no start system)")
+    return groups, bz
+
+
 def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float, seed: int,
                            groups: Sequence[Sequence[int]] | None = None):
     """Track the multi-homogeneous homotopy (partition: given, or the best one by
     rrs3bench.bezout) and return the solver's SolveOutput."""
-    from rrs3bench.bezout import best_partition
     from rrs3bench.solver import PathStats, RawSolution, SolveOutput
 
     from .run import run_paths
 
     if groups is None:
-        _, groups = best_partition(system.polys, system.n)
+        groups, _ = choose_partition(system)
     hom, x0, gamma, layout = multihomogeneous(system.polys, groups, rng)
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=layout.to_affine)
     fin = res.finite()
@@ -216,4 +236,9 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
             "bezout_number": int(len(x0)), "total_degree": int(system.total_degree),
             "coordinates": "multi-projective, one random affine chart per group",
             **res.summary()}
-    return SolveOutput(sols, stats, seed=int(seed), info=info)
+    part = " | ".join(" ".join(system.variables[k] for k in g) for g in groups)
+    what = (f"start total degree (one group, linear-product start): {len(x0)} paths"
+            if len(groups) == 1 else
+            f"start {len(groups)}-homogeneous {{{part}}}: {len(x0)} paths "
+            f"(total degree {system.total_degree})")
+    return SolveOutput(sols, stats, seed=int(seed), info=info, message=what)
