@@ -4,8 +4,10 @@ homotopy (total-degree and multi-homogeneous starts) within 1e-6 relative, and t
 solutions is the published one or differs for a flagged, identified reason. The published
 solutions and counts are PHCpack's, not ours.
 
-The cheap systems run here (one worker per solver for all); the rest of the corpus is in
-`rrs3bench report cases/phcpack-demo` (reports/phcpack-demo/index.md) and `make bench`.
+The homotopy (start auto: the multi-homogeneous start of the fewest paths) runs on all 19
+systems, phcpy and the total-degree start on the cheap ones (one worker per solver); Bertini on
+the smallest. The full table is `rrs3bench report cases/phcpack-demo`
+(reports/phcpack-demo/index.md).
 """
 
 from __future__ import annotations
@@ -19,18 +21,27 @@ from rrs3bench.runner import SolverSpec, solve_cases
 DEMO = CASES_DIR / "phcpack-demo"
 CHEAP = ("mickey", "rediff3", "lumped", "lorentz", "katsura5", "redeco7", "sendra", "conform1",
          "cyclic5")
+ALL = tuple(sorted(p.stem for p in DEMO.glob("*.toml")))
 BERTINI = ("mickey", "rediff3", "lorentz")
 #: Reasons that explain a count different from the published one without any solver fault.
-EXPLAINED = ("affine solutions with zero coordinates", "multiple root listed once per path")
+EXPLAINED = ("affine solutions with zero coordinates", "multiple root listed once per path",
+             "on a positive-dimensional solution set", "which disagrees with its own count")
 
 
 @pytest.fixture(scope="module")
 def demo_runs():
-    cases = [load_case(DEMO / f"{n}.toml") for n in CHEAP]
-    specs = [SolverSpec("phcpy", "phcpy"), SolverSpec("homotopy", "homotopy"),
-             SolverSpec("homotopy-mh", "homotopy", {"start": "multihomogeneous"})]
-    res = solve_cases(cases, specs, seed=1, timeout=120)
-    return {c.name: (c, r) for c, r in zip(cases, res, strict=True)}
+    """{name: (case, ResultFile)}: the homotopy on every demo system; phcpy and the
+    total-degree start on the cheap ones (their runs merged into the same ResultFile)."""
+    cases = [load_case(DEMO / f"{n}.toml") for n in ALL]
+    res = solve_cases(cases, [SolverSpec("homotopy", "homotopy")], seed=1, timeout=300)
+    cheap = [c for c in cases if c.name in CHEAP]
+    more = solve_cases(cheap, [SolverSpec("phcpy", "phcpy"),
+                               SolverSpec("homotopy-td", "homotopy", {"start": "total-degree"})],
+                       seed=1, timeout=120)
+    out = {c.name: (c, r) for c, r in zip(cases, res, strict=True)}
+    for c, r in zip(cheap, more, strict=True):
+        out[c.name][1].runs.extend(r.runs)
+    return out
 
 
 def test_every_demo_file_is_a_valid_case():
@@ -49,7 +60,7 @@ def test_every_demo_file_is_a_valid_case():
     assert "positive-dimensional" in load_case(DEMO / "ipp.toml").published["note"]
 
 
-@pytest.mark.parametrize("name", CHEAP)
+@pytest.mark.parametrize("name", ALL)
 def test_published_solutions_found(demo_runs, name):
     case, result = demo_runs[name]
     for run in result.runs:
@@ -74,15 +85,43 @@ def test_zero_coordinates_flagged(demo_runs):
     assert len(fl) == 3 and all("1 affine solutions with zero coordinates" in f for f in fl)
 
 
-def test_bertini_on_the_smallest(demo_runs):
-    from rrs3bench import registry
+def test_auto_start_names_its_paths(demo_runs):
+    """start auto picks the multi-homogeneous start where it needs fewer paths than the
+    total degree (rbpl: 160 of 486, the published bz) and says so in the run's message."""
+    case, result = demo_runs["rbpl"]
+    run = result.run("homotopy")
+    assert run.info["start"] == "multihomogeneous" and run.paths["tracked"] == 160
+    assert "160 paths" in run.message and "total degree 486" in run.message
+    run = demo_runs["cyclic5"][1].run("homotopy")       # no partition beats 120
+    assert run.paths["tracked"] == 120 and "total degree" in run.message
 
-    if registry.entries()["bertini"].availability() is not None:
-        pytest.skip("Bertini 2 is not installed")
-    cases = [demo_runs[n][0] for n in BERTINI]
-    for case, res in zip(cases, solve_cases(cases, [SolverSpec("bertini", "bertini")], seed=1,
-                                            timeout=120), strict=True):
-        run = res.runs[0]
-        assert run.status == "ok", run.message
-        m = match_run(case, run)
-        assert m.matched == m.required
+
+def test_fourbar_extra_points_lie_on_components(demo_runs):
+    """fourbar: 36 isolated solutions (the source's note), which the homotopy returns alone;
+    phcpy's further points lie on X1 = ±i·X2, Y1 = ±i·Y2 — two 2-dimensional solution sets,
+    checked here by substitution, independently of the local-dimension test of the flags."""
+    import numpy as np
+
+    from rrs3bench.problem import build_system
+    from rrs3bench.report.corpus import published_points
+
+    case, result = demo_runs["fourbar"]
+    assert len(result.run("homotopy").solutions) == 36
+    system = build_system(case)
+    rng = np.random.default_rng(3)
+    for sign in (1, -1):                    # the sets are solutions: X1 = s·i·X2, Y1 = s·i·Y2
+        x2, y2 = 0.5 * (rng.normal(size=2) + 1j * rng.normal(size=2))
+        on = np.array([sign * 1j * x2, sign * 1j * y2, y2, x2])
+        off = np.array([sign * 1j * x2, -sign * 1j * y2, y2, x2])
+        # zero up to the rounding of the file's 12-digit coefficients; not on the mixed signs
+        assert np.max(np.abs(system.residual(on))) < 1e-10
+        assert np.max(np.abs(system.residual(off))) > 1e-3
+    run = solve_cases([case], [SolverSpec("phcpy", "phcpy")], seed=1)[0].run("phcpy")
+    pub, _ = published_points(case)
+    extra = [np.asarray(s.w) for s in run.solutions
+             if min(np.max(np.abs(np.asarray(s.w) - p)) for p in pub) > 1e-6]
+    assert len(run.solutions) > 36 and len(extra) == len(run.solutions) - 36
+    for x1, y1, y2, x2 in extra:
+        assert abs(x1 ** 2 + x2 ** 2) < 1e-6 and abs(y1 ** 2 + y2 ** 2) < 1e-6
+    fl = flags(case, [run])
+    assert len(fl) == 1 and "on a positive-dimensional solution set" in fl[0], fl

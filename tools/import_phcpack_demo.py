@@ -31,6 +31,12 @@ NOTES = {
                "x -> w*x with w^5 = 1)",
     "ipp": "positive-dimensional: the file's note says 16 paths go to a connected component of "
            "solutions and 16 diverge to infinity; 48 isolated solutions",
+    "fourbar": "36 isolated solutions (the file's note: only 36 isolated, instead of the mixed "
+               "volume 80). The system also vanishes on two 2-dimensional sets, X1 = i*X2, "
+               "Y1 = i*Y2 and X1 = -i*X2, Y1 = -i*Y2 (the isotropic degenerate linkages; "
+               "checked by substitution), which contain the origin: paths that end there give "
+               "non-isolated points, so a solver counts more finite points than 36 (phcpy 57 = "
+               "36 + the origin + 20 on those sets)",
 }
 
 

@@ -151,6 +151,27 @@ def zero_coordinate_count(run: Run, exclude: list | None = None) -> int:
                and np.min(np.abs(np.asarray(s.w, dtype=complex))) <= ZERO_TOL)
 
 
+def positive_dimensional_count(case: Case, run: Run, exclude: list | None = None) -> int:
+    """Solutions of the run in (C*)^n, none of the published points, that lie on a
+    positive-dimensional solution set (rrs3bench.localdim)."""
+    from ..localdim import on_positive_dimensional
+    from ..problem import build_system
+
+    skip = {id(x) for x in exclude or []}
+    pub, _ = published_points(case)
+    system = build_system(case)
+    count = 0
+    for s in run.solutions:
+        w = np.asarray(s.w, dtype=complex)
+        if id(s) in skip or np.min(np.abs(w)) <= ZERO_TOL:
+            continue
+        scale = max(1.0, float(np.max(np.abs(w))))
+        if any(float(np.max(np.abs(w - p))) <= PUBLISHED_TOL * scale for p in pub):
+            continue
+        count += on_positive_dimensional(system, w)
+    return count
+
+
 # ----------------------------------------------------------------------------- index
 
 def _published_count(case: Case) -> int | None:
@@ -216,8 +237,16 @@ def flags(case: Case, runs: list[Run]) -> list[str]:
             else:
                 parts.append("a path failure")
         elif good - z > sols:
-            parts.append(f"{good - z - sols} more in (C*)^n than published (singular, or on a "
-                         f"positive-dimensional piece?)")
+            more = good - z - sols
+            on = positive_dimensional_count(case, r, exclude=bad)
+            if on >= more:
+                parts.append(f"{on} on a positive-dimensional solution set (points where "
+                             f"paths ended on it, not isolated: outside #sols)")
+            elif on:
+                parts.append(f"{more} more in (C*)^n than published, {on} of them on a "
+                             f"positive-dimensional solution set")
+            else:
+                parts.append(f"{more} more in (C*)^n than published (singular?)")
         else:
             parts.append("fewer in (C*)^n than published (a path failure)")
         out.append(f"{r.label}: {n} found, {sols} published: " + "; ".join(parts))
