@@ -31,7 +31,7 @@ def cauchy(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions, samples:
            accept: Callable[[np.ndarray], np.ndarray] | None = None,
            regular: Callable[[np.ndarray], np.ndarray] | None = None,
            retry: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
-           turn: float = 0.0) -> EndgameResult:
+           turn: float = 0.0, max_misses: int = 3) -> EndgameResult:
     """x (Q, N) are points on the paths at t = 1 − r0. `decided(estimates)` may end the loops
     early for some paths (e.g. clearly at infinity). `accept(estimates)` tells which estimates
     solve the target: one that does not (a circle around a branch point of two paths that meet
@@ -39,9 +39,9 @@ def cauchy(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions, samples:
     `regular(estimates)`: those that solve the target at a finite point; with winding 1 they
     are final at once (Newton at t = 1 finishes them).
     `retry(previous base points, base points)` tells which paths whose loops failed or did not
-    close may move in and try again (None: none). `turn` (radians) moves the loops' base
-    point and the inward moves off the real segment to the ray t = 1 − r·e^{i·turn}: a way
-    round a branch point on or near that segment."""
+    close may move in and try again (None: none), up to max_misses failed rounds in a row.
+    `turn` (radians) moves the loops' base point and the inward moves off the real segment to
+    the ray t = 1 − r·e^{i·turn}: a way round a branch point on or near that segment."""
     q = x.shape[0]
     x = np.array(x, dtype=complex)
     careful = opts
@@ -54,6 +54,7 @@ def cauchy(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions, samples:
     r = np.full(q, r0)
     todo = np.arange(q)
     xprev = x.copy()                # the base points one radius out (at first: the same)
+    misses = np.zeros(q, int)       # failed rounds in a row
     ang = np.pi + turn + 2 * np.pi * np.arange(samples + 1) / samples
     ray = np.exp(1j * (np.pi + turn))
     if turn:                        # along the circle |t − 1| = r0 to the turned base point
@@ -113,6 +114,9 @@ def cauchy(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions, samples:
         # zone) may not close within max_winding loops, or its chords may jump paths: such a
         # path may move in to the next radius and try again rather than fail outright
         again = todo[~good]
+        misses[gi] = 0
+        misses[again] += 1
+        again = again[misses[again] < max_misses]
         if retry is not None and again.size:
             again = again[retry(xprev[again], x[again])]
         else:

@@ -110,19 +110,25 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         # point close to t = 1 (0.05 · 0.25⁹ ≈ 2e-7)
         r = cauchy(hom, a.x[eg], endgame_radius, opts, decided=decided, accept=accept,
                    regular=regular, rounds=6 if to_affine is None else 10,
-                   retry=None if to_affine is None else finite_bound)
+                   retry=None if to_affine is None else finite_bound, max_misses=3)
         if to_affine is not None:
             # a branch point close to t = 1 and near the real segment defeats the inward moves
             # along that segment: once more, from a smaller radius (fewer branch points inside
             # the circle to pass on the way round), with loops based on the ray t = 1 + i·r
+            # (paths whose |X0|/|X| halves on the way in, 1 − t from 0.05 to 0.05/64, are
+            # heading to infinity: not again)
             last = np.where(np.all(np.isfinite(r.x), axis=1)[:, None], r.x, xend[eg])
             again = np.flatnonzero(~r.converged & finite_bound(last))
             rt = endgame_radius / 64
             mv = track(hom, a.x[eg[again]], (1 - endgame_radius) * one[again],
                        (1 - rt) * one[again], opts)
-            again = again[mv.ok]
+            with np.errstate(all="ignore"):
+                h_in = to_affine(mv.x)[1]
+                go = mv.ok & (h_in >= infinity_guess) & (h_in >= 0.5 * to_affine(
+                    a.x[eg[again]])[1])
+            again = again[go]
             if again.size:
-                r2 = cauchy(hom, mv.x[mv.ok], rt, opts, decided=decided, accept=accept,
+                r2 = cauchy(hom, mv.x[go], rt, opts, decided=decided, accept=accept,
                             regular=regular, rounds=8, retry=finite_bound, turn=-np.pi / 2)
                 won = again[r2.converged]
                 for fld in ("x", "winding", "converged", "failed"):
