@@ -126,7 +126,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
               "found, summed;\n / phcpy: the solver's median time over phcpy's median time in "
               "this run)")
     if not args.no_parameter:
-        _parameter_bench(cases, args)
+        _sweeps(cases, args)
     if args.families:
         _families(args)
     if args.corpus:
@@ -134,46 +134,26 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweeps(cases, args: argparse.Namespace) -> None:
+    """Each default solver that offers a sweep (Solver.sweep_report: moving a case's solutions
+    along neighbouring inputs, e.g. homotopy's parameter homotopy) prints its timing."""
+    from . import registry
+
+    mechs = [c.mechanism for c in cases if c.is_mechanism]
+    for entry in registry.entries().values():
+        if entry.cls is None or not entry.default or entry.availability() is not None:
+            continue
+        lines = entry.cls().sweep_report(mechs, args.sweep, args.sweep_step, args.seed)
+        if lines:
+            print()
+            print("\n".join(lines))
+
+
 def _status_counts(runs) -> str:
     counts: dict[str, int] = {}
     for r in runs:
         counts[r.status] = counts.get(r.status, 0) + 1
     return ", ".join(f"{k} {v}" for k, v in counts.items())
-
-
-def _parameter_bench(cases, args: argparse.Namespace) -> None:
-    """In this process: each case solved once, then K moves of its inputs by a small step;
-    time per move (one FKP) and whether it kept 16 distinct solutions."""
-    import numpy as np
-
-    from solvers.homotopy.parameter import ParameterHomotopy, distinct, generic_instance
-
-    generic_instance()      # solved once per process (not part of any per-FKP time)
-    times: list[float] = []
-    first: list[float] = []
-    kept = total = 0
-    for k, case in enumerate(cases):
-        mech = case.mechanism
-        t0 = time.perf_counter()
-        ph = ParameterHomotopy(mech, seed=args.seed + k)
-        first.append(time.perf_counter() - t0)
-        for j in range(1, args.sweep + 1):
-            q = mech.q_rad + j * args.sweep_step
-            t0 = time.perf_counter()
-            w = ph.move_to(mech.with_inputs(q))
-            times.append(time.perf_counter() - t0)
-            total += 1
-            kept += len(w) == 16 and distinct(w)
-    med, worst = _stats(times)
-    fmed, fworst = _stats(first)
-    print()
-    print(f"parameter homotopy (in process): {len(cases)} cases x {args.sweep} steps of "
-          f"{args.sweep_step} rad on each q_i")
-    print(f"  per FKP between neighbouring inputs: median {1e3 * med:.2f} ms, worst "
-          f"{1e3 * worst:.2f} ms; 16 distinct solutions in {kept} of {total} moves")
-    print(f"  first solve of each case from the generic instance: median {1e3 * fmed:.2f} ms, "
-          f"worst {1e3 * fworst:.2f} ms")
-    del np
 
 
 def _families(args: argparse.Namespace) -> None:

@@ -204,6 +204,13 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
                 published=published, expected=expected, data=canon)
 
 
+def case_of(result: Any) -> Case:
+    """The Case of a result file (rrs3bench.result.ResultFile), rebuilt from its `case.data`
+    block."""
+    c = result.case
+    return case_from_data(c["data"], file=c.get("file") or "<results>", sha256=c.get("sha256"))
+
+
 def mechanism_case(mech: Mechanism, name: str, description: str = "",
                    expected: dict[str, Any] | None = None) -> Case:
     """A Case built in code (random geometries in tests and benchmarks), validated like a file."""
@@ -362,7 +369,7 @@ def _system(v: Validator, s: Any) -> GenericSystem:
                      f"{_n(len(eqs), 'equation')} in {_n(len(names), 'variable')}: "
                      "only square systems")
     # Parse now, so that bad equations fail at load time with the field named.
-    from .problem import parse_equations
+    from .equations import parse_equations
     parse_equations(names, eqs, v.file)
     shown = s.get("report_variable")
     if shown is not None and shown not in names:

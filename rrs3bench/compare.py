@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from .case import Case, case_from_data
+from .case import Case, case_of
 from .conditioning import Frame
 from .errors import InputError
 from .finalize import REAL_TOL
@@ -156,12 +156,6 @@ class CrossValidation:
     @property
     def scale(self) -> float:
         return self.case.scale
-
-
-def case_of(result: ResultFile) -> Case:
-    """The Case of a result file, rebuilt from its `case.data` block."""
-    c = result.case
-    return case_from_data(c["data"], file=c.get("file") or "<results>", sha256=c.get("sha256"))
 
 
 def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = True

@@ -41,7 +41,8 @@ def _fmt_w(w) -> str:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from .compare import MATCH_TOL, case_of, check_same_case, diff_results
+    from .case import case_of
+    from .compare import MATCH_TOL, check_same_case, diff_results
     from .result import ResultFile
 
     tol = MATCH_TOL if args.tol is None else args.tol

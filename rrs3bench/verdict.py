@@ -248,7 +248,7 @@ def _judge(n: int, n_real: int | None, undecided: int, bound: int, source: str,
 
 def judge(result) -> Verdict:
     """Compute the verdict of a result file's runs and store it in the file (`result.verdict`)."""
-    from .compare import case_of
+    from .case import case_of
 
     v = verdict_of(case_of(result), result.runs)
     result.verdict = v.to_json()

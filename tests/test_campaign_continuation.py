@@ -21,7 +21,7 @@ from rrs3bench.campaign.spec import load_campaign
 from rrs3bench.campaign.store import Store
 from rrs3bench.case import load_case
 from rrs3bench.runner import SolverSpec, solve_cases
-from solvers.homotopy.parameter import _generic_coefficients, _shipped, solve_generic
+from solvers.homotopy.generic import _generic_coefficients, _shipped, solve_generic
 from solvers.homotopy.sweep import Geometries, Sweep
 
 GRID = """

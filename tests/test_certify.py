@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 from xval_runs import independent_runs
 
+from rrs3bench.case import case_of
 from rrs3bench.certify import IntervalSystem, certify_start, pair_starts
-from rrs3bench.compare import case_of
 from rrs3bench.conditioning import Frame
 from rrs3bench.geometry import platform_points
 from rrs3bench.verdict import match

@@ -12,12 +12,11 @@ import numpy as np
 import pytest
 from xval_runs import combined, independent_runs, relabelled
 
-from rrs3bench.case import load_case
+from rrs3bench.case import case_of, load_case
 from rrs3bench.cli import main
 from rrs3bench.compare import (
     MATCH_TOL,
     assign,
-    case_of,
     cross_validate,
     diff_results,
     digits,

@@ -15,7 +15,7 @@ from __future__ import annotations
 import pytest
 
 from rrs3bench.case import CASES_DIR, load_case
-from rrs3bench.report.corpus import flags, match_run
+from rrs3bench.report.published_solutions import flags, match_run
 from rrs3bench.runner import SolverSpec, solve_cases
 
 DEMO = CASES_DIR / "phcpack-demo"
@@ -103,7 +103,7 @@ def test_fourbar_extra_points_lie_on_components(demo_runs):
     import numpy as np
 
     from rrs3bench.problem import build_system
-    from rrs3bench.report.corpus import published_points
+    from rrs3bench.report.published_solutions import published_points
 
     case, result = demo_runs["fourbar"]
     assert len(result.run("homotopy").solutions) == 36

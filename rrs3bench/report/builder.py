@@ -539,7 +539,7 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     po, w3 = _published_other(cv)
     warnings += w2 + w3
     if not case.is_mechanism and case.published:
-        from .corpus import published_section
+        from .published_solutions import published_section
         ps, w2 = published_section(case, result.runs)
         warnings += w2
     parts += [t4, ps, po, _distinct_table(cv), "## Solvers\n", _solver_table(cv, result)]

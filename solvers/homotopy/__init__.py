@@ -52,10 +52,18 @@ class HomotopySolver(Solver):
     def version(self) -> str | None:
         return "0.1"
 
+    def sweep_report(self, mechanisms: list, steps: int, step: float,
+                     seed: int) -> list[str] | None:
+        """The parameter homotopy along neighbouring inputs (sweep_report.py), for 3-RRS."""
+        from .sweep_report import sweep_report
+
+        rrs = [m for m in mechanisms if m.kind == "3-RRS"]
+        return sweep_report(rrs, steps, step, seed) if rrs else None
+
     def warm_up(self) -> None:
         """numba's kernels (loaded, or compiled once) and the generic start instance, solved
         once per process: the worker's start-up, not any one solve's."""
-        from .parameter import generic_instance
+        from .generic import generic_instance
 
         generic_instance()
 
@@ -109,8 +117,8 @@ def _stats(res) -> PathStats:
 
 
 def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
+    from .generic import GENERIC_SEED
     from .mechanism import PATHS, solve_mechanism
-    from .parameter import GENERIC_SEED
 
     sol = solve_mechanism(case.mechanism, rng, start, opts, radius)
     w = sol.w()

@@ -1,8 +1,8 @@
-"""The 16 solutions of parameter.py's generic complex instance (GENERIC_SEED), shipped so that a
+"""The 16 solutions of generic.py's generic complex instance (GENERIC_SEED), shipped so that a
 fresh process need not track 16 linear-product paths with careful settings to find them
-(~0.3 s of a worker's first solve). parameter.generic_instance checks them by Newton on the
+(~0.3 s of a worker's first solve). generic.generic_instance checks them by Newton on the
 instance and computes them again on a mismatch. Regenerate with
-`python -m solvers.homotopy.generic_start` (rewrites this file).
+`python -m solvers.homotopy.generic` (rewrites this file).
 """
 
 from __future__ import annotations
@@ -60,24 +60,3 @@ SOLUTIONS: tuple = (
      (-0.6284103177827861, 0.2065928279040192),
      (-0.7175795156439668, -0.1562064461812725)),
 )
-
-
-def _write() -> None:
-    from pathlib import Path
-
-    from .parameter import GENERIC_SEED, solve_generic
-
-    _, x = solve_generic()
-    rows = "".join("    (" + ",\n     ".join(f"({float(v.real)!r}, {float(v.imag)!r})"
-                                           for v in r) + "),\n" for r in x)
-    path = Path(__file__)
-    text = path.read_text()
-    head, rest = text.split("SEED = ", 1)
-    tail = rest.split("\n\n\ndef _write", 1)[1]
-    path.write_text(f"{head}SEED = {GENERIC_SEED}\n\n#: ((re, im) of t1, (re, im) of t2, (re, "
-                    f"im) of t3) for each of the 16 solutions\nSOLUTIONS: tuple = (\n{rows})"
-                    f"\n\n\ndef _write{tail}")
-
-
-if __name__ == "__main__":
-    _write()

@@ -24,8 +24,8 @@ from rrs3bench.case import Mechanism
 
 from .closure import Closure, split_starts
 from .formulation import HalfAngle, random_turns
+from .generic import CAREFUL, FAST, generic_instance, normalised
 from .homotopy import CoefficientHomotopy
-from .parameter import CAREFUL, FAST, generic_instance, normalised
 from .path_result import PathCode, PathResults
 from .run import run_paths
 from .start_systems import random_gamma, structured

@@ -9,7 +9,7 @@ t = ±i (the points at infinity of the complexified circles) and end pairwise di
 distinct regular roots of a system with 16 solutions are all of them. Anything else — a failed
 or diverging path, two endpoints that meet (a path jumped: HomotopyContinuation.jl issue 492),
 fewer than 16 starts — and the point is solved from scratch: first the parameter homotopy from
-the generic complex instance (parameter.generic_instance, shipped in generic_start.py) with the
+the generic complex instance (generic.generic_instance, shipped in generic_start.py) with the
 same acceptance test, and when that is not clean either the complete tracker
 (mechanism.solve_mechanism: endgame, judging on the nine closure equations, 140-bit
 refinement of close pairs). Each point says how it was solved and why.
@@ -32,7 +32,7 @@ from rrs3bench.mechanisms import Mechanism, rrs
 from rrs3bench.mechanisms.base import K
 
 from .formulation import random_turns
-from .parameter import FAST, RECHART, generic_instance
+from .generic import FAST, RECHART, generic_instance
 from .start_systems import random_gamma
 from .sweep_kernel import DIVERGED, FAILED, OK, track_arc
 from .tracker import TrackOptions
