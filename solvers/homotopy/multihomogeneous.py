@@ -218,6 +218,7 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
     rrs3bench.bezout) and return the solver's SolveOutput."""
     from rrs3bench.solver import PathStats, RawSolution, SolveOutput
 
+    from .path_result import PathCode
     from .run import run_paths
 
     if groups is None:
@@ -225,8 +226,9 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
     hom, x0, gamma, layout = multihomogeneous(system.polys, groups, rng)
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=layout.to_affine)
     fin = res.finite()
-    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if res.code[k] == 1 else 1,
-                        {"path": int(k)} | ({"singular": True} if res.code[k] == 1 else {}))
+    singular = res.code == PathCode.SINGULAR
+    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if singular[k] else 1,
+                        {"path": int(k)} | ({"singular": True} if singular[k] else {}))
             for k in fin]
     stats = PathStats(tracked=len(res.code), success=res.count("success"),
                       at_infinity=res.count("at_infinity"), singular=res.count("singular"),

@@ -14,10 +14,12 @@ import numpy as np
 from numba import njit
 
 from .compiled import _phi, _solve3, finite, newton_step
+from .path_result import PathCode
 
-OK = 0              # reached t = 1 and polished
-FAILED = 1          # step size below h_min, too many steps, or the polish did not converge
-DIVERGED = 2        # |x| beyond max_norm (heading to infinity)
+# The path codes as plain ints, which numba reads as constants (the values of PathCode):
+OK = int(PathCode.SUCCESS)            # reached t = 1 and polished
+FAILED = int(PathCode.FAILED)         # step size below h_min, too many steps, or no polish
+DIVERGED = int(PathCode.AT_INFINITY)  # |x| beyond max_norm (heading to infinity)
 
 
 @njit(cache=True)
