@@ -86,19 +86,22 @@ class Run:
     duplicates: int = 0
     removed: list[dict[str, Any]] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
+    univariate_degree: int | None = None    # SolveOutput.univariate_degree
 
     @property
     def real(self) -> list[Solution]:
         return [s for s in self.solutions if s.real]
 
     def to_json(self) -> dict[str, Any]:
-        return _clean({
-            "solver": self.solver, "label": self.label, "status": self.status,
-            "message": self.message, "seed": self.seed, "seed_note": self.seed_note,
-            "options": self.options, "version": self.version, "time_s": self.time_s,
-            "wall_s": self.wall_s, "paths": self.paths,
-            "solutions": [s.to_json() for s in self.solutions],
-            "duplicates": self.duplicates, "removed": self.removed, "info": self.info})
+        d = {"solver": self.solver, "label": self.label, "status": self.status,
+             "message": self.message, "seed": self.seed, "seed_note": self.seed_note,
+             "options": self.options, "version": self.version, "time_s": self.time_s,
+             "wall_s": self.wall_s, "paths": self.paths,
+             "solutions": [s.to_json() for s in self.solutions],
+             "duplicates": self.duplicates, "removed": self.removed, "info": self.info}
+        if self.univariate_degree is not None:
+            d["univariate_degree"] = self.univariate_degree
+        return _clean(d)
 
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> Run:
@@ -106,7 +109,7 @@ class Run:
                    d.get("options", {}), d.get("version"), d.get("time_s"), d.get("wall_s"),
                    d.get("paths"), [Solution.from_json(s) for s in d.get("solutions", [])],
                    d.get("seed_note"), d.get("duplicates", 0), d.get("removed", []),
-                   d.get("info", {}))
+                   d.get("info", {}), d.get("univariate_degree"))
 
 
 @dataclass

@@ -52,6 +52,8 @@ class SolveOutput:
     info: dict[str, Any] = field(default_factory=dict)       # solver-specific, JSON-able
     removed: list[dict[str, Any]] = field(default_factory=list)   # candidates dropped, with why
     message: str | None = None
+    #: An elimination backend's univariate polynomial degree (the report's "degree" column).
+    univariate_degree: int | None = None
 
 
 @dataclass(frozen=True)

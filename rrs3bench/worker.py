@@ -81,7 +81,7 @@ def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any],
         run = Run(status="ok", message=out.message, time_s=time_s,
                   paths=out.paths.to_json() if out.paths else None, solutions=sols,
                   seed_note=out.seed_note, duplicates=dups, removed=out.removed + removed,
-                  info=info, **base)
+                  info=info, univariate_degree=out.univariate_degree, **base)
         if out.seed is None:
             run.seed = None
     except NotApplicable as exc:

@@ -303,11 +303,7 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
     for r in result.runs:
         s = cv.runs[r.label]
         p = r.paths or {}
-        deg = None
-        for key in ("degree", "univariate_degree", "poly_degree", "polynomial_degree"):
-            if isinstance(r.info.get(key), int | float):
-                deg = int(r.info[key])
-                break
+        deg = r.univariate_degree
         okr = r.status == "ok"
         rows.append([r.label, r.solver, r.status, count(p.get("tracked")),
                      count(p.get("success")), count(p.get("at_infinity")),

@@ -91,6 +91,7 @@ def solve_exact(system, case, var: int, backend: str, seed: int) -> SolveOutput:
         "time_elimination_s": t1 - t0, "time_isolation_s": t2 - t1, "time_backsub_s": t3 - t2,
     }
     return SolveOutput(raw, None, seed=int(seed), info=info, removed=removed,
+                       univariate_degree=deg,
                        message="; ".join(notes) or None)
 
 

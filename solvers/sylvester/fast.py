@@ -227,7 +227,8 @@ def _solve_fast(case, var: int, seed: int) -> tuple[SolveOutput | None, str | No
             "real_returned": int(np.sum(np.max(np.abs(w.imag), axis=1) <= REAL_TOL * case.scale)),
             "min_root_distance": float(np.min(dist)), "root_separation": sep,
             "max_condition": float(np.max(cond))}
-    return SolveOutput(raw, None, seed=int(seed), info=info), None
+    return SolveOutput(raw, None, seed=int(seed), info=info,
+                       univariate_degree=info["degree"]), None
 
 
 def _quad_roots(c: np.ndarray) -> np.ndarray | None:
