@@ -14,6 +14,7 @@ import time
 from collections.abc import Sequence
 from typing import Any
 
+from .cli_options import add_solver_options, solver_specs
 from .errors import InputError
 
 #: Cases per solver when not given by --limit (Bertini takes ~5 s a solve).
@@ -23,16 +24,12 @@ DEFAULT_LIMITS = {"bertini": 10}
 def add_command(sub: argparse._SubParsersAction) -> None:
     b = sub.add_parser("bench", help="time solvers on the same FKP cases (and the parameter "
                                      "homotopy, and optionally the benchmark families)")
-    b.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME",
-                   help="a solver to time (repeatable; default: every available default one)")
-    b.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
+    add_solver_options(b, "every available default one")
     b.add_argument("--random", type=int, default=50, metavar="N",
                    help="number of seeded random geometries (default 50)")
     b.add_argument("--random-seed", type=int, default=2026)
-    b.add_argument("--seed", type=int, default=1, help="the solvers' seed")
     b.add_argument("--limit", action="append", default=[], metavar="LABEL=N",
                    help="solve only the first N cases with this solver (default bertini=10)")
-    b.add_argument("--timeout", type=float, default=300.0, help="seconds per solve")
     b.add_argument("--sweep", type=int, default=10, metavar="K",
                    help="parameter homotopy: K steps of neighbouring inputs per case")
     b.add_argument("--sweep-step", type=float, default=0.01, metavar="RAD",
@@ -72,9 +69,9 @@ def _stats(times: list[float]) -> tuple[float, float]:
 def cmd_bench(args: argparse.Namespace) -> int:
     from .case import load_case
     from .randomcase import random_cases
-    from .runner import SolverSpec, parse_specs, solve_cases
+    from .runner import SolverSpec, solve_cases
 
-    specs = parse_specs(args.solver, args.option)
+    specs = solver_specs(args)
     if not args.solver and any(s.name == "sylvester" for s in specs):
         # the default set also measures sylvester's floating-point fast path
         specs.append(SolverSpec("sylvester-float", "sylvester", {"method": "float"}))

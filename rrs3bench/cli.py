@@ -14,6 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from .cli_options import add_solver_options
 from .errors import InputError
 
 
@@ -35,13 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("solve", help="solve a case with one or more solvers")
     s.add_argument("case", help="a case file, or the name of a file in cases/")
-    s.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME",
-                   help="a solver to run (repeatable; default: every available one)")
-    s.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE",
-                   help="a solver option (repeatable)")
-    s.add_argument("--seed", type=int, default=1, help="seed of every random choice (default 1)")
-    s.add_argument("--timeout", type=float, default=300.0, metavar="S",
-                   help="wall-clock limit per solver run in seconds (default 300)")
+    add_solver_options(s)
     s.add_argument("--json", metavar="FILE", help="write the result JSON here ('-': stdout)")
     s.add_argument("--all", action="store_true",
                    help="list the complex solutions too (default: the real ones)")
@@ -119,10 +114,11 @@ def _load_extra_commands() -> None:
 
 def cmd_solve(args: argparse.Namespace) -> int:
     from .case import load_case
+    from .cli_options import solver_specs
     from .listing import csv_text, format_solutions, merged
     from .outpath import output_file
     from .progress import Progress
-    from .runner import parse_specs, solve_case
+    from .runner import solve_case
     from .verdict import summary_lines
 
     if args.json == "-" and args.csv == "-":
@@ -131,12 +127,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if val and val != "-":
             output_file(val, flag)
     case = load_case(args.case)
-    specs = parse_specs(args.solver, args.option)
-    if args.timeout <= 0:
-        raise InputError("command line", "--timeout", "must be positive")
-    if not specs:
-        raise InputError("command line", "--solver", "no solver is available "
-                         "(see `rrs3bench solvers`)")
+    specs = solver_specs(args)
     table_out = sys.stderr if "-" in (args.json, args.csv) else sys.stdout
     progress = Progress("solve", len(specs))
     try:

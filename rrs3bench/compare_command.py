@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .cli_options import add_solver_options, solver_specs
 from .errors import InputError
 
 
@@ -26,10 +27,7 @@ def add_command(subparsers) -> None:
     g = subparsers.add_parser("golden", help="write golden results (tests/golden/CASE.json) "
                               "from runs that two independent solvers agree on, all certified")
     g.add_argument("case", nargs="+")
-    g.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME")
-    g.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
-    g.add_argument("--seed", type=int, default=1)
-    g.add_argument("--timeout", type=float, default=300.0, metavar="S")
+    add_solver_options(g, "the default set, bertini only when named")
     g.add_argument("--tol", type=float, default=None, metavar="X")
     g.add_argument("-o", "--output", default="tests/golden", metavar="DIR")
     g.set_defaults(func=cmd_golden)
@@ -93,7 +91,7 @@ def cmd_golden(args: argparse.Namespace) -> int:
     from .case import load_case
     from .compare import MATCH_TOL
     from .golden import GoldenRefused, check_solvers, golden_solver_names, make_golden
-    from .runner import parse_specs, solve_cases
+    from .runner import solve_cases
 
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
@@ -102,7 +100,7 @@ def cmd_golden(args: argparse.Namespace) -> int:
 
     out = output_dir(args.output, "-o")
     cases = [load_case(c) for c in args.case]
-    specs = parse_specs(golden_solver_names(args.solver), args.option)
+    specs = solver_specs(args, golden_solver_names(args.solver))
     print("golden: solvers: " + ", ".join(s.label for s in specs)
           + ("" if args.solver else " (the default set; bertini only with --solver bertini)"),
           file=sys.stderr)

@@ -144,3 +144,19 @@ def test_bad_command_line_exits_2(tmp_path, args, words):
     assert p.returncode == 2, p.stderr
     assert words in p.stderr and len(p.stderr.strip().splitlines()) == 1
     assert not out.exists()
+
+
+@pytest.mark.parametrize("command", [["solve", "default"], ["report", "default"],
+                                     ["golden", "default"], ["bench", "--random", "0"]])
+def test_every_solving_command_checks_its_solver_options_alike(tmp_path, command):
+    """--solver/--option/--seed/--timeout are one definition (rrs3bench.cli_options): a
+    non-positive timeout or an unknown solver is the same one-line error in every command,
+    before anything runs or is written."""
+    for args, words in ((["--timeout", "0"], "--timeout: must be positive"),
+                        (["--solver", "nosuch"], "unknown solver 'nosuch'")):
+        p = cli(*command, *args, "-o" if command[0] in ("report", "golden") else "--seed",
+                str(tmp_path / "out") if command[0] in ("report", "golden") else "1",
+                cwd=tmp_path)
+        assert p.returncode == 2, (command, args, p.stderr)
+        assert words in p.stderr and len(p.stderr.strip().splitlines()) == 1, p.stderr
+    assert list(tmp_path.iterdir()) == []

@@ -13,6 +13,7 @@ import argparse
 import sys
 from pathlib import Path
 
+from ..cli_options import add_solver_options, solver_specs
 from ..errors import InputError
 
 DEFAULT_DIR = Path("reports")
@@ -24,11 +25,7 @@ def add_command(subparsers) -> None:
     r.add_argument("case", nargs="*", help="case files or names of files in cases/ "
                    "(optional with --from), or one folder of cases (then -o OUT/ is a folder "
                    "with one report per case and index.md)")
-    r.add_argument("--solver", action="append", default=[], metavar="[LABEL=]NAME",
-                   help="a solver to run (repeatable; default: every available one)")
-    r.add_argument("--option", action="append", default=[], metavar="LABEL.KEY=VALUE")
-    r.add_argument("--seed", type=int, default=1)
-    r.add_argument("--timeout", type=float, default=300.0, metavar="S")
+    add_solver_options(r)
     r.add_argument("--from", dest="from_", action="append", default=[], metavar="RESULTS.json",
                    help="report on a result file instead of running solvers (repeatable)")
     r.add_argument("--tol", type=float, default=None, metavar="X",
@@ -82,22 +79,17 @@ def cmd_report(args: argparse.Namespace) -> int:
     else:
         if not args.case:
             raise InputError("command line", "case", "give a case (or --from RESULTS.json)")
-        if args.timeout <= 0:
-            raise InputError("command line", "--timeout", "must be positive")
         from ..case import load_case
         from ..progress import Progress
         from ..result import case_block, provenance
-        from ..runner import parse_specs, solve_cases
+        from ..runner import solve_cases
 
         cases = [load_case(c) for c in args.case]
         names = [c.name for c in cases]
         if len(set(names)) != len(names):
             raise InputError("command line", "case", "the same case twice: " + ", ".join(names))
         targets = dict(zip(names, _targets(names, args.output), strict=True))  # before solving
-        specs = parse_specs(args.solver, args.option)
-        if not specs:
-            raise InputError("command line", "--solver", "no solver is available "
-                             "(see `rrs3bench solvers`)")
+        specs = solver_specs(args)
 
         progress = Progress("report", len(cases) * len(specs))
         pending: dict[str, dict[str, object]] = {n: {} for n in names}

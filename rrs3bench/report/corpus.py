@@ -197,7 +197,8 @@ def report_dir(args, tol: float) -> int:
     worker per solver, write each case's report when its last run is in, then the index.
     With `--from OUT/` (a folder of NAME.json from an earlier run) nothing is solved: the
     reports and the index are written again from those results."""
-    from ..runner import parse_specs, solve_cases
+    from ..cli_options import solver_specs
+    from ..runner import solve_cases
     from .builder import write_report
 
     folder = Path(args.case[0])
@@ -209,12 +210,7 @@ def report_dir(args, tol: float) -> int:
         raise InputError(str(folder), None, f"two cases named {dup[0]!r}")
     if args.from_:
         return _from_results(folder, cases, args, tol)
-    if args.timeout <= 0:
-        raise InputError("command line", "--timeout", "must be positive")
-    specs = parse_specs(args.solver, args.option)
-    if not specs:
-        raise InputError("command line", "--solver", "no solver is available "
-                         "(see `rrs3bench solvers`)")
+    specs = solver_specs(args)
     out = output_folder(folder, args.output)
     meta = dict(provenance(), seed=args.seed)
     got: dict[str, dict[str, Run]] = {c.name: {} for c in cases}
