@@ -25,15 +25,11 @@ from scipy.optimize import linear_sum_assignment
 from .case import Case, case_of
 from .conditioning import Frame
 from .errors import InputError
-from .finalize import REAL_TOL
 from .geometry import pose_of
 from .result import ResultFile, Run
+from .tolerance import DIGITS_FLOOR, MATCH_TOL, MOVE_WINDOW, REAL_TOL, RESIDUAL_TOL
 
-MATCH_TOL = 1e-6        # default: two solutions of two runs match within 1e-6·scale
-RESIDUAL_TOL = 1e-8     # a solution "satisfies the closure equations" below 1e-8 (residual/scale²)
-DIGITS_FLOOR = 1e-3     # significant digits are counted relative to max(|a|, |b|, 1e-3·scale)
 MAX_DIGITS = 16.0
-MOVE_WINDOW = 1e-2      # regression diff: farther than 1e-2·scale is lost + new, not moved
 
 
 def distance(a: np.ndarray, b: np.ndarray, scale: float) -> float:

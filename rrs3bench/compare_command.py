@@ -40,8 +40,9 @@ def _fmt_w(w) -> str:
 
 def cmd_compare(args: argparse.Namespace) -> int:
     from .case import case_of
-    from .compare import MATCH_TOL, check_same_case, diff_results
+    from .compare import check_same_case, diff_results
     from .result import ResultFile
+    from .tolerance import MATCH_TOL
 
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):
@@ -89,9 +90,9 @@ def _verdict(result) -> dict:
 
 def cmd_golden(args: argparse.Namespace) -> int:
     from .case import load_case
-    from .compare import MATCH_TOL
     from .golden import GoldenRefused, check_solvers, golden_solver_names, make_golden
     from .runner import solve_cases
+    from .tolerance import MATCH_TOL
 
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):

@@ -32,10 +32,7 @@ from .geometry import pose_of
 from .problem import PolynomialSystem
 from .result import Solution
 from .solver import RawSolution
-from .tolerance import REAL_TOL
-
-DISTINCT_TOL = 1e-6
-VOUCH = 0.1     # a candidate's root within 0.1 × the distance to the other candidate
+from .tolerance import DISTINCT_TOL, REAL_TOL, VOUCH
 
 
 def _finite_or_none(x: float) -> float | None:

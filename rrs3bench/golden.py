@@ -15,8 +15,9 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from .compare import MATCH_TOL, cross_validate
+from .compare import cross_validate
 from .result import ResultFile
+from .tolerance import MATCH_TOL
 
 
 class GoldenRefused(Exception):

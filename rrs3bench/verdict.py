@@ -30,10 +30,8 @@ from .case import Case
 from .certify import IntervalSystem, Root, certify_start, conjugate, pair_starts, same_root
 from .conditioning import Frame
 from .result import Run
+from .tolerance import AMBIGUITY, CLUSTER_TOL, MATCH_TOL
 
-MATCH_TOL = 1e-6        # a run's point matches a root within 1e-6 · max(scale, |root|)
-AMBIGUITY = 3.0         # ... and the next root is at least 3 times farther
-CLUSTER_TOL = 1e-10     # candidates this close (relative) are certified once
 MECHANISM_BOUND = 16
 
 

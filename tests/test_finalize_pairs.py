@@ -7,9 +7,10 @@ import numpy as np
 from rrs3bench.case import load_case
 from rrs3bench.certify import IntervalSystem, certify_start, pair_starts
 from rrs3bench.conditioning import Frame
-from rrs3bench.finalize import DISTINCT_TOL, finalize
+from rrs3bench.finalize import finalize
 from rrs3bench.problem import build_system
 from rrs3bench.solver import RawSolution
+from rrs3bench.tolerance import DISTINCT_TOL
 
 
 def _fold_pair(name: str):

@@ -15,17 +15,14 @@ import numpy as np
 
 from .. import formats
 from ..compare import (
-    DIGITS_FLOOR,
-    MATCH_TOL,
-    RESIDUAL_TOL,
     CrossValidation,
     Distinct,
     cross_validate,
 )
-from ..finalize import REAL_TOL
 from ..problem import build_system
 from ..result import ResultFile
 from ..tidy import tidy_system
+from ..tolerance import DIGITS_FLOOR, MATCH_TOL, REAL_TOL, RESIDUAL_TOL
 from . import figures
 from .markdown import cnum, count, dig, num, sci, secs, table, yes
 from .published import ACCEPT_ULPS, MIN_DIGITS, match_column, match_vectors

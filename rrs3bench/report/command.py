@@ -51,8 +51,8 @@ def _targets(names: list[str], output: str | None) -> list[Path]:
 
 
 def cmd_report(args: argparse.Namespace) -> int:
-    from ..compare import MATCH_TOL
     from ..result import ResultFile
+    from ..tolerance import MATCH_TOL
 
     tol = MATCH_TOL if args.tol is None else args.tol
     if not (tol > 0):

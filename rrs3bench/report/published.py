@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ..compare import DIGITS_FLOOR, digits
+from ..compare import digits
+from ..tolerance import DIGITS_FLOOR
 
 ACCEPT_ULPS = 5.0
 MIN_DIGITS = 2.0

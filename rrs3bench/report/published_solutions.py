@@ -11,17 +11,9 @@ import numpy as np
 
 from ..case import Case
 from ..result import Run
+from ..tolerance import PUBLISHED_TOL, RCO_REGULAR, RESIDUAL_BAD, ZERO_TOL
 from .markdown import table
 
-#: A published solution is matched by a computed one within this max-norm distance relative to
-#: max(1, |published|).
-PUBLISHED_TOL = 1e-6
-#: Published solutions with PHCpack's rco at or below this are singular (not required).
-RCO_REGULAR = 1e-8
-ZERO_TOL = 1e-8
-#: A reported solution whose relative residual (`relative_residual`) is above this is not a
-#: solution.
-RESIDUAL_BAD = 1e-8
 #: Per case (name, file, sha256, system): each polynomial's coefficients and exponents.
 _TERMS: dict[tuple, list[tuple[np.ndarray, np.ndarray]]] = {}
 

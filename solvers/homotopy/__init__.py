@@ -125,7 +125,7 @@ def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOu
     sols = [RawSolution(w[j], r.mult, {"chart": r.source[0], "path": r.source[1],
                                        "refined": r.how})
             for j, r in enumerate(sol.pool.roots)]
-    from rrs3bench.finalize import REAL_TOL
+    from rrs3bench.tolerance import REAL_TOL
 
     n_inf = sol.at_infinity
     found = len(sol.pool.roots)
