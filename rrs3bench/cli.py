@@ -143,7 +143,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.csv == "-":
         sys.stdout.write(csv_text(result, cv, args.all))
     elif args.csv:
-        from .result import write_text_atomic
+        from .atomic import write_text_atomic
         write_text_atomic(args.csv, csv_text(result, cv, args.all))
         print(f"wrote {args.csv}", file=sys.stderr)
     if args.json == "-":

@@ -8,12 +8,11 @@ all; a bad file is one line naming the file and the line, exit 2.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
-import tempfile
 import tomllib
 from pathlib import Path
 
+from .atomic import write_text_atomic
 from .errors import InputError
 
 
@@ -72,16 +71,6 @@ def cmd_import(args: argparse.Namespace) -> int:
     if not out.parent.is_dir():
         raise InputError("command line", "-o", f"no folder {str(out.parent)!r}")
     text = build_case_text(args)
-    fd, tmp = tempfile.mkstemp(prefix=".import-", suffix=".toml", dir=out.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, out)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    write_text_atomic(out, text)
     print(f"wrote {out}", file=sys.stderr)
     return 0

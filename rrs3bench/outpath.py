@@ -5,7 +5,6 @@ ordinary mode (0666 less the umask), as `open()` would give them.
 
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 from .errors import InputError
@@ -35,9 +34,3 @@ def output_dir(arg: str, flag: str) -> Path:
                          "not exist (create it first)")
     return p
 
-
-def ordinary_mode(path: str | Path) -> None:
-    """mkstemp makes files 0600; give an output file 0666 less the umask."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)

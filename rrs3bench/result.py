@@ -6,10 +6,8 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import platform
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from importlib import resources
@@ -18,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from .atomic import write_text_atomic
 from .errors import InputError
 
 SCHEMA_VERSION = 1
@@ -163,25 +162,8 @@ def provenance() -> dict[str, Any]:
 
 
 def write_json_atomic(path: str | Path, data: Any) -> None:
-    """Write JSON whole or not at all (see write_text_atomic)."""
+    """Write JSON whole or not at all (rrs3bench.atomic)."""
     write_text_atomic(path, json.dumps(data, indent=1, allow_nan=False) + "\n")
-
-
-def write_text_atomic(path: str | Path, text: str) -> None:
-    """Write a file whole or not at all (a temporary file, then rename), mode 0666 less the
-    umask; the folder must exist (the commands check it first, rrs3bench.outpath)."""
-    from .outpath import ordinary_mode
-
-    p = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent)
-    try:
-        ordinary_mode(tmp)
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.replace(tmp, p)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def schema() -> dict[str, Any]:

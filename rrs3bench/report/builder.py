@@ -5,8 +5,6 @@ distinct solutions with certificates, published values, provenance)."""
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -14,6 +12,7 @@ from typing import Any
 import numpy as np
 
 from .. import formats
+from ..atomic import publish, temp_beside
 from ..compare import (
     CrossValidation,
     Distinct,
@@ -562,20 +561,6 @@ def _centre_text(centre: list[float], scale: float) -> str:
     return ", ".join(num(0.0 if abs(x) < 1e-9 * scale else x, 4) for x in centre)
 
 
-def _tmp_in(folder: Path, suffix: str) -> Path:
-    fd, name = tempfile.mkstemp(prefix=".report-", suffix=suffix, dir=folder)
-    os.close(fd)
-    _ordinary_mode(Path(name))
-    return Path(name)
-
-
-def _ordinary_mode(path: Path) -> None:
-    """mkstemp makes files 0600; a report is an ordinary file (0666 less the umask)."""
-    umask = os.umask(0)
-    os.umask(umask)
-    os.chmod(path, 0o666 & ~umask)
-
-
 def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL,
                  write_json: bool = True) -> tuple[Written, list[str]]:
     """Write FILE.md, its figures (FILE-poses.png, FILE-<var>.png) and FILE.json beside it.
@@ -600,7 +585,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     try:
         for key, nm in names.items():
             targets[key] = folder / nm
-            tmp = _tmp_in(folder, ".png")
+            tmp = temp_beside(folder / ".report", ".png")
             temps.append((tmp, targets[key]))
             if key == "poses":
                 poses = [(f"{_ref(d, k)}: C = ({_centre_text(d.pose['centre'], cv.scale)})",
@@ -613,17 +598,16 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
                        else None)
                 figures.draw_complex_plane(case, var, series, tmp, pub)
         text, warnings = render(result, names, tol, cv)
-        tmp_md = _tmp_in(folder, ".md")
+        tmp_md = temp_beside(folder / ".report", ".md")
         tmp_md.write_text(text, encoding="utf-8")
         temps.append((tmp_md, md))
         json_path = md.with_suffix(".json") if write_json else None
         if json_path is not None:
-            tmp_json = _tmp_in(folder, ".json")
+            tmp_json = temp_beside(folder / ".report", ".json")
             result.write(tmp_json)
-            _ordinary_mode(tmp_json)
             temps.append((tmp_json, json_path))
         for tmp, final in temps:
-            os.replace(tmp, final)
+            publish(tmp, final)
         temps = []
     finally:
         for tmp, _ in temps:
