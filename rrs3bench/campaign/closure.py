@@ -165,19 +165,31 @@ def _steps(jac: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def newton(g: Geometry, w: np.ndarray, steps: int = 3) -> np.ndarray:
-    """A few Newton steps on every row; a row keeps a step only when its residual drops."""
+    """A few Newton steps on every row; a row keeps a step only when its residual drops.
+    A row whose step was refused is done: its next step would repeat the same computation
+    (each row's arithmetic is independent of the others', the batched solve included), so
+    only the rows that moved take another step, with the same result as stepping them all."""
     x = np.array(w, dtype=complex)
     f = residual(g, x)
     r = np.max(np.abs(f), axis=1)
+    live = np.arange(x.shape[0])
+    gl = g
     for _ in range(steps):
-        step, ok = _steps(jacobian(g, x), f)
+        if not live.size:
+            break
+        xl, fl = x[live], f[live]
+        step, ok = _steps(jacobian(gl, xl), fl)
         if not np.any(ok):
             break
-        cand = x - step
-        fc = residual(g, cand)
+        cand = xl - step
+        fc = residual(gl, cand)
         rc = np.max(np.abs(fc), axis=1)
-        better = ok & np.isfinite(rc) & (rc < r)
-        x[better], r[better], f[better] = cand[better], rc[better], fc[better]
+        better = ok & np.isfinite(rc) & (rc < r[live])
+        moved = live[better]
+        x[moved], r[moved], f[moved] = cand[better], rc[better], fc[better]
+        if not better.all():
+            live = moved
+            gl = g.take(moved)
     return x
 
 
