@@ -58,9 +58,12 @@ def _up(x: np.ndarray) -> np.ndarray:
     return np.nextafter(x, np.inf)
 
 
-def _abs_apply(yr: np.ndarray, yi: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """|Y_R| @ v for the real form Y_R = [[Yr, -Yi], [Yi, Yr]] of a complex Y, v (n, 18)."""
+def _abs_apply(yr: np.ndarray, yi: np.ndarray | None, v: np.ndarray) -> np.ndarray:
+    """|Y_R| @ v for the real form Y_R = [[Yr, -Yi], [Yi, Yr]] of a complex Y, v (n, 18).
+    yi = None stands for Yi = 0 (a real centre): the terms it would add are exact zeros."""
     vr, vi = v[:, :9, None], v[:, 9:, None]
+    if yi is None:
+        return np.concatenate([(yr @ vr)[..., 0], (yr @ vi)[..., 0]], axis=1)
     top = (yr @ vr + yi @ vi)[..., 0]
     bottom = (yi @ vr + yr @ vi)[..., 0]
     return np.concatenate([top, bottom], axis=1)
@@ -89,6 +92,8 @@ def _coefficients(g: Geometry, x: np.ndarray) -> tuple[np.ndarray, ...]:
         ok = good & np.all(np.isfinite(y), axis=(1, 2))
         y[~ok] = 0.0
         yr, yi = np.abs(y.real), np.abs(y.imag)
+        if not yi.any() and all(np.all(np.isfinite(a)) for a in (f, ef, jac)):
+            yi = None       # real Y: skip the Yi products (zeros; finite vectors, no 0 * inf)
         yf = (y @ f[..., None])[..., 0]
         yf = np.concatenate([yf.real, yf.imag], axis=1)
         fabs = np.concatenate([np.abs(f.real), np.abs(f.imag)], axis=1)
