@@ -182,7 +182,10 @@ class Store:
         parts = [p for _, p in sorted(self.parts(kind).items())]
         if not parts:
             return pa.table({})
-        tabs = [pq.read_table(p, columns=columns, filters=filters) for p in parts]
+        if filters is None:     # ParquetFile: ~0.3 ms a part, read_table's dataset ~17 ms
+            tabs = [pq.ParquetFile(p).read(columns=columns) for p in parts]
+        else:
+            tabs = [pq.read_table(p, columns=columns, filters=filters) for p in parts]
         return pa.concat_tables(tabs, promote_options="default")
 
     def done_runs(self) -> set[tuple[int, str, int]]:
