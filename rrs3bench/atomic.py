@@ -36,10 +36,12 @@ def publish(tmp: str | Path, path: str | Path, fsync: bool = False) -> None:
     os.replace(tmp, path)
 
 
-def write_atomic(path: str | Path, write: Callable[[Path], None], fsync: bool = False) -> None:
+def write_atomic(path: str | Path, write: Callable[[Path], None], fsync: bool = False,
+                 suffix: str = "") -> None:
     """`write(tmp)` fills a temporary file beside `path`, which then replaces `path`; on any
-    error (or interruption) the temporary file is removed and `path` is untouched."""
-    tmp = temp_beside(path)
+    error (or interruption) the temporary file is removed and `path` is untouched. Only a
+    SIGKILL leaves the temporary file (named .NAME.XXXX<suffix>) behind."""
+    tmp = temp_beside(path, suffix)
     try:
         write(tmp)
         publish(tmp, path, fsync)

@@ -15,7 +15,6 @@ reruns only the (point, label, seed) missing from runs/.
 from __future__ import annotations
 
 import json
-import os
 import platform
 import queue
 import re
@@ -29,12 +28,14 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from ..atomic import write_atomic
 from ..errors import InputError
 from .fields import EXPLICIT_COLUMNS
 from .kernel import PATH_KEYS
 from .spec import Campaign
 
 KINDS = ("points", "runs", "solutions", "certified")
+TMP = ".tmp"        # suffix of a part being written (rrs3bench.atomic), removed on resume
 _PART = re.compile(r"^part-(\d{5,})\.parquet$")
 W_COLUMNS = [f"w{i}_{p}" for i in range(1, 10) for p in ("re", "im")]
 
@@ -160,7 +161,7 @@ class Store:
         for k in KINDS:
             d = self.path / k
             d.mkdir(parents=True, exist_ok=True)
-            for p in d.glob("*.tmp"):
+            for p in d.glob(f".*{TMP}"):       # left by a writer killed mid-write
                 p.unlink()
         runs = set(self.parts("runs"))
         for n, p in self.parts("solutions").items():
@@ -233,20 +234,11 @@ def _versions() -> dict[str, str]:
 
 
 def _write_atomic(path: Path, data: bytes) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    with open(tmp, "wb") as fh:
-        fh.write(data)
-        fh.flush()
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    write_atomic(path, lambda tmp: tmp.write_bytes(data), fsync=True, suffix=TMP)
 
 
 def _write_table(path: Path, table: pa.Table) -> None:
-    tmp = path.with_name(path.name + ".tmp")
-    pq.write_table(table, tmp)
-    with open(tmp, "rb") as fh:
-        os.fsync(fh.fileno())
-    os.replace(tmp, path)
+    write_atomic(path, lambda tmp: pq.write_table(table, tmp), fsync=True, suffix=TMP)
 
 
 def w_columns(w: np.ndarray) -> dict[str, np.ndarray]:
