@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import pytest
 
-from helpers import same_solution_set  # noqa: F401 - re-exported for older imports
 from rrs3bench.case import Case, load_case
 from rrs3bench.randomcase import random_cases
 from rrs3bench.result import ResultFile

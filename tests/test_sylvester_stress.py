@@ -170,7 +170,7 @@ def phcpy_runs(cases):
 
 
 def test_same_points_as_phcpy_where_it_is_right(runs, cases, phcpy_runs):
-    from conftest import same_solution_set
+    from helpers import same_solution_set
 
     for name, ref in phcpy_runs.items():
         phc = ref.run("phcpy")
