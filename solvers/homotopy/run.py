@@ -69,6 +69,17 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     if b.diverged.any():
         code[live[b.diverged]] = PathCode.AT_INFINITY
         eg = np.setdiff1d(eg, live[b.diverged])
+    if endgame and eg.size and to_affine is not None:
+        # projective tracking: a path whose |X0|/|X| falls geometrically as 1 − t shrinks
+        # along the real segment heads to infinity; the Cauchy loops (most of a solve's time
+        # for such paths, which rarely close) are not needed to say so
+        gone = _heading_to_infinity(hom, a.x[eg], endgame_radius, opts, to_affine)
+        if gone.any():
+            used_eg[eg[gone]] = True
+            code[eg[gone]] = PathCode.AT_INFINITY
+            for k in eg[gone]:
+                reason[k] = "|X0|/|X| falls geometrically as t → 1: heading to infinity"
+            eg = eg[~gone]
     if endgame and eg.size:
         used_eg[eg] = True
         decided = None if to_affine is None else (lambda e: to_affine(e)[1] < infinity_tol)
@@ -217,3 +228,42 @@ def _cond(a: np.ndarray) -> np.ndarray:
     if good.any():
         out[good] = np.linalg.cond(a[good])
     return out
+
+
+def _heading_to_infinity(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions,
+                         to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+                         shrink: float = 0.25, steps: int = 6, ratio: float = 0.92,
+                         drift: float = 0.05) -> np.ndarray:
+    """Paths at t = 1 − r0 (points x) that head to infinity, told without Cauchy loops.
+    Near t = 1 a path's |X0|/|X| behaves like h* + a·(1 − t)^s (s > 0): h* = 0 at infinity,
+    where h shrinks by the same factor shrink^s at every radius; h* > 0 at a finite endpoint,
+    where the factor climbs towards 1. Tracked in along the real segment to
+    1 − r0·shrink^k (k = 1 … steps), a path counts at infinity once h fell by at least
+    `ratio` at three radii in a row with factors that did not climb by more than `drift`."""
+    one = np.ones(x.shape[0], complex)
+    with np.errstate(all="ignore"):
+        hs = [to_affine(x)[1]]
+    live = np.isfinite(hs[0])
+    gone = np.zeros(x.shape[0], bool)
+    cur = np.array(x, dtype=complex)
+    r = r0
+    for k in range(steps):
+        idx = np.flatnonzero(live & ~gone)
+        if not idx.size:
+            break
+        h_new = np.full(x.shape[0], np.nan)
+        res = track(hom, cur[idx], (1 - r) * one[idx], (1 - shrink * r) * one[idx], opts)
+        cur[idx] = res.x
+        with np.errstate(all="ignore"):
+            h_new[idx] = to_affine(res.x)[1]
+        live[idx] = res.ok & ~res.diverged & np.isfinite(h_new[idx])
+        hs.append(h_new)
+        r *= shrink
+        if k >= 2:
+            with np.errstate(all="ignore"):
+                f = np.array(hs[-4:])
+                q = f[1:] / f[:-1]
+                steady = np.all(q < ratio, axis=0) & (q[2] <= q[1] + drift) & (
+                    q[1] <= q[0] + drift)
+            gone |= live & steady
+    return gone
