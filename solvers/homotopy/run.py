@@ -232,7 +232,7 @@ def _cond(a: np.ndarray) -> np.ndarray:
 
 def _heading_to_infinity(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions,
                          to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
-                         shrink: float = 0.25, steps: int = 6, ratio: float = 0.92,
+                         shrink: float = 0.25, steps: int = 9, ratio: float = 0.92,
                          drift: float = 0.05) -> np.ndarray:
     """Paths at t = 1 − r0 (points x) that head to infinity, told without Cauchy loops.
     Near t = 1 a path's |X0|/|X| behaves like h* + a·(1 − t)^s (s > 0): h* = 0 at infinity,
