@@ -1,6 +1,6 @@
 """Every tolerance the core's judgements rest on, in one place, each with what it decides. The
 module imports nothing (so that a backend's fast path does not pull in SymPy through
-rrs3bench.finalize). Lengths are relative to the case's length scale unless said otherwise."""
+rrs3bench.solve.finalize). Lengths are relative to the case's length scale unless said otherwise."""
 
 # ----------------------------------------------------------------------------- one solution
 #: A solution is real when every imaginary part is below REAL_TOL · scale.
@@ -8,7 +8,7 @@ REAL_TOL = 1e-8
 #: A solution "satisfies the closure equations" below this residual (|f_k| / scale^deg f_k).
 RESIDUAL_TOL = 1e-8
 #: Two candidates of one run closer than this (relative) are one solution unless certificates
-#: say two (rrs3bench.finalize).
+#: say two (rrs3bench.solve.finalize).
 DISTINCT_TOL = 1e-6
 #: finalize: a candidate is vouched for when Newton from it reaches a root within VOUCH × the
 #: distance to the other candidate.

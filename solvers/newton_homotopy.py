@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+from rrs3bench.solve.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
 #: Codes in info.reached for start guesses that reached no solution.
 FAIL_CODES = {-1: "not converged", -2: "diverged", -3: "singular Jacobian"}
@@ -40,7 +40,7 @@ class NewtonHomotopySolver(Solver):
         return "0.1"
 
     def solve(self, system, case, options, seed) -> SolveOutput:
-        from rrs3bench.problem import reduced_system
+        from rrs3bench.model.problem import reduced_system
 
         sysr = reduced_system(case) if case.is_mechanism else system
         rng = np.random.default_rng(int(seed))

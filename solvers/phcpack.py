@@ -2,7 +2,7 @@
 
 phcpy is imported inside `solve` only, in the worker: importing it prints a banner to fd 1, and
 bad input can abort the interpreter (the worker isolates both). The system goes over as PHCpack
-text with misreadable variable names renamed (rrs3bench.formats); solutions come back as
+text with misreadable variable names renamed (rrs3bench.model.formats); solutions come back as
 PHCpack solution strings, read by variable name, since PHCpack orders variables by appearance.
 """
 
@@ -16,7 +16,14 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.solver import NotApplicable, Option, PathStats, RawSolution, SolveOutput, Solver
+from rrs3bench.solve.solver import (
+    NotApplicable,
+    Option,
+    PathStats,
+    RawSolution,
+    SolveOutput,
+    Solver,
+)
 
 INSTALL = ("install Debian's phcpy: `apt-get install python3-phcpy phcpack`, then `make setup` "
            "links it into the virtual environment")
@@ -89,10 +96,10 @@ class PhcpySolver(Solver):
         if options["system"] == "reduced":
             if not case.is_mechanism:
                 raise NotApplicable("system=reduced applies to mechanism cases only")
-            from rrs3bench.problem import reduced_system
+            from rrs3bench.model.problem import reduced_system
 
             target = reduced_system(case)
-        from rrs3bench.formats import phc_polynomials
+        from rrs3bench.model.formats import phc_polynomials
 
         pols, mapping = phc_polynomials(target)
         py2c_set_seed(int(seed))

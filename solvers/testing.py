@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import time
 
-from rrs3bench.solver import SolveOutput, Solver
+from rrs3bench.solve.solver import SolveOutput, Solver
 
 
 class HangSolver(Solver):

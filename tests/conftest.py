@@ -5,10 +5,10 @@ from __future__ import annotations
 
 import pytest
 
-from rrs3bench.case import Case, load_case
-from rrs3bench.randomcase import random_cases
-from rrs3bench.result import ResultFile
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import Case, load_case
+from rrs3bench.model.randomcase import random_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.store.result import ResultFile
 
 RANDOM_SEED = 2026
 N_RANDOM = 200

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rrs3bench.compare import assign
+from rrs3bench.check.compare import assign
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -21,7 +21,7 @@ def cli(*args: str, cwd: Path | None = None, timeout: float = 600) -> subprocess
 
 def same_solution_set(a: list[np.ndarray], b: list[np.ndarray], tol: float) -> tuple[bool, str]:
     """Whether two lists of complex points match one to one within tol (max-norm), by the
-    optimal assignment the toolkit uses (rrs3bench.compare.assign): a greedy nearest match can
+    optimal assignment the toolkit uses (rrs3bench.check.compare.assign): a greedy nearest match can
     pair a point with its neighbour's partner and call two equal sets different."""
     if len(a) != len(b):
         return False, f"{len(a)} vs {len(b)} solutions"

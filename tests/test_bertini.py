@@ -13,12 +13,12 @@ import pytest
 import sympy as sp
 
 from helpers import same_solution_set
-from rrs3bench.case import case_from_data, load_case
-from rrs3bench.conditioning import Frame
-from rrs3bench.formats import bertini_input_section, to_bertini
-from rrs3bench.problem import PolynomialSystem, build_system
-from rrs3bench.result import validate
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import case_from_data, load_case
+from rrs3bench.model.conditioning import Frame
+from rrs3bench.model.formats import bertini_input_section, to_bertini
+from rrs3bench.model.problem import PolynomialSystem, build_system
+from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.store.result import validate
 from solvers.bertini import BertiniSolver
 from solvers.bertini.parsing import BertiniInputError, parse_checked
 
@@ -261,7 +261,7 @@ def test_endgame_stop_is_worked_around_by_rotating_the_equations():
 def test_final_tolerance_gives_13_digits_against_phcpy(bertini_shipped, phcpy_shipped):
     """With the endgame's final tolerance at 1e-14 (Bertini 2.0.0's default 1e-11 gave 10.4
     digits on default), every coordinate of every solution agrees with phcpy to 12 digits."""
-    from rrs3bench.compare import assign, digits
+    from rrs3bench.check.compare import assign, digits
 
     run, ref = bertini_shipped[0].runs[0], phcpy_shipped["default"].runs[0]
     assert run.info["final_tolerance"] == pytest.approx(1e-14)

@@ -1,8 +1,8 @@
-"""The vectorised Krawczyk certificates of campaigns against python-flint's (rrs3bench.verdict,
-rrs3bench.certify): on the default case, T2, T3 and the near-fold stress cases (close pairs
-5e-7·scale apart) every box of ours must hold exactly one of flint's certified roots, of the
-same kind (real or non-real), a campaign verdict of verified must agree with flint's, and a
-point off its root must not be certified."""
+"""The vectorised Krawczyk certificates of campaigns against python-flint's
+(rrs3bench.check.verdict, rrs3bench.check.certify): on the default case, T2, T3 and the near-fold
+stress cases (close pairs 5e-7·scale apart) every box of ours must hold exactly one of flint's
+certified roots, of the same kind (real or non-real), a campaign verdict of verified must agree
+with flint's, and a point off its root must not be certified."""
 
 from __future__ import annotations
 
@@ -12,10 +12,10 @@ import pytest
 from rrs3bench.campaign.closure import geometry_of, jacobian, residual
 from rrs3bench.campaign.krawczyk import certify, disjoint
 from rrs3bench.campaign.verdict import point_verdict
-from rrs3bench.case import load_case
-from rrs3bench.problem import build_system
-from rrs3bench.runner import SolverSpec, solve_cases
-from rrs3bench.verdict import verdict_of
+from rrs3bench.check.verdict import verdict_of
+from rrs3bench.model.case import load_case
+from rrs3bench.model.problem import build_system
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 NAMES = ["default", "t2", "t3", "cases/stress/fold-p3e11.toml", "cases/stress/fold-m12.toml",
          "cases/stress/fold-p9.toml"]
@@ -41,7 +41,7 @@ def test_agrees_with_flint_and_never_overclaims(solved):
     for case, run, w in solved:
         g = geometry_of([case.data] * len(w))
         mine = certify(g, w)
-        flint = verdict_of(case, [run])          # python-flint, 128+ bits (rrs3bench.verdict)
+        flint = verdict_of(case, [run])          # python-flint, 128+ bits (rrs3bench.check.verdict)
         roots = np.array(flint.points)
         c = mine.certified
         for k in np.flatnonzero(c):

@@ -149,7 +149,7 @@ def test_bad_command_line_exits_2(tmp_path, args, words):
 @pytest.mark.parametrize("command", [["solve", "default"], ["report", "default"],
                                      ["golden", "default"], ["bench", "--random", "0"]])
 def test_every_solving_command_checks_its_solver_options_alike(tmp_path, command):
-    """--solver/--option/--seed/--timeout are one definition (rrs3bench.cli_options): a
+    """--solver/--option/--seed/--timeout are one definition (rrs3bench.cli.options): a
     non-positive timeout or an unknown solver is the same one-line error in every command,
     before anything runs or is written."""
     for args, words in ((["--timeout", "0"], "--timeout: must be positive"),

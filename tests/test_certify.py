@@ -1,15 +1,15 @@
-"""Certified roots (rrs3bench.certify) on real phcpy runs and on exactly known points."""
+"""Certified roots (rrs3bench.check.certify) on real phcpy runs and on exactly known points."""
 
 from __future__ import annotations
 
 import numpy as np
 from xval_runs import independent_runs
 
-from rrs3bench.case import case_of
-from rrs3bench.certify import IntervalSystem, certify_start, pair_starts
-from rrs3bench.conditioning import Frame
-from rrs3bench.geometry import platform_points
-from rrs3bench.verdict import match
+from rrs3bench.check.certify import IntervalSystem, certify_start, pair_starts
+from rrs3bench.check.verdict import match
+from rrs3bench.mechanisms.kinematics import platform_points
+from rrs3bench.model.case import case_of
+from rrs3bench.model.conditioning import Frame
 
 
 def _roots(result):
@@ -72,12 +72,12 @@ def test_t3_known_level_pose_certified_and_found_by_phcpy(shipped, phcpy_shipped
 def test_fold_pair_resolved_from_its_midpoint(shipped):
     """fold-p12: two complex roots 5.2e-7·scale apart. From their (real) midpoint the local
     quadratic model gives both, and both certify as non-real conjugates."""
-    from rrs3bench.case import load_case
+    from rrs3bench.model.case import load_case
 
     case = load_case("fold-p12")
     frame = Frame.of(case)
     isys = IntervalSystem(frame.exact_system())
-    from rrs3bench.runner import SolverSpec, solve_case
+    from rrs3bench.solve.runner import SolverSpec, solve_case
     res = solve_case(case, [SolverSpec("sylvester", "sylvester")], seed=1)
     mids = [s.w for s in res.runs[0].solutions
             if s.condition is not None and s.condition > 1e5]

@@ -10,7 +10,7 @@ import jsonschema
 import pytest
 
 from helpers import ROOT, cli
-from rrs3bench.result import ResultFile, schema
+from rrs3bench.store.result import ResultFile, schema
 
 
 @pytest.fixture(scope="module")
@@ -100,8 +100,8 @@ def test_system_stdout_is_only_the_equations(fmt):
 
 
 def test_system_sympy_text_rebuilds_the_system():
-    from rrs3bench.case import load_case
-    from rrs3bench.problem import build_system
+    from rrs3bench.model.case import load_case
+    from rrs3bench.model.problem import build_system
 
     p = cli("system", "t2", "--format", "sympy", "--reduced")
     ns: dict = {}

@@ -1,4 +1,4 @@
-"""Cross-validation (rrs3bench.compare), the `compare` command and golden results, on real
+"""Cross-validation (rrs3bench.check.compare), the `compare` command and golden results, on real
 phcpy runs and synthetic runs made from them (one solution removed = a solver that missed it;
 one solution moved = a spurious one)."""
 
@@ -12,22 +12,23 @@ import numpy as np
 import pytest
 from xval_runs import combined, independent_runs, relabelled
 
-from rrs3bench.case import case_of, load_case
-from rrs3bench.cli import main
-from rrs3bench.compare import (
+from rrs3bench.check.compare import (
     MATCH_TOL,
     assign,
     cross_validate,
     diff_results,
     digits,
 )
-from rrs3bench.conditioning import Frame
+from rrs3bench.check.golden import GoldenRefused, make_golden
+from rrs3bench.cli.golden import check_solvers
+from rrs3bench.cli.main import main
 from rrs3bench.errors import InputError
-from rrs3bench.finalize import measure
-from rrs3bench.golden import GoldenRefused, check_solvers, make_golden
-from rrs3bench.problem import build_system
-from rrs3bench.result import ResultFile
-from rrs3bench.runner import parse_specs
+from rrs3bench.model.case import case_of, load_case
+from rrs3bench.model.conditioning import Frame
+from rrs3bench.model.problem import build_system
+from rrs3bench.solve.finalize import measure
+from rrs3bench.solve.runner import parse_specs
+from rrs3bench.store.result import ResultFile
 
 GOLDEN = Path(__file__).resolve().parent / "golden"
 
@@ -194,7 +195,7 @@ def test_golden_command_refuses_without_two_solvers(capsys, tmp_path):
 def test_golden_refuses_an_unverified_case():
     """noon-3: phcpy and homotopy agree on 21 certified solutions, but the bound is 27 (total
     degree; no partition does better): agreement is no proof, so no golden file."""
-    from rrs3bench.runner import SolverSpec, solve_cases
+    from rrs3bench.solve.runner import SolverSpec, solve_cases
 
     (res,) = solve_cases([load_case("noon-3")], [SolverSpec("phcpy", "phcpy"),
                                                  SolverSpec("homotopy", "homotopy")])

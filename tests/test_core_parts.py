@@ -9,13 +9,13 @@ import re
 import numpy as np
 import pytest
 
-from rrs3bench import registry
-from rrs3bench.case import load_case
-from rrs3bench.cli import main
-from rrs3bench.conditioning import Frame
-from rrs3bench.finalize import finalize
-from rrs3bench.problem import build_system
-from rrs3bench.solver import RawSolution, coerce_option
+from rrs3bench.cli.main import main
+from rrs3bench.model.case import load_case
+from rrs3bench.model.conditioning import Frame
+from rrs3bench.model.problem import build_system
+from rrs3bench.solve import registry
+from rrs3bench.solve.finalize import finalize
+from rrs3bench.solve.solver import RawSolution, coerce_option
 from solvers.bertini import BertiniSolver
 from solvers.newton_homotopy import NewtonHomotopySolver
 

@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from rrs3bench.cli import main
+from rrs3bench.cli.main import main
 
 
 class _Out:
@@ -104,7 +104,7 @@ def test_phc_format_solved_by_the_phc_program(cli, tmp_path, names):
 
 def test_bertini_format_read_by_bertini_2(cli, tmp_path):
     bertini = pytest.importorskip("bertini")
-    from rrs3bench.formats import bertini_input_section
+    from rrs3bench.model.formats import bertini_input_section
 
     names = NAMES[1]
     p = cli("system", _case(tmp_path, names), "--format", "bertini", timeout=60)

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.case import load_case
-from rrs3bench.certify import IntervalSystem, certify_start, pair_starts
-from rrs3bench.conditioning import Frame
-from rrs3bench.finalize import finalize
-from rrs3bench.problem import build_system
-from rrs3bench.solver import RawSolution
+from rrs3bench.check.certify import IntervalSystem, certify_start, pair_starts
+from rrs3bench.model.case import load_case
+from rrs3bench.model.conditioning import Frame
+from rrs3bench.model.problem import build_system
+from rrs3bench.solve.finalize import finalize
+from rrs3bench.solve.solver import RawSolution
 from rrs3bench.tolerance import DISTINCT_TOL
 
 
@@ -20,7 +20,7 @@ def _fold_pair(name: str):
     frame = Frame.of(case)
     isys = IntervalSystem(frame.exact_system())
     # The real solution of the default geometry that merges at this fold: w9 near -0.1036.
-    from rrs3bench.runner import SolverSpec, solve_case
+    from rrs3bench.solve.runner import SolverSpec, solve_case
 
     res = solve_case(case, [SolverSpec("phcpy", "phcpy")], seed=1)
     ill = max(res.runs[0].solutions, key=lambda s: s.condition or 0)

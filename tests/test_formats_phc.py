@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from helpers import cli, same_solution_set
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 from solvers.phcpack import parse_solution
 
 

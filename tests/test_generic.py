@@ -13,11 +13,11 @@ import pytest
 import sympy as sp
 
 from helpers import same_solution_set
-from rrs3bench.case import Case, case_from_data, load_case
 from rrs3bench.errors import InputError
-from rrs3bench.problem import build_system
-from rrs3bench.runner import SolverSpec, solve_cases
-from rrs3bench.solver import NotApplicable, Solver
+from rrs3bench.model.case import Case, case_from_data, load_case
+from rrs3bench.model.problem import build_system
+from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.solve.solver import NotApplicable, Solver
 
 BENCH = ["cyclic-5", "katsura-5", "noon-3", "eco-5"]   # and cyclic-6, phcpy only (Bertini: slow)
 GENERAL = ["phcpy", "bertini"]
@@ -209,7 +209,7 @@ def test_a_solver_applies_only_to_its_kinds(cases, shipped):
         _MechanismOnly().check_applicable(load_case("3prs-16-real"))
     _MechanismOnly().check_applicable(shipped["default"])      # a 3-RRS: no exception
     for name in GENERAL:                                        # the general ones apply
-        from rrs3bench.registry import get
+        from rrs3bench.solve.registry import get
         get(name).cls().check_applicable(cases["cyclic-5"])
 
 

@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from rrs3bench import registry
-from rrs3bench.cli import main
-from rrs3bench.golden import ONLY_WHEN_NAMED, golden_solver_names
+from rrs3bench.cli.golden import ONLY_WHEN_NAMED, golden_solver_names
+from rrs3bench.cli.main import main
+from rrs3bench.solve import registry
 
 
 def test_default_golden_solvers_leave_out_the_slow_ones_unless_named():

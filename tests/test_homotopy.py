@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from helpers import same_solution_set
-from rrs3bench.case import load_case, mechanism_case
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import load_case, mechanism_case
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 HOM = [SolverSpec("homotopy", "homotopy")]
 

@@ -13,10 +13,10 @@ import numpy as np
 import pytest
 import sympy as sp
 
-from rrs3bench.case import load_case
-from rrs3bench.geometry import inverse_kinematics
-from rrs3bench.isolate import Job, run_batch
-from rrs3bench.problem import build_system
+from rrs3bench.mechanisms.kinematics import inverse_kinematics
+from rrs3bench.model.case import load_case
+from rrs3bench.model.problem import build_system
+from rrs3bench.solve.isolate import Job, run_batch
 
 STRESS = Path(__file__).resolve().parent.parent / "cases" / "stress"
 FOLDS = ("fold-p12", "fold-m12", "fold-p3e11", "fold-m3e11", "fold-p9", "fold-m1e10")

@@ -6,8 +6,8 @@ from __future__ import annotations
 import json
 
 from helpers import cli
-from rrs3bench.case import load_case
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import load_case
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 
 def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
@@ -37,7 +37,7 @@ def test_batch_goes_on_after_crashes_and_timeouts():
 
 
 def test_test_solvers_stay_out_of_the_default_set():
-    from rrs3bench.registry import default_names, entries
+    from rrs3bench.solve.registry import default_names, entries
 
     names = default_names()
     assert "phcpy" in names

@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 from helpers import cli, same_solution_set
-from rrs3bench.case import case_from_data, load_case, mechanism_case
-from rrs3bench.geometry import inverse_kinematics, pose_of
+from rrs3bench.check.verdict import verdict_of
 from rrs3bench.mechanisms import KINDS
-from rrs3bench.randomcase import random_cases
-from rrs3bench.runner import SolverSpec, solve_cases
-from rrs3bench.verdict import verdict_of
+from rrs3bench.mechanisms.kinematics import inverse_kinematics, pose_of
+from rrs3bench.model.case import case_from_data, load_case, mechanism_case
+from rrs3bench.model.randomcase import random_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 SHIPPED = {"3rps-16-real": (16, 16), "3prs-16-real": (16, 16), "3rps-explicit": (16, 12),
            "3prs-tilted": (16, 10)}

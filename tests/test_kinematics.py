@@ -6,8 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs3bench.case import case_from_data, load_case
-from rrs3bench.geometry import (
+from rrs3bench.mechanisms.kinematics import (
     UnreachableError,
     elbow_points,
     inverse_kinematics,
@@ -16,8 +15,9 @@ from rrs3bench.geometry import (
     pose_of,
     rotation_rpy,
 )
-from rrs3bench.randomcase import random_cases
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import case_from_data, load_case
+from rrs3bench.model.randomcase import random_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 
 def _angle_gap(a: float, b: float) -> float:

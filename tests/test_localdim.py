@@ -1,13 +1,13 @@
-"""rrs3bench.localdim against systems whose solution sets are known exactly: a line of
+"""rrs3bench.check.localdim against systems whose solution sets are known exactly: a line of
 solutions, an isolated regular root, an isolated double root."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.case import load_case
-from rrs3bench.localdim import on_positive_dimensional
-from rrs3bench.problem import build_system
+from rrs3bench.check.localdim import on_positive_dimensional
+from rrs3bench.model.case import load_case
+from rrs3bench.model.problem import build_system
 
 
 def _system(tmp_path, equations: list[str]):

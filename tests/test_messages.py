@@ -11,8 +11,8 @@ import shutil
 import pytest
 
 from rrs3bench import __version__
-from rrs3bench.cli import main
-from rrs3bench.registry import entries
+from rrs3bench.cli.main import main
+from rrs3bench.solve.registry import entries
 
 
 @pytest.fixture

@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs3bench.bezout import best_partition, bezout_number, group_degrees
-from rrs3bench.case import CASES_DIR, load_case
-from rrs3bench.problem import build_system
+from rrs3bench.model.bezout import best_partition, bezout_number, group_degrees
+from rrs3bench.model.case import CASES_DIR, load_case
+from rrs3bench.model.problem import build_system
 
 DEMO = CASES_DIR / "phcpack-demo"
 SMALL = ("mickey", "sendra", "rose", "conform1", "rediff3", "solotarev", "lorentz", "lumped",

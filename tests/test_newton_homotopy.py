@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 SPECS = [SolverSpec("nh", "newton-homotopy", {"starts": 200}),
          SolverSpec("nh-f0", "newton-homotopy", {"starts": 100, "g": "f-f0"}),

@@ -13,11 +13,11 @@ import pytest
 import sympy as sp
 
 from helpers import ROOT, cli
-from rrs3bench.case import case_from_data, load_case
-from rrs3bench.certify import IntervalSystem, certify_start
+from rrs3bench.check.certify import IntervalSystem, certify_start
 from rrs3bench.errors import InputError
-from rrs3bench.phcfile import looks_like_phc, parse_phc, read_phc
-from rrs3bench.problem import build_system
+from rrs3bench.model.case import case_from_data, load_case
+from rrs3bench.model.phcfile import looks_like_phc, parse_phc, read_phc
+from rrs3bench.model.problem import build_system
 
 DATA = ROOT / "tests" / "data" / "phc"
 

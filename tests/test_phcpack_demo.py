@@ -14,9 +14,9 @@ from __future__ import annotations
 
 import pytest
 
-from rrs3bench.case import CASES_DIR, load_case
+from rrs3bench.model.case import CASES_DIR, load_case
 from rrs3bench.report.published_solutions import flags, match_run
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 DEMO = CASES_DIR / "phcpack-demo"
 CHEAP = ("mickey", "rediff3", "lumped", "lorentz", "katsura5", "redeco7", "sendra", "conform1",
@@ -102,7 +102,7 @@ def test_fourbar_extra_points_lie_on_components(demo_runs):
     checked here by substitution, independently of the local-dimension test of the flags."""
     import numpy as np
 
-    from rrs3bench.problem import build_system
+    from rrs3bench.model.problem import build_system
     from rrs3bench.report.published_solutions import published_points
 
     case, result = demo_runs["fourbar"]

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.geometry import platform_points
-from rrs3bench.problem import build_system
+from rrs3bench.mechanisms.kinematics import platform_points
+from rrs3bench.model.problem import build_system
 
 
 def _residual(case, sol) -> float:

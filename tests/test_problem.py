@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import sympy as sp
 
-from rrs3bench.case import load_case
-from rrs3bench.formats import export_names, phc_polynomials, to_bertini
-from rrs3bench.geometry import elbow_points, platform_points
-from rrs3bench.problem import build_system
+from rrs3bench.mechanisms.kinematics import elbow_points, platform_points
+from rrs3bench.model.case import load_case
+from rrs3bench.model.formats import export_names, phc_polynomials, to_bertini
+from rrs3bench.model.problem import build_system
 
 
 def test_closure_system_shape_and_degree():

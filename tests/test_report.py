@@ -12,10 +12,10 @@ import matplotlib.image
 import pytest
 from xval_runs import combined, independent_runs, relabelled
 
-from rrs3bench.case import CASES_DIR, load_case
-from rrs3bench.cli import main
+from rrs3bench.cli.main import main
+from rrs3bench.model.case import CASES_DIR, load_case
 from rrs3bench.report.builder import write_report
-from rrs3bench.result import ResultFile, case_block
+from rrs3bench.store.result import ResultFile, case_block
 
 PNG = b"\x89PNG\r\n\x1a\n"
 SIGS = (4, 5, 6, 4, 5, 6)
@@ -237,7 +237,7 @@ def test_last_digit_unit():
 def test_published_other_coordinate_poses_and_solutions(phcpy_shipped):
     """Published w3 column, poses (matched by centre) and full solutions, all built from the
     real phcpy run, plus a pose that matches nothing."""
-    from rrs3bench.case import case_from_data
+    from rrs3bench.model.case import case_from_data
     from rrs3bench.report.builder import render
 
     base = phcpy_shipped["default"]

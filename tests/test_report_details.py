@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.case import load_case
+from rrs3bench.model.case import load_case
 from rrs3bench.report.builder import _centre_text, _limiting_run, _title
 from rrs3bench.report.figures import crowded_region
 

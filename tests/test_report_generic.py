@@ -9,9 +9,9 @@ import re
 
 import pytest
 
-from rrs3bench.case import load_case
-from rrs3bench.cli import main
+from rrs3bench.cli.main import main
 from rrs3bench.errors import InputError
+from rrs3bench.model.case import load_case
 
 CASE = """name = "cubic7"
 [system]

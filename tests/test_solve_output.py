@@ -15,8 +15,8 @@ import numpy as np
 import pytest
 
 from helpers import ROOT, cli
-from rrs3bench.case import load_case
-from rrs3bench.geometry import inverse_kinematics
+from rrs3bench.mechanisms.kinematics import inverse_kinematics
+from rrs3bench.model.case import load_case
 
 SOLVERS = ("--solver", "sylvester", "--solver", "sf=sylvester", "--option", "sf.method=float")
 

@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from helpers import same_solution_set
-from rrs3bench.case import mechanism_case
-from rrs3bench.geometry import inverse_kinematics, limb_frames, platform_points
 from rrs3bench.mechanisms import rrs
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.mechanisms.kinematics import inverse_kinematics, limb_frames, platform_points
+from rrs3bench.model.case import mechanism_case
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 from solvers.sylvester.halfangle import draw_shifts, half_angle_system
 from solvers.sylvester.resultant import eliminate_flint, eliminate_sympy
 from solvers.sylvester.roots import _sturm_exact, isolate, sturm_count
@@ -88,7 +88,7 @@ def test_flint_and_sympy_give_the_same_polynomial(shipped, shipped_runs):
         assert a["shifts"] == b["shifts"]
         assert a["coefficients"] == b["coefficients"], name
     # Also straight, in each order, on a random explicit geometry with other shifts.
-    from rrs3bench.randomcase import random_cases
+    from rrs3bench.model.randomcase import random_cases
 
     case = random_cases(3, seed=11)[2]
     h = half_angle_system(case.mechanism, draw_shifts(np.random.default_rng(5)))
@@ -301,7 +301,7 @@ def integer_case():
 def test_solution_at_infinity_makes_new_shifts(monkeypatch):
     import sympy as sp
 
-    from rrs3bench.problem import closure_equations
+    from rrs3bench.model.problem import closure_equations
     from solvers.sylvester import exact
 
     case, w = integer_case()

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rrs3bench.case import load_case
-from rrs3bench.geometry import inverse_kinematics
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.mechanisms.kinematics import inverse_kinematics
+from rrs3bench.model.case import load_case
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 STRESS = Path(__file__).resolve().parents[1] / "cases" / "stress"
 FOLDS = ("fold-p12", "fold-m12", "fold-p3e11", "fold-m3e11", "fold-p9", "fold-m1e10")

@@ -1,7 +1,8 @@
-"""Verdicts (rrs3bench.verdict) on the stress cases: verified with the true counts, or unverified
-with the reason — never verified and wrong. The truth is each case's `[expected]` block, which
-comes from outside the verdict (the exact eliminant's Sturm count, translation invariance, the
-real count on the far side of a fold where every solver agrees; see each file's `source`)."""
+"""Verdicts (rrs3bench.check.verdict) on the stress cases: verified with the true counts, or
+unverified with the reason — never verified and wrong. The truth is each case's `[expected]`
+block, which comes from outside the verdict (the exact eliminant's Sturm count, translation
+invariance, the real count on the far side of a fold where every solver agrees; see each file's
+`source`)."""
 
 from __future__ import annotations
 
@@ -10,11 +11,11 @@ import copy
 import numpy as np
 import pytest
 
-from rrs3bench.case import CASES_DIR, load_case
-from rrs3bench.compare import cross_validate
-from rrs3bench.result import ResultFile, Run, case_block
-from rrs3bench.runner import SolverSpec, solve_cases
-from rrs3bench.verdict import verdict_of
+from rrs3bench.check.compare import cross_validate
+from rrs3bench.check.verdict import verdict_of
+from rrs3bench.model.case import CASES_DIR, load_case
+from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.store.result import ResultFile, Run, case_block
 
 STRESS = sorted(p.stem for p in (CASES_DIR / "stress").glob("*.toml"))
 #: cases whose bound is not reached: degenerate, or finite solutions fewer than 16
@@ -93,7 +94,7 @@ def test_midpoint_of_a_close_pair_is_uncertified(stress_runs):
     i, j, gap = min(d, key=lambda t: t[2])
     assert gap < 1e-5 * case.scale
     mid = (roots[i] + roots[j]) / 2
-    from rrs3bench.result import Solution
+    from rrs3bench.store.result import Solution
     runs = [Run("x", f"x{k}", "ok", solutions=[Solution(mid, True, 1e-12, 1e6)])
             for k in range(3)]
     res = ResultFile(case_block(case), runs + stress_runs["fold-m3e11"].runs[:1])

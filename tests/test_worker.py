@@ -15,9 +15,9 @@ from pathlib import Path
 import pytest
 
 from helpers import ROOT
-from rrs3bench.case import load_case
-from rrs3bench.isolate import Job, run_batch
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import load_case
+from rrs3bench.solve.isolate import Job, run_batch
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 
 def test_warm_up_goes_to_setup_not_to_the_first_solve():

@@ -8,9 +8,9 @@ from __future__ import annotations
 import copy
 import functools
 
-from rrs3bench.case import load_case
-from rrs3bench.result import ResultFile, Run
-from rrs3bench.runner import parse_specs, solve_cases
+from rrs3bench.model.case import load_case
+from rrs3bench.solve.runner import parse_specs, solve_cases
+from rrs3bench.store.result import ResultFile, Run
 
 CASES = ("default", "t2", "noon-3", "katsura-5")
 

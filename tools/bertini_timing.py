@@ -1,6 +1,6 @@
 """Bertini 2's time per FKP beside phcpy's, until `rrs3bench bench` includes it:
 `.venv/bin/python tools/bertini_timing.py [N_RANDOM] [SEED]` solves default, T2 and N_RANDOM
-seeded random geometries (rrs3bench.randomcase) with both, and prints per-case time_s
+seeded random geometries (rrs3bench.model.randomcase) with both, and prints per-case time_s
 (the solve in the worker), counts, and the medians."""
 
 from __future__ import annotations
@@ -8,9 +8,9 @@ from __future__ import annotations
 import statistics
 import sys
 
-from rrs3bench.case import load_case
-from rrs3bench.randomcase import random_cases
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.case import load_case
+from rrs3bench.model.randomcase import random_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 
 def main(n_random: int = 6, seed: int = 2026) -> None:

@@ -18,17 +18,17 @@ from pathlib import Path
 
 import numpy as np
 
-from rrs3bench.case import load_case, mechanism_case
-from rrs3bench.problem import build_system
+from rrs3bench.model.case import load_case, mechanism_case
+from rrs3bench.model.problem import build_system
 
 
 def certified_real(case) -> int:
     """The verdict's certified real count from sylvester's and homotopy's answers, in process
     (a proof when verified; bisection needs one where the solvers are least reliable)."""
-    from rrs3bench.conditioning import Frame
-    from rrs3bench.finalize import finalize
-    from rrs3bench.result import Run
-    from rrs3bench.verdict import verdict_of
+    from rrs3bench.check.verdict import verdict_of
+    from rrs3bench.model.conditioning import Frame
+    from rrs3bench.solve.finalize import finalize
+    from rrs3bench.store.result import Run
     from solvers.homotopy import HomotopySolver
     from solvers.sylvester import SylvesterSolver
 
@@ -47,7 +47,7 @@ def certified_real(case) -> int:
 
 def real_count(case) -> int:
     """Real solutions where every solver agrees (away from folds): phcpy and sylvester."""
-    from rrs3bench.runner import SolverSpec, solve_case
+    from rrs3bench.solve.runner import SolverSpec, solve_case
 
     res = solve_case(case, [SolverSpec("sylvester", "sylvester"), SolverSpec("phcpy", "phcpy")])
     counts = {len(r.real) for r in res.runs if r.status == "ok"}

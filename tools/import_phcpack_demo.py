@@ -15,7 +15,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from rrs3bench.import_command import cmd_import
+from rrs3bench.cli.import_case import cmd_import
 
 SYSTEMS = ("mickey", "sendra", "rose", "conform1", "rediff3", "solotarev", "lorentz", "lumped",
            "fourbar", "proddeco", "chemequ", "quadgrid", "cyclic5", "katsura5", "eco7", "geneig",

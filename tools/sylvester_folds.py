@@ -13,8 +13,8 @@ import sys
 
 import numpy as np
 
-from rrs3bench.case import mechanism_case
-from rrs3bench.randomcase import random_cases
+from rrs3bench.model.case import mechanism_case
+from rrs3bench.model.randomcase import random_cases
 from solvers.sylvester.exact import solve_exact
 from solvers.sylvester.fast import solve_fast
 from solvers.sylvester.halfangle import draw_shifts, half_angle_system

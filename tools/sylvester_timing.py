@@ -17,8 +17,8 @@ import sys
 
 import numpy as np
 
-from rrs3bench.randomcase import random_cases
-from rrs3bench.runner import SolverSpec, solve_cases
+from rrs3bench.model.randomcase import random_cases
+from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 
 def same(a, b, tol: float) -> bool:

@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from ..case import case_from_data
 from ..mechanisms import DEFAULT_KIND, rrs
+from ..model.case import case_from_data
 from ..tolerance import REAL_TOL
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
@@ -62,7 +62,7 @@ class PointArrays:
     l2: np.ndarray         # (n, 3)
     s: np.ndarray          # (n, 3)
     q: np.ndarray          # (n, 3) inputs, radians
-    e: np.ndarray          # (n, 3, 3) limb frames (rrs3bench.geometry.limb_frames)
+    e: np.ndarray          # (n, 3, 3) limb frames (rrs3bench.mechanisms.kinematics.limb_frames)
     f: np.ndarray
     scale: np.ndarray      # (n,) Mechanism.scale
 
@@ -71,7 +71,7 @@ class PointArrays:
                              ("a", "u", "l1", "l2", "s", "q", "e", "f", "scale")))
 
     def geometry(self) -> Geometry:
-        """The closure Geometry: B_i as rrs3bench.geometry.elbow_points computes it."""
+        """The closure Geometry: B_i as rrs3bench.mechanisms.kinematics.elbow_points computes it."""
         b = self.a + self.l1[..., None] * (np.cos(self.q)[..., None] * self.e
                                            + np.sin(self.q)[..., None] * self.f)
         return Geometry(self.a, self.u, b, self.l2, self.s, self.scale)
@@ -79,7 +79,7 @@ class PointArrays:
 
 def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
     """PointArrays of canonical case data blocks (one row each)."""
-    from ..geometry import limb_frames
+    from ..mechanisms.kinematics import limb_frames
 
     slot: dict[int, int] = {}
     rows: list[int] = []
@@ -110,7 +110,7 @@ def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
 
 
 def residual(g: Geometry, w: np.ndarray) -> np.ndarray:
-    """f(w) for w (n, 9) complex: (n, 9), the order of rrs3bench.problem.closure_equations."""
+    """f(w) for w (n, 9) complex: (n, 9), the order of rrs3bench.model.problem.closure_equations."""
     c = w.reshape(-1, 3, 3)
     out = np.empty((c.shape[0], 9), dtype=np.result_type(w.dtype, float))
     out[:, 0:3] = np.sum((c - g.a) * g.u, axis=2)
@@ -195,7 +195,7 @@ def newton(g: Geometry, w: np.ndarray, steps: int = 3) -> np.ndarray:
 
 def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(residual / scale², condition κ₂ (NaN when undefined), real flag) per row, as
-    rrs3bench.finalize computes them."""
+    rrs3bench.solve.finalize computes them."""
     res = np.max(np.abs(residual(g, w)), axis=1) / g.scale ** 2
     with np.errstate(all="ignore"):
         jac = jacobian(g, w)

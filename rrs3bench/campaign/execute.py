@@ -21,8 +21,8 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
-from ..registry import get
-from ..solver import resolved_options
+from ..solve.registry import get
+from ..solve.solver import resolved_options
 from .fields import EXPLICIT_COLUMNS
 from .kernel import PATH_KEYS, mode_of, run_chunk_pickled
 from .krawczyk import certify

@@ -5,8 +5,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ..case import load_case
 from ..errors import InputError
+from ..model.case import load_case
 from .tables import load_store
 
 

@@ -6,7 +6,7 @@ Four modes:
 - continuation (homotopy with its default start and tracker settings): the chunk's FKPs in
   order, each from its predecessor by the parameter homotopy (solvers/homotopy/sweep.py), in
   this process, no SymPy; post-processing as for batched;
-- isolated (the default for every other solver): rrs3bench.isolate's worker processes, so a
+- isolated (the default for every other solver): rrs3bench.solve.isolate's worker processes, so a
   solver that raises, hangs or aborts becomes an error or timeout run for that FKP only;
 - in_process (campaign key `in_process`): the solver runs in the Dask worker itself; a crash
   takes the worker down, Dask reports KilledWorker and the executor splits the chunk.
@@ -188,9 +188,9 @@ def _solve_exact_one(p: int, data: dict[str, Any], var: int, opts: dict[str, Any
 def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
     """Each FKP by the solver in this Dask worker, within the campaign's timeout (watchdog.py:
     past it the solve is interrupted and the FKP is a timeout run)."""
-    from rrs3bench.case import case_from_data
-    from rrs3bench.problem import build_system
-    from rrs3bench.registry import get
+    from rrs3bench.model.case import case_from_data
+    from rrs3bench.model.problem import build_system
+    from rrs3bench.solve.registry import get
 
     cls = get(task["solver"]).cls
     limit = task["timeout"]
@@ -221,7 +221,7 @@ def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray
     return rows, raws
 
 
-_POOL: dict[str, Any] = {}       # solver name -> a live rrs3bench.isolate worker, reused
+_POOL: dict[str, Any] = {}       # solver name -> a live rrs3bench.solve.isolate worker, reused
 
 
 def _worker_for(solver: str):
@@ -229,7 +229,7 @@ def _worker_for(solver: str):
     start costs about a second, a first solve some more)."""
     import tempfile
 
-    from rrs3bench.isolate import START_TIMEOUT, _Worker
+    from rrs3bench.solve.isolate import START_TIMEOUT, _Worker
 
     w = _POOL.get(solver)
     if w is not None and w.is_alive():
@@ -252,9 +252,9 @@ def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray |
     past the timeout or a dead process becomes that FKP's error or timeout run."""
     from dataclasses import asdict
 
-    from rrs3bench.isolate import Job
-    from rrs3bench.registry import get
-    from rrs3bench.result import Run
+    from rrs3bench.solve.isolate import Job
+    from rrs3bench.solve.registry import get
+    from rrs3bench.store.result import Run
 
     entry = get(task["solver"])
     why = f"unknown solver {task['solver']!r}" if entry is None else entry.availability()

@@ -12,7 +12,7 @@ multiple of eps times the same expression in absolute values) and then rounded o
 np.nextafter. Bound < r in every coordinate proves that X holds exactly one root (Krawczyk).
 A box around a real centre is conjugation-symmetric, so its unique root is real (the system has
 real coefficients); a box whose imaginary interval excludes 0 in some coordinate holds a
-non-real root. This is the float twin of rrs3bench.certify (python-flint, ~tens of ms a
+non-real root. This is the float twin of rrs3bench.check.certify (python-flint, ~tens of ms a
 solution); here a chunk of thousands of solutions costs milliseconds.
 """
 
@@ -26,7 +26,7 @@ from .closure import Geometry, jacobian, newton, residual, residual_bound
 
 EPS = np.finfo(float).eps
 GAMMA = 64 * EPS           # generous bound of the relative rounding error of each evaluation
-MAX_RADIUS = 1e-8          # relative to the scale, as rrs3bench.certify
+MAX_RADIUS = 1e-8          # relative to the scale, as rrs3bench.check.certify
 N_RADII = 10
 NEAR_REAL = 1e-6
 
@@ -113,7 +113,7 @@ def _coefficients(g: Geometry, x: np.ndarray) -> tuple[np.ndarray, ...]:
 
 def _try(g: Geometry, x: np.ndarray, w: np.ndarray) -> np.ndarray:
     """The smallest radius (from a geometric ladder) that passes the Krawczyk test, NaN if none.
-    The box also contains the reported point w (as in rrs3bench.certify), so a certificate
+    The box also contains the reported point w (as in rrs3bench.check.certify), so a certificate
     says that w lies within the radius of a unique root."""
     c0, c1, c2, ok, delta = _coefficients(g, x)
     scale = g.scale

@@ -18,8 +18,8 @@ from typing import Any
 
 import numpy as np
 
-from ..case import case_from_data
 from ..errors import InputError
+from ..model.case import case_from_data
 from .fields import Field, apply, current, explicit_values
 from .spec import Campaign
 

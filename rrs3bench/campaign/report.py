@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..finalize import DISTINCT_TOL
+from ..solve.finalize import DISTINCT_TOL
 from .tables import certified_roots, grouped_solutions, load_store, match_roots
 
 Z95 = 1.959963984540054
@@ -124,7 +124,7 @@ def write_report(store: str, output: str | None) -> int:
     lines += ["", "Missed and spurious count over verified points only; rates with 95% Wilson "
                   "score intervals. A solution matches a certified root within "
                   f"{DISTINCT_TOL:g}·max(scale, |root|) (max-norm) when the next root is at "
-                  "least 3 times farther (rrs3bench.verdict's rule).", ""]
+                  "least 3 times farther (rrs3bench.check.verdict's rule).", ""]
     # ---------------------------------------------------------------- seeds
     if len(man.get("seeds", [])) > 1:
         lines += ["## Seed sensitivity", "",

@@ -14,9 +14,9 @@ from functools import cached_property
 from pathlib import Path
 from typing import Any
 
-from ..case import case_from_data, resolve_case_path
 from ..errors import InputError
-from ..runner import SolverSpec, parse_specs
+from ..model.case import case_from_data, resolve_case_path
+from ..solve.runner import SolverSpec, parse_specs
 from .fields import Field, base_form, current, parse_field
 
 TOP_KEYS = ("name", "description", "case", "solvers", "options", "seeds", "timeout", "chunk",

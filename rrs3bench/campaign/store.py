@@ -28,14 +28,14 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from ..atomic import write_atomic
 from ..errors import InputError
+from ..store.atomic import write_atomic
 from .fields import EXPLICIT_COLUMNS
 from .kernel import PATH_KEYS
 from .spec import Campaign
 
 KINDS = ("points", "runs", "solutions", "certified")
-TMP = ".tmp"        # suffix of a part being written (rrs3bench.atomic), removed on resume
+TMP = ".tmp"        # suffix of a part being written (rrs3bench.store.atomic), removed on resume
 _PART = re.compile(r"^part-(\d{5,})\.parquet$")
 W_COLUMNS = [f"w{i}_{p}" for i in range(1, 10) for p in ("re", "im")]
 

@@ -24,7 +24,7 @@ class StoreData:
     certified: pa.Table
 
     def scale(self) -> dict[int, float]:
-        """Length scale of each valid point (as rrs3bench.case.Mechanism.scale)."""
+        """Length scale of each valid point (as rrs3bench.model.case.Mechanism.scale)."""
         p = self.points
         out = {}
         cols = {c: p[c].to_numpy(zero_copy_only=False) for c in EXPLICIT_COLUMNS}
@@ -86,7 +86,7 @@ def match(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndar
 
 def match_roots(roots: np.ndarray, w: np.ndarray, scale: float, tol: float = 1e-6,
                 ambiguity: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
-    """(root found by some solution, solution matches a root), with rrs3bench.verdict's rule:
+    """(root found by some solution, solution matches a root), with rrs3bench.check.verdict's rule:
     within tol · max(scale, |root|) of the root, and the next root at least `ambiguity` times
     farther (the midpoint of a close pair matches neither)."""
     if len(roots) == 0 or len(w) == 0:

@@ -1,8 +1,8 @@
 """The per-point verdict of a campaign: the union of every run's certified solutions.
 
 The system has real coefficients, so the conjugate of a certified non-real box is a certified
-box too: it joins the union (as rrs3bench.verdict pools conjugates). Certified boxes are merged
-greedily (classified boxes first, then the smallest): a box that
+box too: it joins the union (as rrs3bench.check.verdict pools conjugates). Certified boxes
+are merged greedily (classified boxes first, then the smallest): a box that
 overlaps a kept one may hold the same root and is dropped, so the kept boxes are pairwise
 disjoint and hold distinct roots. A point is `verified` when 16 such boxes (the generic number
 of solutions of the FKP) are kept, each certified real (conjugation-symmetric box around a real

@@ -86,7 +86,7 @@ class Mechanism:
                          self.links)
 
     def moved(self, centre: np.ndarray, length: float) -> Mechanism:
-        """The mechanism in the frame x = (w − centre) / length (rrs3bench.conditioning)."""
+        """The mechanism in the frame x = (w − centre) / length (rrs3bench.model.conditioning)."""
         k = self.kind_object
         links = {n: (v / length if n in k.length_links else v) for n, v in self.links.items()}
         x = self.inputs / length if k.inputs_are_lengths else self.inputs
@@ -135,7 +135,8 @@ class Kind(ABC):
     # ------------------------------------------------------------------ case files
     @abstractmethod
     def parse(self, v, geometry: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
-        """Validate `[geometry]` and `[inputs]` (a rrs3bench.validate.Validator names fields)."""
+        """Validate `[geometry]` and `[inputs]` (the rrs3bench.model.validate.Validator given
+        names the fields)."""
 
     @abstractmethod
     def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -11,16 +11,16 @@ from typing import Any
 
 import numpy as np
 
-from .. import formats
-from ..atomic import publish, temp_beside
-from ..compare import (
+from ..check.compare import (
     CrossValidation,
     Distinct,
     cross_validate,
 )
-from ..problem import build_system
-from ..result import ResultFile
-from ..tidy import tidy_system
+from ..model import formats
+from ..model.problem import build_system
+from ..model.tidy import tidy_system
+from ..store.atomic import publish, temp_beside
+from ..store.result import ResultFile
 from ..tolerance import DIGITS_FLOOR, MATCH_TOL, REAL_TOL, RESIDUAL_TOL
 from . import figures
 from .markdown import cnum, count, dig, num, sci, secs, table, yes
@@ -34,7 +34,7 @@ class Written:
     markdown: Path
     json: Path | None
     figures: list[Path]
-    verdict: Any = None          # the case's rrs3bench.verdict.Verdict, for indexes
+    verdict: Any = None          # the case's rrs3bench.check.verdict.Verdict, for indexes
 
 
 # ----------------------------------------------------------------------------- sections
@@ -344,7 +344,7 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
 def _pair_digits(cv: CrossValidation, result: ResultFile) -> dict[tuple[str, str], float]:
     """For each pair of ok runs, the worst agreement (digits) over matched solutions and
     coordinates."""
-    from ..compare import assign, digits
+    from ..check.compare import assign, digits
 
     ok = [r for r in result.runs if r.status == "ok"]
     floor = DIGITS_FLOOR * cv.scale
@@ -454,8 +454,8 @@ def _case_arg(case) -> str:
     cases/, else its path (quoted for the shell)."""
     import shlex
 
-    from ..case import resolve_case_path
     from ..errors import InputError
+    from ..model.case import resolve_case_path
 
     try:
         same = resolve_case_path(case.name).resolve() == Path(case.file).resolve()
@@ -466,7 +466,7 @@ def _case_arg(case) -> str:
 
 def _shown_path(file: str | None) -> str:
     """A shipped case file relative to the repository (the report is committed), else as is."""
-    from ..case import CASES_DIR
+    from ..model.case import CASES_DIR
 
     if not file:
         return "–"
@@ -569,7 +569,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
     so a failure leaves no partial report."""
     md = Path(md_path)
     folder = md.parent
-    folder.mkdir(exist_ok=True)     # its parent exists: the command checked (rrs3bench.outpath)
+    folder.mkdir(exist_ok=True)     # its parent exists: the command checked (store/outpath.py)
     cv = cross_validate(result, tol)
     if cv.verdict is not None:
         result.verdict = cv.verdict.to_json()

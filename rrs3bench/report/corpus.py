@@ -14,10 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from ..case import Case, load_case
 from ..errors import InputError
-from ..phcfile import looks_like_phc
-from ..result import ResultFile, Run, case_block, provenance
+from ..model.case import Case, load_case
+from ..model.phcfile import looks_like_phc
+from ..store.result import ResultFile, Run, case_block, provenance
 from .markdown import table
 from .published_solutions import (
     PUBLISHED_TOL,
@@ -63,8 +63,8 @@ _TERMS: dict[tuple, list[tuple[np.ndarray, np.ndarray]]] = {}
 # ----------------------------------------------------------------------------- index
 
 def _ours(case: Case) -> dict[str, Any]:
-    from ..bezout import best_partition
-    from ..problem import build_system
+    from ..model.bezout import best_partition
+    from ..model.problem import build_system
 
     system = build_system(case)
     bz, part = best_partition(system.polys, system.n)
@@ -153,7 +153,7 @@ def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, A
     head += ["verdict"]
     rows = []
     for case, runs, _, v in entries:
-        from ..verdict import verdict_of
+        from ..check.verdict import verdict_of
 
         exp = case.expected or {}
         v = v if v is not None else verdict_of(case, runs or [])
@@ -183,7 +183,7 @@ def _part(groups: list[list[str]]) -> str:
 
 
 def verdict_text(v: Any, runs: list[Run]) -> str:
-    """The per-case verdict (the report's rrs3bench.verdict.Verdict): verified or not,
+    """The per-case verdict (the report's rrs3bench.check.verdict.Verdict): verified or not,
     certified roots / bound."""
     if v is None or not any(r.status == "ok" for r in runs):
         return "–"
@@ -192,13 +192,13 @@ def verdict_text(v: Any, runs: list[Run]) -> str:
 
 # ----------------------------------------------------------------------------- the command
 
-def report_dir(args, tol: float) -> int:
+def report_dir(args, tol: float, specs: list | None) -> int:
     """Load every case of the folder (any bad one: exit 2 before solving), solve them with one
     worker per solver, write each case's report when its last run is in, then the index.
     With `--from OUT/` (a folder of NAME.json from an earlier run) nothing is solved: the
-    reports and the index are written again from those results."""
-    from ..cli_options import solver_specs
-    from ..runner import solve_cases
+    reports and the index are written again from those results. `specs`: the runs, checked by
+    the command (rrs3bench.cli.options), None with --from."""
+    from ..solve.runner import solve_cases
     from .builder import write_report
 
     folder = Path(args.case[0])
@@ -210,7 +210,6 @@ def report_dir(args, tol: float) -> int:
         raise InputError(str(folder), None, f"two cases named {dup[0]!r}")
     if args.from_:
         return _from_results(folder, cases, args, tol)
-    specs = solver_specs(args)
     out = output_folder(folder, args.output)
     meta = dict(provenance(), seed=args.seed)
     got: dict[str, dict[str, Run]] = {c.name: {} for c in cases}
@@ -244,7 +243,7 @@ def report_dir(args, tol: float) -> int:
 
 
 def _from_results(folder: Path, cases: list[Case], args, tol: float) -> int:
-    from ..result import ResultFile
+    from ..store.result import ResultFile
     from .builder import write_report
 
     if len(args.from_) != 1 or not Path(args.from_[0]).is_dir():

@@ -9,8 +9,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..case import Case
-from ..geometry import elbow_points, points_of
+from ..mechanisms.kinematics import elbow_points, points_of
+from ..model.case import Case
 
 MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*", "<", ">", "h", "p")
 LIMB_COLOURS = ("tab:red", "tab:green", "tab:blue")

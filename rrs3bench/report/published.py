@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
-from ..compare import digits
+from ..check.compare import digits
 from ..tolerance import DIGITS_FLOOR
 
 ACCEPT_ULPS = 5.0

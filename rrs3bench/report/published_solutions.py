@@ -9,8 +9,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..case import Case
-from ..result import Run
+from ..model.case import Case
+from ..store.result import Run
 from ..tolerance import PUBLISHED_TOL, RCO_REGULAR, RESIDUAL_BAD, ZERO_TOL
 from .markdown import table
 
@@ -62,7 +62,7 @@ def relative_residual(case: Case, w) -> float:
     solutions are judged alike (and a solution with zero coordinates is not penalised)."""
     key = (case.name, case.file, case.sha256, case.system)
     if key not in _TERMS:
-        from ..problem import build_system
+        from ..model.problem import build_system
         system = build_system(case)
         _TERMS[key] = [(np.array([complex(c) for c in p.coeffs()]),
                         np.array(p.monoms(), dtype=int)) for p in system.polys]
@@ -104,9 +104,9 @@ def zero_coordinate_count(run: Run, exclude: list | None = None) -> int:
 
 def positive_dimensional_count(case: Case, run: Run, exclude: list | None = None) -> int:
     """Solutions of the run in (C*)^n, none of the published points, that lie on a
-    positive-dimensional solution set (rrs3bench.localdim)."""
-    from ..localdim import on_positive_dimensional
-    from ..problem import build_system
+    positive-dimensional solution set (rrs3bench.check.localdim)."""
+    from ..check.localdim import on_positive_dimensional
+    from ..model.problem import build_system
 
     skip = {id(x) for x in exclude or []}
     pub, _ = published_points(case)

@@ -1,6 +1,6 @@
 """Bertini 2 (PyPI `bertini` 2.0.0) as a backend: its zero-dimensional total-degree algorithms.
 
-The system goes over as Bertini text written from SymPy (rrs3bench.formats), checked after
+The system goes over as Bertini text written from SymPy (rrs3bench.model.formats), checked after
 parsing (parsing.py); the projective endpoints are dehomogenised and classified (endpoints.py).
 Bertini 2 cannot be seeded from Python (bertini._pybertini.seed changes nothing; repeated solves
 in one process differ, fresh processes agree): every solve runs in a fresh worker, and the run
@@ -15,10 +15,10 @@ from importlib.metadata import PackageNotFoundError
 from importlib.metadata import version as dist_version
 from typing import TYPE_CHECKING, Any
 
-from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+from rrs3bench.solve.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
 if TYPE_CHECKING:
-    from rrs3bench.problem import PolynomialSystem
+    from rrs3bench.model.problem import PolynomialSystem
 
 INSTALL = "install it with `make setup` (extra [bertini]) or `pip install bertini==2.0.0`"
 #: (precision, endgame) -> class of bertini.nag_algorithm
@@ -42,7 +42,7 @@ def unit_scaled(system: PolynomialSystem) -> PolynomialSystem:
     subs = {s: big_l * s for s in system.symbols}
     eqs = tuple(sp.expand(e.xreplace(subs) / big_l ** d)
                 for e, d in zip(system.equations, system.degrees, strict=True))
-    from rrs3bench.problem import PolynomialSystem
+    from rrs3bench.model.problem import PolynomialSystem
 
     return PolynomialSystem(system.name, system.symbols, eqs, 1.0, system.kind)
 
@@ -72,7 +72,7 @@ def set_final_tolerance(solver: Any, tol: float) -> float | None:
 def rotated(system: PolynomialSystem, turn: int) -> PolynomialSystem:
     """The same system with its equations rotated left by `turn` places."""
     eqs = system.equations[turn:] + system.equations[:turn]
-    from rrs3bench.problem import PolynomialSystem
+    from rrs3bench.model.problem import PolynomialSystem
 
     return PolynomialSystem(system.name, system.symbols, eqs, system.scale, system.kind)
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.problem import PolynomialSystem
+from rrs3bench.model.problem import PolynomialSystem
 
 from .parsing import abs_values
 

@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.formats import bertini_names, to_bertini
-from rrs3bench.problem import PolynomialSystem
+from rrs3bench.model.formats import bertini_names, to_bertini
+from rrs3bench.model.problem import PolynomialSystem
 
 from .capture import captured_fds
 

@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+from rrs3bench.solve.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
 START_CHOICES = ("auto", "structured", "linear-product", "total-degree", "multihomogeneous")
 
@@ -36,7 +36,7 @@ class HomotopySolver(Solver):
                                 "with the fewest paths, or the option partition; compiled)",
                         START_CHOICES),
         "partition": Option("", "variable groups of the multi-homogeneous start, e.g. "
-                                "'x y | z' (empty: the fewest paths by rrs3bench.bezout)"),
+                                "'x y | z' (empty: the fewest paths by rrs3bench.model.bezout)"),
         "step_target": Option(0.0, "wanted relative predictor error per step (0: the start's "
                                    "default, 1e-3 structured, 1e-5 total degree)"),
         "corrector_tol": Option(1e-9, "relative size of the last Newton update"),

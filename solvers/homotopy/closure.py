@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rrs3bench.geometry import elbow_points
 from rrs3bench.mechanisms import Mechanism
+from rrs3bench.mechanisms.kinematics import elbow_points
 
 _SIDES = ((0, 1), (1, 2), (2, 0))
 

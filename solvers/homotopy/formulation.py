@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rrs3bench.geometry import elbow_points, limb_frames
 from rrs3bench.mechanisms import Mechanism
+from rrs3bench.mechanisms.kinematics import elbow_points, limb_frames
 
 #: Equation k couples variables PAIRS_I[k] and PAIRS_J[k]: sides C1C2, C2C3, C3C1.
 PAIRS_I = np.array([0, 1, 2])

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.case import Mechanism
+from rrs3bench.model.case import Mechanism
 
 from .closure import Closure, split_starts
 from .formulation import HalfAngle, random_turns

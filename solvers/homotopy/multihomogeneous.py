@@ -1,5 +1,5 @@
 """A multi-homogeneous homotopy for any square system: the variables split into groups (a
-partition chosen by rrs3bench.bezout, the fewest paths), each group homogenised with its own
+partition chosen by rrs3bench.model.bezout, the fewest paths), each group homogenised with its own
 coordinate X0_j and kept on its own random affine chart c_j · X_j = 1, and a linear-product
 start system G_i = Π_j Π_{k ≤ d_ij} ℓ_ijk(X_j) (random linear forms in group j, d_ij the degree
 of equation i in group j). Its start solutions — one per choice of a factor in each equation
@@ -193,8 +193,8 @@ __all__ = ["multihomogeneous", "Layout", "MultiProjectiveHomotopy", "LinearProdu
 
 def choose_partition(system, spec: str = "") -> tuple[list[list[int]], int]:
     """The variable groups (indices) and their Bézout number: from `spec` ('x y | z', every
-    variable once), or the fewest paths by rrs3bench.bezout."""
-    from rrs3bench.bezout import best_partition, bezout_number, group_degrees
+    variable once), or the fewest paths by rrs3bench.model.bezout."""
+    from rrs3bench.model.bezout import best_partition, bezout_number, group_degrees
 
     if not spec.strip():
         bz, groups = best_partition(system.polys, system.n)
@@ -215,8 +215,8 @@ def choose_partition(system, spec: str = "") -> tuple[list[list[int]], int]:
 def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float, seed: int,
                            groups: Sequence[Sequence[int]] | None = None):
     """Track the multi-homogeneous homotopy (partition: given, or the best one by
-    rrs3bench.bezout) and return the solver's SolveOutput."""
-    from rrs3bench.solver import PathStats, RawSolution, SolveOutput
+    rrs3bench.model.bezout) and return the solver's SolveOutput."""
+    from rrs3bench.solve.solver import PathStats, RawSolution, SolveOutput
 
     from .path_result import PathCode
     from .run import run_paths

@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from rrs3bench.case import Mechanism
+from rrs3bench.model.case import Mechanism
 
 from .formulation import HalfAngle, random_turns
 from .generic import CAREFUL, FAST, RECHART, distinct, normalised

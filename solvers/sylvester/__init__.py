@@ -16,7 +16,7 @@ import importlib.util
 from typing import Any
 
 from rrs3bench.mechanisms import KINDS
-from rrs3bench.solver import Option, SolveOutput, Solver
+from rrs3bench.solve.solver import Option, SolveOutput, Solver
 
 ORDERS = ("t1", "t2", "t3")
 

@@ -1,12 +1,12 @@
 """The nine closure equations of a mechanism evaluated in numpy (the same equations as
-rrs3bench.problem.closure_equations, without SymPy: lambdifying the case's system costs
+rrs3bench.model.problem.closure_equations, without SymPy: lambdifying the case's system costs
 milliseconds per case), and the check that drops a candidate failing any of them."""
 
 from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.geometry import elbow_points
+from rrs3bench.mechanisms.kinematics import elbow_points
 
 from .halfangle import PAIRS
 
@@ -21,7 +21,7 @@ def closure_residuals(mech, w: np.ndarray, elbows: np.ndarray | None = None,
                       scale: float | None = None) -> np.ndarray:
     """|f_k(w)| / scale^deg f_k for the nine equations at points w (n, 9): shape (n, 9) (the
     limb-plane equations are linear, the others quadratic). `elbows`:
-    B_i if already computed (as rrs3bench.geometry.elbow_points does)."""
+    B_i if already computed (as rrs3bench.mechanisms.kinematics.elbow_points does)."""
     c = np.asarray(w, dtype=complex).reshape(-1, 3, 3)
     b = elbow_points(mech) if elbows is None else elbows
     out = np.empty((c.shape[0], 9), dtype=complex)

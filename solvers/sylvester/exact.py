@@ -11,7 +11,7 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.solver import RawSolution, SolveOutput
+from rrs3bench.solve.solver import RawSolution, SolveOutput
 from rrs3bench.tolerance import REAL_TOL
 
 from .balls import RootOutcome, lift_all

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rrs3bench.solver import RawSolution, SolveOutput
+from rrs3bench.solve.solver import RawSolution, SolveOutput
 from rrs3bench.tolerance import REAL_TOL
 
 from .backsub import PAIR_TOL, side_matrix
@@ -81,7 +81,8 @@ def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def frames(axes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """e_i = unit(u_i × k), f_i = e_i × u_i, as rrs3bench.geometry.limb_frames computes them."""
+    """e_i = unit(u_i × k), f_i = e_i × u_i, as rrs3bench.mechanisms.kinematics.limb_frames
+    computes them."""
     e = _cross(axes, np.broadcast_to(np.array([0.0, 0.0, 1.0]), axes.shape))
     e = e / np.sqrt(np.sum(e * e, axis=1))[:, None]
     return e, _cross(e, axes)

@@ -1,10 +1,11 @@
 """The three platform equations of a mechanism in shifted half-angle variables, exactly.
 
 Limb i's spherical joint moves on a circle in the limb's plane: C_i = B_i + r_i (cos θ_i e_i +
-sin θ_i f_i) (design.md § Elimination path), with e_i, f_i from `rrs3bench.geometry.limb_frames`
-and B_i, r_i from the mechanism's kind (for a 3-RRS, the elbow and l2_i). Every float of the
-mechanism (A_i, u_i's frame e_i and f_i, cos q_i and sin q_i, the lengths) becomes the rational
-it equals (python-flint fmpq), so everything below is exact.
+sin θ_i f_i) (design.md § Elimination path), with e_i, f_i from
+`rrs3bench.mechanisms.kinematics.limb_frames` and B_i, r_i from the mechanism's kind (for a
+3-RRS, the elbow and l2_i). Every float of the mechanism (A_i, u_i's frame e_i and f_i, cos q_i
+and sin q_i, the lengths) becomes the rational it equals (python-flint fmpq), so everything
+below is exact.
 
 With a rational shift s_i = tan(α_i/2) and t_i = tan((θ_i − α_i)/2), the vector
 C_i − B_i = cos φ_i a_i + sin φ_i b_i (φ_i = θ_i − α_i, a_i = l2_i (cos α_i e_i + sin α_i f_i),
@@ -22,8 +23,8 @@ from fractions import Fraction
 
 import numpy as np
 
-from rrs3bench.geometry import limb_frames
 from rrs3bench.mechanisms import Mechanism
+from rrs3bench.mechanisms.kinematics import limb_frames
 
 #: The three side equations as (i, j) limb pairs (0-based): sides s12, s23, s31.
 PAIRS = ((0, 1), (1, 2), (2, 0))

@@ -1,0 +1,269 @@
+"""The verdict of a case: what is proven about its solutions, independent of how many runs agree.
+
+Agreement between runs is evidence; a certificate is proof. The verdict pools every point that
+any ok run reported (and, for a real system, their conjugates), turns each into a certified root
+where it can (rrs3bench.check.certify: high-precision Newton, Krawczyk, both roots of a nearly
+merged pair), and keeps the roots whose boxes are pairwise disjoint.
+
+`verified` means a proof: as many pairwise-disjoint certified roots as a proven bound on the
+number of isolated solutions, each certified real or certified non-real (real coefficients), so
+that no isolated solution is missing and the real count is exact. The bound: 16 for a 3-RRS
+mechanism (the multihomogeneous Bézout number of its half-angle formulation, three biquadratics
+in (P¹)³); for a generic system the smallest m-homogeneous Bézout number over the partitions of
+its variables (rrs3bench.model.bezout), which is at most the total degree. Anything less is
+`unverified`, with the reason.
+
+A run's point matches a certified root when it lies within `tol` · max(scale, |root|) of it and
+the nearest other certified root is at least `AMBIGUITY` times farther: the midpoint of a close
+pair matches neither root of the pair, and is reported as an uncertified point.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model.case import Case
+from ..model.conditioning import Frame
+from ..store.result import Run
+from ..tolerance import AMBIGUITY, CLUSTER_TOL, MATCH_TOL
+from .certify import IntervalSystem, Root, certify_start, conjugate, pair_starts, same_root
+
+MECHANISM_BOUND = 16
+
+
+@dataclass
+class Verdict:
+    """What is proven about a case's solutions (see the module docstring)."""
+
+    status: str                          # "verified" | "unverified"
+    solutions: int                       # certified distinct roots
+    real: int | None                     # certified real (None for complex coefficients)
+    bound: int | None                    # proven bound on isolated solutions
+    uncertified: int                     # distinct points reported by runs, matching no root
+    reason: str
+    bound_source: str = ""
+    roots: list[Root] = field(default_factory=list, repr=False)   # local coordinates
+    points: list[np.ndarray] = field(default_factory=list, repr=False)   # world coordinates
+    #: per run label: for each of its solutions, the index of the matched root or None
+    matches: dict[str, list[int | None]] = field(default_factory=dict, repr=False)
+
+    @property
+    def verified(self) -> bool:
+        return self.status == "verified"
+
+    def to_json(self) -> dict:
+        return {"status": self.status, "solutions": self.solutions, "real": self.real,
+                "bound": self.bound, "uncertified": self.uncertified, "reason": self.reason,
+                "bound_source": self.bound_source}
+
+    def missed_by(self, label: str) -> list[int]:
+        """Certified roots that the run labelled `label` did not report."""
+        found = {m for m in self.matches.get(label, []) if m is not None}
+        return [k for k in range(len(self.roots)) if k not in found]
+
+    def unmatched_of(self, label: str) -> list[int]:
+        """Indices of the run's solutions that match no certified root."""
+        return [i for i, m in enumerate(self.matches.get(label, [])) if m is None]
+
+
+def bound_of(case: Case, isys: IntervalSystem) -> tuple[int, str]:
+    """A proven bound on the number of isolated solutions in C^n, and where it comes from."""
+    if case.is_mechanism:
+        return MECHANISM_BOUND, ("the multihomogeneous Bézout number of the half-angle "
+                                 "formulation: three biquadratics in (P¹)³")
+    total = int(math.prod(isys.degrees))
+    from ..model.bezout import best_partition
+
+    polys = isys.system.polys
+    try:
+        mh, part = best_partition(polys, isys.n)
+    except Exception:          # a bound we cannot compute is no reason to fail the verdict
+        mh, part = total, []
+    if 0 < mh < total:
+        names = isys.system.variables
+        groups = " | ".join(", ".join(names[k] for k in g) for g in part)
+        return mh, f"the {len(part)}-homogeneous Bézout number for the partition {{{groups}}}"
+    return total, "the total degree (Bézout)"
+
+
+def _size(x: np.ndarray, scale: float) -> float:
+    return max(scale, float(np.max(np.abs(x))))
+
+
+class Certifier:
+    """Certified roots of one case, grown from candidate points (world coordinates)."""
+
+    def __init__(self, case: Case) -> None:
+        self.case = case
+        self.frame = Frame.of(case)
+        self.isys = IntervalSystem(self.frame.exact_system())
+        self.roots: list[Root] = []
+        self.clashes = 0          # overlapping boxes that no single box certifies
+        self._tried: list[np.ndarray] = []
+
+    def _seen(self, x: np.ndarray) -> bool:
+        for y in self._tried:
+            if float(np.max(np.abs(x - y))) <= CLUSTER_TOL * max(1.0, float(np.max(np.abs(y)))):
+                return True
+        self._tried.append(x)
+        return False
+
+    def add(self, root: Root | None) -> int | None:
+        """Keep a certified root unless it is one already kept; its index."""
+        if root is None:
+            return None
+        for k, r in enumerate(self.roots):
+            if float(np.max(np.abs(r.x - root.x))) > 1e-3 * max(1.0, float(np.max(np.abs(r.x)))):
+                continue
+            same = same_root(self.isys, r, root)
+            if same:
+                return k
+            if same is None:
+                self.clashes += 1
+                return k
+        self.roots.append(root)
+        return len(self.roots) - 1
+
+    def feed(self, w: np.ndarray) -> None:
+        """Certify the root reached from a world point, and the partners of a nearly merged
+        pair around it."""
+        x = self.frame.to_local(np.asarray(w, dtype=complex))
+        if not np.all(np.isfinite(x)) or self._seen(x):
+            return
+        k = self.add(certify_start(self.isys, x))
+        starts = pair_starts(self.isys, x)
+        if k is not None:
+            starts += pair_starts(self.isys, self.roots[k].x)
+        for s in starts:
+            if not self._seen(s):
+                self.add(certify_start(self.isys, s))
+
+    def close(self) -> None:
+        """Conjugates of non-real roots (real systems), and partners of ill-conditioned roots."""
+        k = 0
+        while k < len(self.roots):
+            r = self.roots[k]
+            self.add(conjugate(self.isys, r))
+            for s in pair_starts(self.isys, r.x):
+                if not self._seen(s):
+                    self.add(certify_start(self.isys, s))
+            k += 1
+
+    def world(self, k: int) -> np.ndarray:
+        return self.frame.to_world(self.roots[k].x)
+
+
+def match(points: Sequence[np.ndarray], roots_w: Sequence[np.ndarray], scale: float,
+          tol: float = MATCH_TOL) -> list[int | None]:
+    """For each point, the index of the certified root it matches (module docstring) or None."""
+    out: list[int | None] = []
+    if not roots_w:
+        return [None] * len(points)
+    r = np.stack(roots_w)
+    for p in points:
+        d = np.max(np.abs(r - np.asarray(p)[None, :]), axis=1)
+        order = np.argsort(d)
+        k = int(order[0])
+        ok = d[k] <= tol * _size(r[k], scale)
+        if ok and len(order) > 1 and d[order[1]] < AMBIGUITY * d[k]:
+            ok = False
+        out.append(k if ok else None)
+    return out
+
+
+def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdict:
+    """Certify what the ok runs reported and judge the case (module docstring)."""
+    cert = Certifier(case)
+    ok = [r for r in runs if r.status == "ok"]
+    for r in ok:
+        for s in sorted(r.solutions, key=lambda s: s.residual if s.residual is not None
+                        else math.inf):
+            cert.feed(s.w)
+    cert.close()
+    order = sorted(range(len(cert.roots)), key=lambda k: _root_order(cert.roots[k]))
+    cert.roots = [cert.roots[k] for k in order]
+    roots_w = [cert.world(k) for k in range(len(cert.roots))]
+    matches = {r.label: match([s.w for s in r.solutions], roots_w, case.scale, tol) for r in ok}
+    unmatched = [s.w for r in ok for s, m in zip(r.solutions, matches[r.label], strict=True)
+                 if m is None]
+    uncertified = _count_clusters(unmatched, case.scale, tol)
+    bound, source = bound_of(case, cert.isys)
+    n = len(cert.roots)
+    real_coef = cert.isys.real_coefficients
+    n_real = sum(r.real for r in cert.roots) if real_coef else None
+    undecided = sum(not (r.real or r.nonreal) for r in cert.roots) if real_coef else 0
+    status, reason = _judge(n, n_real, undecided, bound, source, uncertified, cert.clashes,
+                            bool(ok), real_coef)
+    return Verdict(status, n, n_real, bound, uncertified, reason, source, cert.roots, roots_w,
+                   matches)
+
+
+def _root_order(r: Root) -> tuple:
+    return (not r.real, round(float(r.x[-1].real), 12), round(float(r.x[-1].imag), 12))
+
+
+def _count_clusters(points: list[np.ndarray], scale: float, tol: float) -> int:
+    reps: list[np.ndarray] = []
+    for p in points:
+        if not any(float(np.max(np.abs(p - q))) <= tol * _size(q, scale) for q in reps):
+            reps.append(p)
+    return len(reps)
+
+
+def _judge(n: int, n_real: int | None, undecided: int, bound: int, source: str,
+           uncertified: int, clashes: int, any_ok: bool, real_coef: bool) -> tuple[str, str]:
+    bits = "Krawczyk test in ball arithmetic, exact coefficients"
+    extra = ""
+    if uncertified:
+        extra = (f" {uncertified} point(s) reported by runs match no certified solution "
+                 "(not solutions, or the uncertified midpoint of a close pair).")
+    if not any_ok:
+        return "unverified", "no run ended ok: nothing to certify."
+    if clashes:
+        return "unverified", (f"{clashes} pair(s) of certified boxes overlap without a single box "
+                              f"certifying one root: distinctness not proven.{extra}")
+    if n > bound:
+        return "unverified", (f"{n} certified solutions exceed the bound {bound} ({source}): "
+                              f"a contradiction; please report it.{extra}")
+    if n < bound:
+        return "unverified", (f"{n} certified distinct solutions, fewer than the bound {bound} "
+                              f"({source}): {bound - n} may be missing, singular, at infinity "
+                              f"or on a positive-dimensional component.{extra}")
+    if undecided:
+        return "unverified", (f"{n} certified distinct solutions (= the bound {bound}, {source}), "
+                              f"but {undecided} neither certified real nor non-real: the real "
+                              f"count is not proven.{extra}")
+    real_part = (f"; {n_real} certified real, {n - n_real} certified non-real" if real_coef
+                 else "; complex coefficients: no real count")
+    return "verified", (f"{n} pairwise-disjoint certified solution boxes ({bits}), as many as "
+                        f"the bound {bound} ({source}): every isolated solution is accounted for"
+                        f"{real_part}.{extra}")
+
+
+def judge(result) -> Verdict:
+    """Compute the verdict of a result file's runs and store it in the file (`result.verdict`)."""
+    from ..model.case import case_of
+
+    v = verdict_of(case_of(result), result.runs)
+    result.verdict = v.to_json()
+    return v
+
+
+def summary_lines(v: Verdict, runs: Sequence[Run]) -> list[str]:
+    """Plain-text lines: the verdict, then each ok run that missed a certified solution or
+    reported a point that matches none."""
+    real = "" if v.real is None else f", {v.real} real"
+    lines = [f"verdict: {v.status} — {v.solutions} certified solutions{real} "
+             f"(bound {v.bound}); {v.reason}"]
+    for r in runs:
+        if r.status != "ok":
+            continue
+        missed, unmatched = len(v.missed_by(r.label)), len(v.unmatched_of(r.label))
+        if missed or unmatched:
+            lines.append(f"  {r.label}: missed {missed} certified solution(s), "
+                         f"{unmatched} point(s) match no certified solution")
+    return lines

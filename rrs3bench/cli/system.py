@@ -1,0 +1,40 @@
+"""`rrs3bench system CASE --format phc|bertini|latex|sympy`: the equations for another tool."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+from ..errors import InputError
+
+
+def add_command(sub) -> None:
+    y = sub.add_parser("system", help="print the case's equations for another tool")
+    y.add_argument("case")
+    y.add_argument("--format", choices=("phc", "bertini", "latex", "sympy"), default="sympy")
+    y.add_argument("--reduced", action="store_true",
+                   help="the six quadratics left after solving the three linear equations")
+    y.set_defaults(func=cmd_system)
+
+
+def cmd_system(args: argparse.Namespace) -> int:
+    from ..model import formats
+    from ..model.case import load_case
+    from ..model.tidy import eliminated, tidy_system
+
+    case = load_case(args.case)
+    if args.reduced and not case.is_mechanism:
+        raise InputError(case.file, "system", "--reduced applies to mechanism cases only")
+    system = tidy_system(case, reduced=args.reduced)
+    if args.reduced:
+        print(f"rrs3bench: --reduced: eliminated {', '.join(eliminated(case))} (solved from "
+              "the three linear limb-plane equations)", file=sys.stderr)
+    writer = {"phc": formats.to_phc, "bertini": formats.to_bertini,
+              "latex": formats.to_latex, "sympy": formats.to_sympy}[args.format]
+    sys.stdout.write(writer(system))
+    mapping = {"phc": lambda: formats.phc_polynomials(system)[1],
+               "bertini": lambda: formats.bertini_names(system)}.get(args.format)
+    note = formats.renamed(mapping()) if mapping else None
+    if note:
+        print(f"rrs3bench: renamed variables for {args.format}: {note}", file=sys.stderr)
+    return 0
