@@ -136,14 +136,18 @@ def test_float_path_never_wrong_near_folds(runs):
 
 
 def test_real_solutions_give_the_inputs_back(runs, cases):
-    """Inverse kinematics of each real solution returns the case's q_i (on one elbow branch)."""
+    """Inverse kinematics of each real solution returns the case's inputs on one branch (q_i of
+    a 3-RRS, modulo 2π; d_i of a 3-RPS and h_i of a 3-PRS relative to the length scale)."""
     for name, seed in all_keys():
         if seed > 2:
             continue
         mech = cases[name].mechanism
         for s in runs[name, seed].run("exact").real:
-            q = inverse_kinematics(mech, s.w.real)
-            d = np.abs(np.angle(np.exp(1j * (q - mech.q_rad[:, None]))))
+            x = inverse_kinematics(mech, s.w.real)
+            if mech.kind == "3-RRS":
+                d = np.abs(np.angle(np.exp(1j * (x - mech.inputs[:, None]))))
+            else:
+                d = np.abs(x - mech.inputs[:, None]) / mech.scale
             assert np.all(d.min(axis=1) < 1e-7), (name, seed, d.min(axis=1))
 
 

@@ -64,8 +64,10 @@ class HomotopySolver(Solver):
         """numba's kernels (loaded, or compiled once) and the generic start instance, solved
         once per process: the worker's start-up, not any one solve's."""
         from .generic import generic_instance
+        from .parameter import track_parameter
 
-        generic_instance()
+        m, x = generic_instance()                 # shipped solutions, checked by Newton
+        track_parameter(m, m, x[:1], 1.0 + 0j)   # loads the tracking kernels (numba's cache)
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         from .tracker import TrackOptions
