@@ -44,6 +44,26 @@ def shorthand_base(v, g: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.nda
     return a, u, np.full(3, side)
 
 
+def base_geometry(v, g: dict[str, Any], explicit_keys: tuple[str, ...],
+                  shorthand_keys: tuple[str, ...]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """A_i, unit u_i and the platform sides, from the explicit keys or the symmetric shorthand
+    (never both), with the checks every kind makes (axes, triangle inequality)."""
+    explicit = [k for k in g if k in explicit_keys]
+    symmetric = [k for k in g if k in shorthand_keys]
+    if explicit and symmetric:
+        raise v.fail(f"geometry.{symmetric[0]}", "symmetric shorthand mixed with the explicit "
+                                                 f"form (geometry.{explicit[0]})")
+    if symmetric:
+        a, u, s = shorthand_base(v, g)
+    else:
+        a = v.matrix3(v.require(g, "base_points", "geometry"), "geometry.base_points")
+        u = v.matrix3(v.require(g, "joint_axes", "geometry"), "geometry.joint_axes")
+        s = parse_sides(v, g)
+    u = normalised_axes(v, u)
+    check_triangle(v, s)
+    return a, u, s
+
+
 def parse_sides(v, g: dict[str, Any]) -> np.ndarray:
     return v.vector(v.require(g, "platform_sides", "geometry"), "geometry.platform_sides", 3, True)
 

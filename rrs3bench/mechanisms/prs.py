@@ -13,12 +13,10 @@ import numpy as np
 from .base import Kind, Mechanism, UnreachableError
 from .common import (
     SYMMETRIC_BASE_KEYS,
-    check_triangle,
+    base_geometry,
     normalised_axes,
     one_input,
-    parse_sides,
     per_limb,
-    shorthand_base,
 )
 from .rrs import random_sides
 
@@ -49,18 +47,8 @@ class PRS(Kind):
 
     def parse(self, v, g: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
         v.known_keys(g, self.geometry_keys + self.shorthand_keys, "geometry")
-        base_keys = ("base_points", "joint_axes", "platform_sides")
-        explicit = [k for k in g if k in base_keys]
-        symmetric = [k for k in g if k in SYMMETRIC_BASE_KEYS]
-        if explicit and symmetric:
-            raise v.fail(f"geometry.{symmetric[0]}", "symmetric shorthand mixed with the "
-                                                     f"explicit form (geometry.{explicit[0]})")
-        if symmetric:
-            a, u, s = shorthand_base(v, g)
-        else:
-            a = v.matrix3(v.require(g, "base_points", "geometry"), "geometry.base_points")
-            u = v.matrix3(v.require(g, "joint_axes", "geometry"), "geometry.joint_axes")
-            s = parse_sides(v, g)
+        a, u, s = base_geometry(v, g, ("base_points", "joint_axes", "platform_sides"),
+                                SYMMETRIC_BASE_KEYS)
         if "rail_directions" in g and "rail_direction" in g:
             raise v.fail("geometry.rail_direction", "give only one of rail_directions and "
                                                     "rail_direction")
@@ -72,13 +60,11 @@ class PRS(Kind):
             rails, key = np.tile(one, (3, 1)), "rail_direction"
         rails = normalised_axes(v, rails, key)
         links = per_limb(v, g, "links", "link", positive=True)
-        u = normalised_axes(v, u)
         for i in range(3):
             dot = float(u[i] @ rails[i])
             if abs(dot) > PERPENDICULAR_TOL:
                 raise v.fail(f"geometry.joint_axes[{i}]",
                              f"must be perpendicular to its rail (u·r̂ = {dot:.3g})")
-        check_triangle(v, s)
         return prs(a, rails, u, links, s, one_input(v, inputs, "h", positive=False))
 
     def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:

@@ -12,11 +12,8 @@ import numpy as np
 from .base import Kind, Mechanism
 from .common import (
     SYMMETRIC_BASE_KEYS,
-    check_triangle,
-    normalised_axes,
+    base_geometry,
     one_input,
-    parse_sides,
-    shorthand_base,
 )
 from .rrs import random_sides
 
@@ -41,19 +38,7 @@ class RPS(Kind):
 
     def parse(self, v, g: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
         v.known_keys(g, self.geometry_keys + self.shorthand_keys, "geometry")
-        explicit = [k for k in g if k in self.geometry_keys]
-        symmetric = [k for k in g if k in self.shorthand_keys]
-        if explicit and symmetric:
-            raise v.fail(f"geometry.{symmetric[0]}", "symmetric shorthand mixed with the "
-                                                     f"explicit form (geometry.{explicit[0]})")
-        if symmetric:
-            a, u, s = shorthand_base(v, g)
-        else:
-            a = v.matrix3(v.require(g, "base_points", "geometry"), "geometry.base_points")
-            u = v.matrix3(v.require(g, "joint_axes", "geometry"), "geometry.joint_axes")
-            s = parse_sides(v, g)
-        u = normalised_axes(v, u)
-        check_triangle(v, s)
+        a, u, s = base_geometry(v, g, self.geometry_keys, self.shorthand_keys)
         return rps(a, u, s, one_input(v, inputs, "d", positive=True))
 
     def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:

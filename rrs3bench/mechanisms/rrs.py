@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .base import Kind, Mechanism, UnreachableError, limb_frames, wrap
-from .common import check_triangle, normalised_axes, parse_sides, shorthand_base
+from .common import base_geometry
 
 
 def rrs(base_points, joint_axes, lower_links, upper_links, platform_sides, q_rad) -> Mechanism:
@@ -40,27 +40,17 @@ class RRS(Kind):
 
     def parse(self, v, g: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
         v.known_keys(g, self.geometry_keys + self.shorthand_keys, "geometry")
-        explicit = [k for k in g if k in self.geometry_keys]
-        symmetric = [k for k in g if k in self.shorthand_keys]
-        if explicit and symmetric:
-            raise v.fail(f"geometry.{symmetric[0]}", "symmetric shorthand mixed with the "
-                                                     f"explicit form (geometry.{explicit[0]})")
-        if symmetric:
-            a, u, s = shorthand_base(v, g)
+        a, u, s = base_geometry(v, g, self.geometry_keys, self.shorthand_keys)
+        if any(k in g for k in self.shorthand_keys):
             l1 = np.full(3, v.number(v.require(g, "lower_link", "geometry"),
                                      "geometry.lower_link", positive=True))
             l2 = np.full(3, v.number(v.require(g, "upper_link", "geometry"),
                                      "geometry.upper_link", positive=True))
         else:
-            a = v.matrix3(v.require(g, "base_points", "geometry"), "geometry.base_points")
-            u = v.matrix3(v.require(g, "joint_axes", "geometry"), "geometry.joint_axes")
             l1 = v.vector(v.require(g, "lower_links", "geometry"), "geometry.lower_links", 3,
                           True)
             l2 = v.vector(v.require(g, "upper_links", "geometry"), "geometry.upper_links", 3,
                           True)
-            s = parse_sides(v, g)
-        u = normalised_axes(v, u)
-        check_triangle(v, s)
         v.known_keys(inputs, self.input_keys, "inputs")
         has = [k for k in self.input_keys if k in inputs]
         if len(has) != 1:

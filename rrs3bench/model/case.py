@@ -181,12 +181,7 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
                             "equations": list(system.equations)}}
         if system.report_variable is not None:
             canon["system"]["report_variable"] = system.report_variable
-        if source is not None:
-            canon["source"] = source
-        if published is not None:
-            canon["published"] = published
-        if expected is not None:
-            canon["expected"] = expected
+        _optional(canon, source=source, published=published, expected=expected)
         return Case(name, description, source, unit, file, sha256, system=system,
                     published=published, expected=expected, data=canon)
 
@@ -194,12 +189,7 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
     published = _published(v, d["published"]) if "published" in d else None
     canon = {"name": name, "description": description, "length_unit": unit,
              **mechanism_data(mech)}
-    if source is not None:
-        canon["source"] = source
-    if published is not None:
-        canon["published"] = published
-    if expected is not None:
-        canon["expected"] = expected
+    _optional(canon, source=source, published=published, expected=expected)
     return Case(name, description, source, unit, file, sha256, mechanism=mech,
                 published=published, expected=expected, data=canon)
 
@@ -218,6 +208,11 @@ def mechanism_case(mech: Mechanism, name: str, description: str = "",
     if expected:
         data["expected"] = expected
     return case_from_data(data, file=f"<{name}>")
+
+
+def _optional(canon: dict[str, Any], **blocks: Any) -> None:
+    """The optional top-level blocks of the canonical form, those that are given."""
+    canon.update({k: b for k, b in blocks.items() if b is not None})
 
 
 def _mechanism(v: Validator, d: dict[str, Any]) -> Mechanism:
