@@ -10,7 +10,7 @@ from ..errors import InputError
 
 
 def add_command(sub) -> None:
-    k = sub.add_parser("ik", help="inverse kinematics: the inputs q_i that place C1..C3")
+    k = sub.add_parser("ik", help="inverse kinematics: the inputs (q, d or h) that place C1..C3")
     k.add_argument("case")
     g = k.add_mutually_exclusive_group(required=True)
     g.add_argument("--w", metavar="w1,...,w9", help="the nine coordinates of C1, C2, C3")
