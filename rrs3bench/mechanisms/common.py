@@ -103,3 +103,19 @@ def one_input(v, inputs: dict[str, Any], key: str, positive: bool) -> np.ndarray
     """The kind's single input vector `[inputs] key = [x1, x2, x3]`."""
     v.known_keys(inputs, (key,), "inputs")
     return v.vector(v.require(inputs, key, "inputs"), f"inputs.{key}", 3, positive)
+
+
+def random_sides(rng: np.random.Generator, small_r: float) -> np.ndarray:
+    """Three platform sides near an equilateral triangle of circumradius small_r."""
+    while True:
+        sides = small_r * np.sqrt(3.0) * rng.uniform(0.75, 1.25, 3)
+        if all(sides[i] < sides[(i + 1) % 3] + sides[(i + 2) % 3] - 0.05 * sides.max()
+               for i in range(3)):
+            return sides
+
+
+def tangential_base(radius: float, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A_i on a level circle at azimuths phi and their tangential axes u_i (random cases)."""
+    base = np.stack([radius * np.cos(phi), radius * np.sin(phi), np.zeros(3)], axis=1)
+    axes = np.stack([-np.sin(phi), np.cos(phi), np.zeros(3)], axis=1)
+    return base, axes

@@ -17,8 +17,9 @@ from .common import (
     normalised_axes,
     one_input,
     per_limb,
+    random_sides,
+    tangential_base,
 )
-from .rrs import random_sides
 
 #: |u_i · r̂_i| above this: the joint axis is not perpendicular to its rail.
 PERPENDICULAR_TOL = 1e-9
@@ -131,8 +132,7 @@ class PRS(Kind):
             phi = phi + np.radians(rng.uniform(-15, 15, 3))
             links = link * rng.uniform(0.8, 1.2, 3)
             sides = random_sides(rng, small_r)
-        base = np.stack([big_r * np.cos(phi), big_r * np.sin(phi), np.zeros(3)], axis=1)
-        axes = np.stack([-np.sin(phi), np.cos(phi), np.zeros(3)], axis=1)
+        base, axes = tangential_base(big_r, phi)
         rails = np.tile([0.0, 0.0, 1.0], (3, 1))
         h = big_r * rng.uniform(0.2, 1.5, 3)
         return prs(base, rails, axes, links, sides, h)

@@ -14,8 +14,9 @@ from .common import (
     SYMMETRIC_BASE_KEYS,
     base_geometry,
     one_input,
+    random_sides,
+    tangential_base,
 )
-from .rrs import random_sides
 
 
 def rps(base_points, joint_axes, platform_sides, d) -> Mechanism:
@@ -81,7 +82,6 @@ class RPS(Kind):
         if not symmetric:
             phi = phi + np.radians(rng.uniform(-15, 15, 3))
             sides = random_sides(rng, small_r)
-        base = np.stack([big_r * np.cos(phi), big_r * np.sin(phi), np.zeros(3)], axis=1)
-        axes = np.stack([-np.sin(phi), np.cos(phi), np.zeros(3)], axis=1)
+        base, axes = tangential_base(big_r, phi)
         d = big_r * rng.uniform(0.8, 2.0, 3)
         return rps(base, axes, sides, d)

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .base import Kind, Mechanism, UnreachableError, limb_frames, wrap
-from .common import base_geometry
+from .common import base_geometry, random_sides
 
 
 def rrs(base_points, joint_axes, lower_links, upper_links, platform_sides, q_rad) -> Mechanism:
@@ -154,11 +154,3 @@ class RRS(Kind):
         q = rng.uniform(-np.pi, np.pi, 3)
         return rrs(base, axes, l1s, l2s, sides, q)
 
-
-def random_sides(rng: np.random.Generator, small_r: float) -> np.ndarray:
-    """Three platform sides near an equilateral triangle of circumradius small_r."""
-    while True:
-        sides = small_r * np.sqrt(3.0) * rng.uniform(0.75, 1.25, 3)
-        if all(sides[i] < sides[(i + 1) % 3] + sides[(i + 2) % 3] - 0.05 * sides.max()
-               for i in range(3)):
-            return sides
