@@ -43,17 +43,21 @@ def roots_floor(reps: int = 3000) -> float:
     return float(np.median(times))
 
 
-def campaign_text(solver: str, options: list[str], n_points: int, chunk: int = 100) -> str:
+def campaign_text(solver: str, options: list[str], n_points: int, chunk: int | None = None
+                  ) -> str:
+    """The default grid's campaign for one solver; chunk None: the campaign default."""
     side = max(1, int(round(math.sqrt(n_points))))
     other = max(1, n_points // side)
     return (f'name = "bench"\ncase = "default"\nsolvers = ["{solver}"]\n'
-            f"options = {json.dumps(options)}\nseeds = [1]\ntimeout = 60\nchunk = {chunk}\n\n"
-            f"[grid]\nq1_deg = [0, 90, {side}]\nq2_deg = [0, 90, {other}]\n")
+            f"options = {json.dumps(options)}\nseeds = [1]\ntimeout = 60\n"
+            + (f"chunk = {chunk}\n" if chunk else "")
+            + f"\n[grid]\nq1_deg = [0, 90, {side}]\nq2_deg = [0, 90, {other}]\n")
 
 
-def _chunk(solver: str, count: int) -> int:
-    """phcpy (≈1 s an FKP) in small chunks, so that a subset spreads over the workers."""
-    return max(1, count // 10) if solver == "phcpy" else 100
+def _chunk(solver: str, count: int) -> int | None:
+    """phcpy (≈1 s an FKP) in small chunks, so that a subset spreads over the workers; the
+    others with the campaign default."""
+    return max(1, count // 10) if solver == "phcpy" else None
 
 
 def measure(text: str, workers: int) -> dict:

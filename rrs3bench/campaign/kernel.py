@@ -343,8 +343,31 @@ def run_chunk_pickled(payload: bytes) -> dict[str, Any]:
     return run_chunk(pickle.loads(payload))
 
 
+_MALLOC_TUNED: list[bool] = []
+
+
+def tune_malloc() -> None:
+    """Once per process: let glibc keep freed memory up to a bound instead of returning it at
+    once. Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also fixes the
+    mmap threshold at 128 KiB: every chunk-sized numpy temporary (megabytes) is then a fresh
+    mmap, page-faulted and zeroed by the kernel, and a chunk took 2-3× longer (mostly system
+    time). Fixed thresholds of 32 MiB (mmap) and 64 MiB (trim) keep memory bounded and flat."""
+    if _MALLOC_TUNED:
+        return
+    _MALLOC_TUNED.append(True)
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL("libc.so.6")
+        libc.mallopt(-3, 32 << 20)       # M_MMAP_THRESHOLD
+        libc.mallopt(-1, 64 << 20)       # M_TRIM_THRESHOLD
+    except (OSError, AttributeError):    # not glibc: nothing to tune
+        pass
+
+
 def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
     """Solve the task's points; finalize and certify all their solutions at once."""
+    tune_malloc()
     t0 = time.perf_counter()
     mode = task["mode"]
     arrays = point_arrays([d for _, d in task["points"]])

@@ -24,7 +24,7 @@ TOP_KEYS = ("name", "description", "case", "solvers", "options", "seeds", "timeo
 SAMPLE_KEYS = ("count", "seed")
 DISTRIBUTIONS = ("uniform", "relative", "normal")
 SUBSET_KEYS = ("every", "first")
-DEFAULT_CHUNK = 100
+DEFAULT_CHUNK = 500
 MAX_POINTS = 10_000_000
 
 
