@@ -122,20 +122,6 @@ def residual(g: Geometry, w: np.ndarray) -> np.ndarray:
     return out
 
 
-def residual_bound(g: Geometry, w: np.ndarray) -> np.ndarray:
-    """f evaluated on absolute values (every term's size): rounding errors of `residual` are
-    below a small multiple of eps times this."""
-    c = np.abs(w.reshape(-1, 3, 3))
-    out = np.empty((c.shape[0], 9))
-    out[:, 0:3] = np.sum((c + np.abs(g.a)) * np.abs(g.u), axis=2)
-    d = c + np.abs(g.b)
-    out[:, 3:6] = np.sum(d * d, axis=2) + g.l2 ** 2
-    for k, (i, j) in enumerate(PAIRS):
-        e = c[:, i] + c[:, j]
-        out[:, 6 + k] = np.sum(e * e, axis=1) + g.s[:, k] ** 2
-    return out
-
-
 def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
     """Jacobian (n, 9, 9) of f at w (n, 9)."""
     c = w.reshape(-1, 3, 3)
@@ -149,48 +135,6 @@ def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
         jac[:, 6 + k, 3 * i:3 * i + 3] = e
         jac[:, 6 + k, 3 * j:3 * j + 3] = -e
     return jac
-
-
-def _steps(jac: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(Newton steps J⁻¹ f, rows where J is finite and non-singular); a zero step elsewhere.
-    One batched solve; an exactly singular J (LinAlgError) is found by its determinant."""
-    ok = np.all(np.isfinite(jac), axis=(1, 2))
-    step = np.zeros(f.shape, dtype=np.result_type(jac.dtype, f.dtype))
-    try:
-        step[ok] = np.linalg.solve(jac[ok], f[ok][..., None])[..., 0]
-    except np.linalg.LinAlgError:
-        ok &= np.abs(np.linalg.det(np.where(ok[:, None, None], jac, 0))) > 0
-        step[ok] = np.linalg.solve(jac[ok], f[ok][..., None])[..., 0]
-    return step, ok
-
-
-def newton(g: Geometry, w: np.ndarray, steps: int = 3) -> np.ndarray:
-    """A few Newton steps on every row; a row keeps a step only when its residual drops.
-    A row whose step was refused is done: its next step would repeat the same computation
-    (each row's arithmetic is independent of the others', the batched solve included), so
-    only the rows that moved take another step, with the same result as stepping them all."""
-    x = np.array(w, dtype=complex)
-    f = residual(g, x)
-    r = np.max(np.abs(f), axis=1)
-    live = np.arange(x.shape[0])
-    gl = g
-    for _ in range(steps):
-        if not live.size:
-            break
-        xl, fl = x[live], f[live]
-        step, ok = _steps(jacobian(gl, xl), fl)
-        if not np.any(ok):
-            break
-        cand = xl - step
-        fc = residual(gl, cand)
-        rc = np.max(np.abs(fc), axis=1)
-        better = ok & np.isfinite(rc) & (rc < r[live])
-        moved = live[better]
-        x[moved], r[moved], f[moved] = cand[better], rc[better], fc[better]
-        if not better.all():
-            live = moved
-            gl = g.take(moved)
-    return x
 
 
 def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
