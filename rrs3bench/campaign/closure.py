@@ -9,8 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..mechanisms import DEFAULT_KIND, rrs
-from ..model.case import case_from_data
+from ..mechanisms import DEFAULT_KIND, kind_named
 from ..tolerance import REAL_TOL
 
 PAIRS = ((0, 1), (1, 2), (2, 0))
@@ -35,52 +34,66 @@ class Geometry:
 
 class MechanismCase:
     """What the sylvester backend reads of a Case (its mechanism and scale), built straight
-    from canonical data that was validated when the point was made."""
+    from canonical data that was validated when the point was made (any kind)."""
 
     def __init__(self, data: dict[str, Any]) -> None:
-        g = data["geometry"]
-        if data.get("kind", DEFAULT_KIND) != DEFAULT_KIND:
-            self.mechanism = case_from_data(data, "<campaign point>").mechanism
-        else:
-            self.mechanism = rrs(np.array(g["base_points"], dtype=float),
-                                 np.array(g["joint_axes"], dtype=float),
-                                 np.array(g["lower_links"], dtype=float),
-                                 np.array(g["upper_links"], dtype=float),
-                                 np.array(g["platform_sides"], dtype=float),
-                                 np.array(data["inputs"]["q_rad"], dtype=float))
+        kind = kind_named(data.get("kind", DEFAULT_KIND))
+        self.mechanism = kind.from_canonical(data["geometry"], data["inputs"])
         self.scale = self.mechanism.scale
 
 
 @dataclass
 class PointArrays:
-    """The mechanisms of many points as arrays (leading axis: point): geometry rows built once
-    per distinct geometry block (points of a q grid share one), inputs per point."""
+    """The mechanisms of many points of one kind as arrays (leading axis: point): geometry
+    rows built once per distinct geometry block (points of a q grid share one), inputs per
+    point. The circles B_i, r_i come from the kind (Kind.batch_circles)."""
 
     a: np.ndarray          # (n, 3, 3) A_i
     u: np.ndarray          # (n, 3, 3) u_i (unit, as validated)
-    l1: np.ndarray         # (n, 3)
-    l2: np.ndarray         # (n, 3)
-    s: np.ndarray          # (n, 3)
-    q: np.ndarray          # (n, 3) inputs, radians
+    s: np.ndarray          # (n, 3) platform sides
+    q: np.ndarray          # (n, 3) inputs (q in radians, d or h)
     e: np.ndarray          # (n, 3, 3) limb frames (rrs3bench.mechanisms.kinematics.limb_frames)
     f: np.ndarray
     scale: np.ndarray      # (n,) Mechanism.scale
+    links: dict[str, np.ndarray]    # the kind's Mechanism.links, leading axis n
+    kind: str = DEFAULT_KIND
+
+    @property
+    def l1(self) -> np.ndarray:
+        """Lower links (3-RRS; solvers.sylvester.batched reads them)."""
+        return self.links["lower_links"]
+
+    @property
+    def l2(self) -> np.ndarray:
+        """Upper links (3-RRS)."""
+        return self.links["upper_links"]
 
     def take(self, idx: Any) -> PointArrays:
         return PointArrays(*(getattr(self, k)[idx] for k in
-                             ("a", "u", "l1", "l2", "s", "q", "e", "f", "scale")))
+                             ("a", "u", "s", "q", "e", "f", "scale")),
+                           {k: v[idx] for k, v in self.links.items()}, self.kind)
+
+    def circles(self) -> tuple[np.ndarray, np.ndarray]:
+        """(B_i (n, 3, 3), r_i (n, 3)); for 3-RRS B_i as
+        rrs3bench.mechanisms.kinematics.elbow_points computes it."""
+        return kind_named(self.kind).batch_circles(self.a, self.u, self.e, self.f, self.links,
+                                                   self.q)
 
     def geometry(self) -> Geometry:
-        """The closure Geometry: B_i as rrs3bench.mechanisms.kinematics.elbow_points computes it."""
-        b = self.a + self.l1[..., None] * (np.cos(self.q)[..., None] * self.e
-                                           + np.sin(self.q)[..., None] * self.f)
-        return Geometry(self.a, self.u, b, self.l2, self.s, self.scale)
+        """The closure Geometry of the circles."""
+        b, r = self.circles()
+        return Geometry(self.a, self.u, b, r, self.s, self.scale)
 
 
 def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
-    """PointArrays of canonical case data blocks (one row each)."""
+    """PointArrays of canonical case data blocks (one row each, all of one kind)."""
     from ..mechanisms.kinematics import limb_frames
 
+    kinds = {d.get("kind", DEFAULT_KIND) for d in datas}
+    if len(kinds) > 1:
+        raise ValueError(f"points of one mechanism kind only, got {sorted(kinds)}")
+    kind = kind_named(kinds.pop() if kinds else DEFAULT_KIND)
+    keys = kind.link_keys
     slot: dict[int, int] = {}
     rows: list[int] = []
     geo: list[tuple] = []
@@ -91,17 +104,18 @@ def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
             k = slot[id(g)] = len(geo)
             m = MechanismCase(d).mechanism
             e, f = limb_frames(m)
-            geo.append((m.base_points, m.joint_axes, m.lower_links, m.upper_links,
-                         m.platform_sides, e, f, m.scale))
+            geo.append((m.base_points, m.joint_axes, m.platform_sides, e, f, m.scale,
+                        *(m.links[n] for n in keys)))
         rows.append(k)
-    q = np.array([d["inputs"]["q_rad"] for d in datas], dtype=float).reshape(-1, 3)
+    q = np.array([d["inputs"][kind.canonical_input] for d in datas], dtype=float).reshape(-1, 3)
     if not geo:
         z3, z33 = np.zeros((0, 3)), np.zeros((0, 3, 3))
-        return PointArrays(z33, z33, z3, z3, z3, q, z33, z33, np.zeros(0))
+        return PointArrays(z33, z33, z3, q, z33, z33, np.zeros(0), {n: z3 for n in keys},
+                           kind.name)
     idx = np.array(rows, dtype=np.intp)
-    a, u, l1, l2, s, e, f, scale = (np.array([x[j] for x in geo], dtype=float)[idx]
-                                    for j in range(8))
-    return PointArrays(a, u, l1, l2, s, q, e, f, scale)
+    a, u, s, e, f, scale, *links = (np.array([x[j] for x in geo], dtype=float)[idx]
+                                    for j in range(6 + len(keys)))
+    return PointArrays(a, u, s, q, e, f, scale, dict(zip(keys, links, strict=True)), kind.name)
 
 
 def geometry_of(datas: list[dict[str, Any]]) -> Geometry:

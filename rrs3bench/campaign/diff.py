@@ -14,7 +14,6 @@ import sys
 import numpy as np
 
 from ..errors import InputError
-from .fields import EXPLICIT_COLUMNS
 from .tables import grouped_solutions, load_store, match
 
 MOVE_FACTOR = 1000.0
@@ -22,7 +21,7 @@ MOVE_FACTOR = 1000.0
 
 def _keys(data) -> dict[int, tuple]:
     p = data.points
-    cols = [p[c].to_pylist() for c in EXPLICIT_COLUMNS]
+    cols = [p[c].to_pylist() for c in data.explicit_columns]
     out = {}
     for k, pt in enumerate(p["point"].to_pylist()):
         if p["status"][k].as_py() == "valid":
@@ -32,6 +31,9 @@ def _keys(data) -> dict[int, tuple]:
 
 def diff_stores(path_a: str, path_b: str, tol: float, out=sys.stdout) -> int:
     a, b = load_store(path_a), load_store(path_b)
+    if a.kind != b.kind:
+        raise InputError(path_b, "kind", f"a {b.kind} campaign, {path_a} is a {a.kind} one: "
+                                         f"no point in common")
     ka, kb = _keys(a), _keys(b)
     inv_b = {v: p for p, v in kb.items()}
     common = {pa_: inv_b[v] for pa_, v in ka.items() if v in inv_b}

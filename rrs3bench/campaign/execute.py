@@ -23,7 +23,7 @@ import pyarrow as pa
 
 from ..solve.registry import get
 from ..solve.solver import resolved_options
-from .fields import EXPLICIT_COLUMNS
+from .fields import explicit_columns
 from .kernel import PATH_KEYS, mode_of, run_chunk_pickled
 from .krawczyk import certify
 from .points import Point, chunk_points, n_chunks
@@ -119,7 +119,7 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     have_points = set(store.parts("points"))
     field_cols = camp.field_columns
     rschema = runs_schema(field_cols)
-    pschema = points_schema(field_cols)
+    pschema = points_schema(field_cols, camp.kind)
     chunks: dict[int, _Chunk] = {}
     heads = _task_heads(camp)
     summary = Summary()
@@ -324,8 +324,9 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
     cols: dict[str, Any] = {"point": [p.index for p in pts]}
     for k in camp.field_columns:
         cols[k] = [p.values[k] for p in pts]
-    explicit = [p.explicit or [None] * len(EXPLICIT_COLUMNS) for p in pts]
-    for j, k in enumerate(EXPLICIT_COLUMNS):
+    names = explicit_columns(camp.kind)
+    explicit = [p.explicit or [None] * len(names) for p in pts]
+    for j, k in enumerate(names):
         if k in pschema.names and k not in camp.field_columns:
             cols[k] = [e[j] for e in explicit]
     cols["status"] = [p.status for p in pts]

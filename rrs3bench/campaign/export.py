@@ -1,12 +1,14 @@
-"""`campaign export STORE POINT -o case.toml`: one point as an explicit case file, so that
-`rrs3bench solve` and `rrs3bench report` show it in full."""
+"""`campaign export STORE POINT -o case.toml`: one point as an explicit case file of the
+campaign's mechanism kind, so that `rrs3bench solve` and `rrs3bench report` show it in full."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 from ..errors import InputError
+from ..mechanisms import DEFAULT_KIND
 from ..model.case import load_case
+from .fields import rules_of
 from .tables import load_store
 
 
@@ -34,14 +36,16 @@ def export_point(store: str, point: int, out: str) -> None:
     def vec(key: str) -> str:
         return "[" + ", ".join(_num(r[f"{key}_{i}"]) for i in (1, 2, 3)) + "]"
 
-    q = "[" + ", ".join(_num(r[f"q{i}_rad"]) for i in (1, 2, 3)) + "]"
+    rules = rules_of(data.kind)
+    geometry = "".join(f"{k} = {row3(k) if k in rules.point_arrays else vec(k)}\n"
+                       for k in rules.order)
+    inputs = "[" + ", ".join(_num(r[c]) for c in rules.input_columns) + "]"
+    kind = "" if data.kind == DEFAULT_KIND else f'kind = "{data.kind}"\n'
     text = (f'name = "{name}"\n'
             f'description = "point {point} of campaign {data.manifest.get("name")} ({fields})"\n'
-            f'source = "rrs3bench campaign export {Path(store).as_posix()} {point}"\n\n'
-            f"[geometry]\nbase_points = {row3('base_points')}\n"
-            f"joint_axes = {row3('joint_axes')}\nlower_links = {vec('lower_links')}\n"
-            f"upper_links = {vec('upper_links')}\nplatform_sides = {vec('platform_sides')}\n\n"
-            f"[inputs]\nq_rad = {q}\n")
+            f'source = "rrs3bench campaign export {Path(store).as_posix()} {point}"\n{kind}\n'
+            f"[geometry]\n{geometry}\n"
+            f"[inputs]\n{rules.input_key} = {inputs}\n")
     if r.get("verdict") == "verified":
         text += (f'\n[expected]\nsolutions = 16\nreal = {r["n_real"]}\n'
                  f'source = "campaign verdict: 16 disjoint Krawczyk-certified boxes"\n')

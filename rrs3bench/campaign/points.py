@@ -4,9 +4,11 @@ Point index p = sample_index · n_grid + grid_index, the grid index row-major wi
 slowest. Points are built per chunk (a range of indices), so memory does not grow with the
 campaign. A point whose case fails validation is kept with status `invalid` and the reason.
 
-Inputs never make a case invalid, and the validated geometry does not depend on them: a chunk
-validates each distinct geometry once (a q grid on one base case: once per campaign) and its
-points share that canonical geometry, with their own inputs — the same data build_point makes.
+The validated geometry does not depend on the inputs, and finite inputs never make a case
+invalid (3-RPS: positive ones; others go through build_point, which says why): a chunk
+validates each distinct geometry once (a q, d or h grid on one base case: once per campaign)
+and its points share that canonical geometry, with their own inputs in the kind's canonical
+form (`q_rad`, `d`, `h`) — the same data build_point makes.
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.case import case_from_data
-from .fields import Field, apply, current, explicit_values
+from .fields import Field, apply, current, explicit_values, input_value, rules_of
 from .spec import Campaign
 
 
@@ -122,7 +124,7 @@ def _template(camp: Campaign, key: tuple, geo: list[tuple[Field, tuple[float, ..
         apply(data, f, v)
     try:
         canon = case_from_data(data, file=f"{camp.file} geometry").data
-        t = _Template(canon, explicit_values(canon)[:-3], None)
+        t = _Template(canon, explicit_values(canon)[:-3], None)     # the inputs are the last 3
     except InputError as exc:
         t = _Template(None, None, exc.message if exc.field is None
                       else f"{exc.field}: {exc.message}")
@@ -156,9 +158,9 @@ def chunk_points(camp: Campaign, chunk: int) -> list[Point]:
     hi = min(lo + camp.chunk, camp.n_points)
     vals = _chunk_values(camp, lo, hi)
     geo_fields = [f for f in camp.fields if f.kind != "input"]
-    in_fields = [(f, int(f.name[1]) - 1, f.name.endswith("_deg"))
-                 for f in camp.fields if f.kind == "input"]
-    base_q = [float(x) for x in camp.base["inputs"]["q_rad"]]
+    in_fields = [f for f in camp.fields if f.kind == "input"]
+    rules = rules_of(camp.kind)
+    base_q = [float(x) for x in camp.base["inputs"][rules.input_key]]
     out = []
     for k, p in enumerate(range(lo, hi)):
         geo = [(f, vals[f.name][k]) for f in geo_fields]
@@ -170,15 +172,15 @@ def chunk_points(camp: Campaign, chunk: int) -> list[Point]:
             out.append(Point(p, flat, None, None, "invalid", t.reason))
             continue
         q = list(base_q)
-        for f, i, deg in in_fields:
-            v = vals[f.name][k][0]
-            q[i] = math.radians(v) if deg else v
-        if not all(math.isfinite(x) for x in q):
+        for f in in_fields:
+            i, x = input_value(f, vals[f.name][k][0])
+            q[i] = x
+        if not all(math.isfinite(x) and (x > 0 or not rules.positive_inputs) for x in q):
             out.append(build_point(camp, p))        # the case validation says why
             continue
         data = dict(t.canon)
         data["name"] = f"{camp.name}-p{p}"
-        data["inputs"] = {"q_rad": q}
+        data["inputs"] = {rules.input_key: q}
         out.append(Point(p, flat, data, t.explicit + q, "valid"))
     return out
 

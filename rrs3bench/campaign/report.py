@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..mechanisms import DEFAULT_KIND
 from ..solve.finalize import DISTINCT_TOL
 from .tables import certified_roots, grouped_solutions, load_store, match_roots
 
@@ -67,6 +68,8 @@ def write_report(store: str, output: str | None) -> int:
              f"- verdicts (union of every run's Krawczyk-certified solutions): "
              f"{verdict.count('verified')} verified, {verdict.count('unverified')} unverified",
              ""]
+    if data.kind != DEFAULT_KIND:
+        lines[-1:-1] = [f"- mechanism kind: {data.kind} (the base case `{man.get('case')}`)"]
     if len(runs) < len(all_runs):
         lines += [f"{len(all_runs) - len(runs)} runs of points whose chunk is not finished "
                   f"are left out (the store is partial: `campaign run` resumes it).", ""]

@@ -15,9 +15,10 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InputError
+from ..mechanisms import DEFAULT_KIND
 from ..model.case import case_from_data, resolve_case_path
 from ..solve.runner import SolverSpec, parse_specs
-from .fields import Field, base_form, current, parse_field
+from .fields import Field, base_form, current, kinds_with, parse_field, rules_of
 
 TOP_KEYS = ("name", "description", "case", "solvers", "options", "seeds", "timeout", "chunk",
             "in_process", "grid", "sample", "subset")
@@ -62,6 +63,7 @@ class Campaign:
     sample_count: int = 0
     sample_seed: int = 0
     subset: dict[str, tuple[str, int]] = field(default_factory=dict)
+    kind: str = DEFAULT_KIND       # the base case's mechanism kind (its field rules)
 
     @property
     def n_grid(self) -> int:
@@ -130,9 +132,7 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
         raise fail("case", f"cannot read base case {case_arg!r}: {exc}") from None
     if not base_case.is_mechanism:
         raise fail("case", f"base case {case_arg!r} is not a mechanism case")
-    if base_case.kind != "3-RRS":
-        raise fail("case", f"base case {case_arg!r} is a {base_case.kind}: campaigns sweep "
-                           f"3-RRS cases only so far")
+    kind = base_case.kind
 
     solvers = _str_list(d.get("solvers"), "solvers", fail)
     if not solvers:
@@ -163,15 +163,15 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
 
     grid_t = _table(d.get("grid", {}), "grid", fail)
     sample_t = _table(d.get("sample", {}), "sample", fail)
-    explicit = any((parse_field(k) or _bad_field(k, f"grid.{k}", fail)).explicit
+    explicit = any((parse_field(k, kind) or _bad_field(k, f"grid.{k}", kind, fail)).explicit
                    for k in grid_t) or any(
-        (parse_field(k) or _bad_field(k, f"sample.{k}", fail)).explicit
+        (parse_field(k, kind) or _bad_field(k, f"sample.{k}", kind, fail)).explicit
         for k in sample_t if k not in SAMPLE_KEYS)
     base = base_form(raw_case, base_case.data, explicit)
 
     grid: list[GridAxis] = []
     for key, spec in grid_t.items():
-        fld = parse_field(key)
+        fld = parse_field(key, kind)
         if fld.kind == "vector":
             raise fail(f"grid.{key}", "a grid takes one value per field: name an entry "
                                       f"such as {fld.columns[0]}")
@@ -194,7 +194,7 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
         for key, spec in sample_t.items():
             if key in SAMPLE_KEYS:
                 continue
-            fld = parse_field(key)
+            fld = parse_field(key, kind)
             if any(a.field.name == key for a in grid):
                 raise fail(f"sample.{key}", "also in [grid]")
             _check_present(base, fld, f"sample.{key}", fail)
@@ -225,7 +225,7 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
 
     camp = Campaign(name, description, f, sha256, text, str(case_path), base, specs,
                     tuple(int(s) for s in seeds), timeout, int(chunk), in_process, grid, sample,
-                    int(count), int(sseed), subset)
+                    int(count), int(sseed), subset, kind)
     if camp.n_points > MAX_POINTS:
         raise fail("grid", f"{camp.n_points} points: more than {MAX_POINTS}")
     return camp
@@ -285,10 +285,13 @@ def _case_path(arg: str, where: Path | None, fail) -> Path:
         raise fail("case", exc.message) from None
 
 
-def _bad_field(key: str, fld: str, fail):
-    raise fail(fld, "unknown field (inputs q1_deg..q3_deg or q1_rad..q3_rad; symmetric "
-                    "scalars such as upper_link; entries such as upper_links_2; components "
-                    "such as base_points_1_x)")
+def _bad_field(key: str, fld: str, kind: str, fail):
+    fields = rules_of(kind).help
+    others = kinds_with(key)
+    if others:
+        raise fail(fld, f"{key!r} is a field of {' and '.join(others)} campaigns, not of this "
+                        f"{kind} base case (a {kind} has: {fields})")
+    raise fail(fld, f"unknown field ({fields})")
 
 
 def _check_present(base: dict, fld: Field, where: str, fail) -> None:

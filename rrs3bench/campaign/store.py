@@ -29,8 +29,9 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import InputError
+from ..mechanisms import DEFAULT_KIND
 from ..store.atomic import write_atomic
-from .fields import EXPLICIT_COLUMNS
+from .fields import explicit_columns
 from .kernel import PATH_KEYS
 from .spec import Campaign
 
@@ -61,8 +62,8 @@ CERTIFIED_SCHEMA = pa.schema(
     + [("real", pa.bool_()), ("box_radius", pa.float64())])
 
 
-def points_schema(field_cols: list[str]) -> pa.Schema:
-    extra = [c for c in EXPLICIT_COLUMNS if c not in field_cols]
+def points_schema(field_cols: list[str], kind: str = DEFAULT_KIND) -> pa.Schema:
+    extra = [c for c in explicit_columns(kind) if c not in field_cols]
     return pa.schema([("point", pa.int64())] + [(c, pa.float64()) for c in field_cols]
                      + [(c, pa.float64()) for c in extra]
                      + [("status", pa.string()), ("reason", pa.string()),
@@ -143,6 +144,7 @@ class Store:
              "labels": {s.label: {"solver": s.name, "options": s.options,
                                   "version": labels_versions.get(s.label)}
                         for s in camp.specs},
+             "kind": camp.kind,
              "fields": camp.field_columns, "n_points": camp.n_points, "chunk": camp.chunk,
              "created": datetime.now(UTC).isoformat(timespec="seconds"),
              "python": sys.version.split()[0], "platform": platform.platform(),

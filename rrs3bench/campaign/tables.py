@@ -10,7 +10,8 @@ import numpy as np
 import pyarrow as pa
 
 from ..errors import InputError
-from .fields import EXPLICIT_COLUMNS
+from ..mechanisms import DEFAULT_KIND
+from .fields import explicit_columns, rules_of
 from .store import Store, w_of
 
 
@@ -23,18 +24,28 @@ class StoreData:
     solutions: pa.Table
     certified: pa.Table
 
+    @property
+    def kind(self) -> str:
+        """The campaign's mechanism kind (stores made before kinds were recorded: 3-RRS)."""
+        return self.manifest.get("kind", DEFAULT_KIND)
+
+    @property
+    def explicit_columns(self) -> tuple[str, ...]:
+        return explicit_columns(self.kind)
+
     def scale(self) -> dict[int, float]:
-        """Length scale of each valid point (as rrs3bench.model.case.Mechanism.scale)."""
+        """Length scale of each valid point (as rrs3bench.model.case.Mechanism.scale: the
+        base triangle's sides and the kind's lengths, the inputs excluded)."""
         p = self.points
         out = {}
-        cols = {c: p[c].to_numpy(zero_copy_only=False) for c in EXPLICIT_COLUMNS}
+        cols = {c: p[c].to_numpy(zero_copy_only=False) for c in self.explicit_columns}
+        lengths = rules_of(self.kind).vectors
         for k, pt in enumerate(p["point"].to_pylist()):
             if p["status"][k].as_py() != "valid":
                 continue
             a = np.array([[cols[f"base_points_{i}_{x}"][k] for x in "xyz"] for i in (1, 2, 3)])
             sides = [np.linalg.norm(a[i] - a[(i + 1) % 3]) for i in range(3)]
-            links = [cols[f"{v}_{i}"][k] for v in ("lower_links", "upper_links",
-                                                   "platform_sides") for i in (1, 2, 3)]
+            links = [cols[f"{v}_{i}"][k] for v in lengths for i in (1, 2, 3)]
             out[pt] = float(max(*links, *sides))
         return out
 

@@ -16,6 +16,8 @@ from typing import Any
 import numpy as np
 
 K = np.array([0.0, 0.0, 1.0])
+#: The geometry keys every kind has (the rest of its canonical geometry is Mechanism.links).
+BASE_GEOMETRY = ("base_points", "joint_axes", "platform_sides")
 
 
 class UnreachableError(ValueError):
@@ -129,8 +131,15 @@ class Kind(ABC):
     geometry_keys: tuple[str, ...] = ()    # explicit form
     shorthand_keys: tuple[str, ...] = ()   # symmetric shorthand
     input_keys: tuple[str, ...] = ()
+    #: The `[inputs]` key of the canonical form ("q_rad", "d", "h").
+    canonical_input: str = ""
     #: Branches of inverse kinematics per limb (2 for an elbow or a slider, 1 for a leg length).
     branches: int = 1
+
+    @property
+    def link_keys(self) -> tuple[str, ...]:
+        """The canonical geometry keys held in Mechanism.links (all but A_i, u_i, the sides)."""
+        return tuple(k for k in self.geometry_keys if k not in BASE_GEOMETRY)
 
     # ------------------------------------------------------------------ case files
     @abstractmethod
@@ -141,6 +150,16 @@ class Kind(ABC):
     @abstractmethod
     def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:
         """The explicit `[geometry]` and `[inputs]` tables of the canonical JSON form."""
+
+    def from_canonical(self, geometry: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
+        """The Mechanism of canonical data that was validated before (campaign points), without
+        validating it again: the inverse of `canonical`."""
+        def arr(key: str) -> np.ndarray:
+            return np.array(geometry[key], dtype=float)
+
+        return Mechanism(self.name, arr("base_points"), arr("joint_axes"), arr("platform_sides"),
+                         np.array(inputs[self.canonical_input], dtype=float).reshape(3),
+                         {k: arr(k) for k in self.link_keys})
 
     # ------------------------------------------------------------------ circles
     @abstractmethod
@@ -155,6 +174,21 @@ class Kind(ABC):
     def exact_centre(self, mech: Mechanism, i: int, q: Exact, e: tuple, f: tuple) -> tuple:
         """B_i in exact arithmetic: q turns a float into the exact number it equals; e, f are the
         exact limb-plane basis. Only + and * are used, so any exact field works."""
+
+    def batch_circles(self, a: np.ndarray, u: np.ndarray, e: np.ndarray, f: np.ndarray,
+                      links: dict[str, np.ndarray], inputs: np.ndarray
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """Centres B_i (n, 3, 3) and radii r_i (n, 3) of n mechanisms at once (campaigns): A_i,
+        u_i and the limb frames e_i, f_i (n, 3, 3), the `links` arrays (leading axis n), the
+        inputs (n, 3). This fallback loops over `centres` and `radii`; the kinds override it
+        with the same arithmetic vectorised."""
+        b = np.empty(a.shape)
+        r = np.empty(inputs.shape)
+        for k in range(a.shape[0]):
+            m = Mechanism(self.name, a[k], u[k], np.zeros(3), inputs[k],
+                          {n: v[k] for n, v in links.items()})
+            b[k], r[k] = self.centres(m), self.radii(m)
+        return b, r
 
     def exact_radius(self, mech: Mechanism, i: int, q: Exact):
         return q(float(self.radii(mech)[i]))

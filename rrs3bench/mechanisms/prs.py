@@ -41,6 +41,7 @@ class PRS(Kind):
     geometry_keys = ("base_points", "rail_directions", "joint_axes", "links", "platform_sides")
     shorthand_keys = SYMMETRIC_BASE_KEYS + ("link", "rail_direction")
     input_keys = ("h",)
+    canonical_input = "h"
     branches = 2
     leg_latex = (
         r"\lVert C_i - P_i\rVert^2 &= l_i^2, & P_i &= A_i + h_i\, \hat r_i")
@@ -81,6 +82,9 @@ class PRS(Kind):
 
     def radii(self, mech: Mechanism) -> np.ndarray:
         return mech.links["links"]
+
+    def batch_circles(self, a, u, e, f, links, inputs):
+        return a + inputs[..., None] * links["rail_directions"], links["links"]
 
     def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
         h = q(float(mech.inputs[i]))

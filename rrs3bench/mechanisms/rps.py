@@ -32,6 +32,7 @@ class RPS(Kind):
     geometry_keys = ("base_points", "joint_axes", "platform_sides")
     shorthand_keys = SYMMETRIC_BASE_KEYS
     input_keys = ("d",)
+    canonical_input = "d"
     branches = 1
     leg_latex = (
         r"\lVert C_i - A_i\rVert^2 &= d_i^2, & i &= 1, 2, 3")
@@ -53,6 +54,9 @@ class RPS(Kind):
 
     def radii(self, mech: Mechanism) -> np.ndarray:
         return mech.inputs
+
+    def batch_circles(self, a, u, e, f, links, inputs):
+        return a, inputs
 
     def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
         return tuple(q(float(x)) for x in mech.base_points[i])

@@ -32,6 +32,7 @@ class RRS(Kind):
     shorthand_keys = ("base_circumradius", "base_side", "platform_side",
                       "platform_circumradius", "lower_link", "upper_link", "leg_azimuths_deg")
     input_keys = ("q_deg", "q_rad")
+    canonical_input = "q_rad"
     branches = 2
     leg_latex = (
         r"\lVert C_i - B_i\rVert^2 &= l_{2,i}^2, & "
@@ -77,6 +78,12 @@ class RRS(Kind):
 
     def radii(self, mech: Mechanism) -> np.ndarray:
         return mech.upper_links
+
+    def batch_circles(self, a, u, e, f, links, inputs):
+        q = inputs
+        b = a + links["lower_links"][..., None] * (np.cos(q)[..., None] * e
+                                                   + np.sin(q)[..., None] * f)
+        return b, links["upper_links"]
 
     def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
         l1 = q(float(mech.lower_links[i]))

@@ -1,8 +1,9 @@
-"""Neighbour continuation over a sequence of 3-RRS FKPs (the approach of Paramotopy): solve the
+"""Neighbour continuation over a sequence of FKPs (the approach of Paramotopy): solve the
 first point from scratch, then carry its 16 solutions to each next point by the parameter
 homotopy between their half-angle coefficients along a gamma arc (a fresh random γ = exp(±iθ)
 per step, θ in [0.3, 1.2], all drawn from one seeded generator), one compiled call per step
-(sweep_kernel.py).
+(sweep_kernel.py). Any mechanism kind: the half-angle system only needs the three circles
+(centres B_i, radii r_i, Kind.batch_circles) and the platform sides.
 
 A step is accepted only when all 16 paths reach t = 1, polish to rounding level, stay away from
 t = ±i (the points at infinity of the complexified circles) and end pairwise distinct: 16
@@ -28,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.mechanisms import Mechanism, rrs
+from rrs3bench.mechanisms import DEFAULT_KIND, Mechanism, kind_named
 from rrs3bench.mechanisms.base import K
 
 from .formulation import random_turns
@@ -50,17 +51,20 @@ _PAIRS = ((0, 1), (1, 2), (2, 0))
 
 @dataclass
 class Geometries:
-    """n FKPs as arrays: A (n, 3, 3), unit axes U (n, 3, 3), l1, l2, s, q (n, 3)."""
+    """n FKPs of one mechanism kind as arrays: A (n, 3, 3), unit axes U (n, 3, 3), platform
+    sides s and inputs q (n, 3), the kind's Mechanism.links (leading axis n); from these the
+    limb frames, the circles B_i (n, 3, 3), r_i (n, 3) and the length scale."""
 
     a: np.ndarray
     u: np.ndarray
-    l1: np.ndarray
-    l2: np.ndarray
     s: np.ndarray
     q: np.ndarray
+    links: dict[str, np.ndarray]
+    kind: str = DEFAULT_KIND
     e: np.ndarray = field(init=False)
     f: np.ndarray = field(init=False)
     b: np.ndarray = field(init=False)
+    r: np.ndarray = field(init=False)
     scale: np.ndarray = field(init=False)
 
     def __post_init__(self) -> None:
@@ -68,32 +72,42 @@ class Geometries:
         e = np.cross(self.u, K)
         self.e = e / np.linalg.norm(e, axis=2, keepdims=True)
         self.f = np.cross(self.e, self.u)
-        self.b = self.a + self.l1[..., None] * (np.cos(self.q)[..., None] * self.e
-                                                + np.sin(self.q)[..., None] * self.f)
+        kind = kind_named(self.kind)
+        self.b, self.r = kind.batch_circles(self.a, self.u, self.e, self.f, self.links, self.q)
         base = np.linalg.norm(self.a - np.roll(self.a, -1, axis=1), axis=2)
-        self.scale = np.max(np.concatenate([self.l1, self.l2, self.s, base], axis=1), axis=1)
+        lengths = [self.links[k] for k in kind.length_links]
+        self.scale = np.max(np.concatenate([*lengths, self.s, base], axis=1), axis=1)
 
     @classmethod
     def of(cls, datas: list[dict[str, Any]]) -> Geometries:
-        """From canonical case data blocks (explicit geometry, q_rad)."""
-        def arr(key: str, shape: tuple[int, ...]) -> np.ndarray:
-            return np.array([d["geometry"][key] for d in datas], dtype=float).reshape(shape)
+        """From canonical case data blocks (explicit geometry and inputs) of one kind."""
+        kinds = {d.get("kind", DEFAULT_KIND) for d in datas}
+        if len(kinds) > 1:
+            raise ValueError(f"a sweep takes points of one mechanism kind, got {sorted(kinds)}")
+        kind = kind_named(kinds.pop() if kinds else DEFAULT_KIND)
         n = len(datas)
-        return cls(arr("base_points", (n, 3, 3)), arr("joint_axes", (n, 3, 3)),
-                   arr("lower_links", (n, 3)), arr("upper_links", (n, 3)),
-                   arr("platform_sides", (n, 3)),
-                   np.array([d["inputs"]["q_rad"] for d in datas], dtype=float).reshape(n, 3))
+
+        def arr(key: str) -> np.ndarray:
+            x = np.array([d["geometry"][key] for d in datas], dtype=float)
+            return x.reshape((n,) + x.shape[1:]) if n else x.reshape(0, 3)
+
+        return cls(arr("base_points").reshape(n, 3, 3), arr("joint_axes").reshape(n, 3, 3),
+                   arr("platform_sides").reshape(n, 3),
+                   np.array([d["inputs"][kind.canonical_input] for d in datas],
+                            dtype=float).reshape(n, 3),
+                   {k: arr(k) for k in kind.link_keys}, kind.name)
 
     def __len__(self) -> int:
         return self.a.shape[0]
 
     def mechanism(self, k: int) -> Mechanism:
-        return rrs(self.a[k], self.u[k], self.l1[k], self.l2[k], self.s[k], self.q[k])
+        return Mechanism(self.kind, self.a[k], self.u[k], self.s[k], self.q[k],
+                         {n: v[k] for n, v in self.links.items()})
 
     def basis(self, idx: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The turned, l2-scaled bases (u', v') (len(idx), 3, 3) of formulation.HalfAngle."""
+        """The turned, radius-scaled bases (u', v') (len(idx), 3, 3) of formulation.HalfAngle."""
         ca, sa = np.cos(alpha)[None, :, None], np.sin(alpha)[None, :, None]
-        e, f, l2 = self.e[idx], self.f[idx], self.l2[idx][..., None]
+        e, f, l2 = self.e[idx], self.f[idx], self.r[idx][..., None]
         return l2 * (ca * e + sa * f), l2 * (-sa * e + ca * f)
 
     def coefficients(self, idx: np.ndarray, alpha: np.ndarray) -> np.ndarray:

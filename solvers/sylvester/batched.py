@@ -32,8 +32,9 @@ def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 
 
 def mechanism_arrays(mechs) -> tuple[np.ndarray, ...]:
-    """(A, u, l1, l2, s, q) stacked over N mechanisms: from a list of rrs3bench Mechanisms, or
-    from an object that already holds them as arrays a, u, l1, l2, s, q (leading axis N)."""
+    """(A, u, l1, l2, s, q) stacked over N 3-RRS mechanisms: from a list of rrs3bench
+    Mechanisms, or from an object that already holds them as arrays a, u, l1, l2, s, q (leading
+    axis N; rrs3bench.campaign.closure.PointArrays)."""
     if hasattr(mechs, "q"):
         return mechs.a, mechs.u, mechs.l1, mechs.l2, mechs.s, mechs.q
     return tuple(np.array([getattr(m, k) for m in mechs], dtype=float).reshape((len(mechs),) + sh)
@@ -46,9 +47,13 @@ class Batch:
     """Float data of N mechanisms (leading axis N), as fast.float_system makes for one."""
 
     def __init__(self, mechs, shifts: np.ndarray) -> None:
-        rrs = hasattr(mechs, "q") or all(m.kind == "3-RRS" for m in mechs)
+        arrays = hasattr(mechs, "q")
+        rrs = (getattr(mechs, "kind", "3-RRS") == "3-RRS" if arrays
+               else all(m.kind == "3-RRS" for m in mechs))
         if rrs:                                  # the common case, vectorised
             self.a, u, l1, self.l2, self.s, q = mechanism_arrays(mechs)
+        elif arrays:                             # other kinds as arrays: their circles
+            self.a, u, self.s = mechs.a, mechs.u, mechs.s
         else:                                    # other kinds: each one's circles
             self.a = np.array([m.base_points for m in mechs], dtype=float).reshape(-1, 3, 3)
             u = np.array([m.joint_axes for m in mechs], dtype=float).reshape(-1, 3, 3)
@@ -62,6 +67,9 @@ class Batch:
                                                + np.sin(q)[..., None] * self.f)
             sides_b = np.sqrt(np.sum((self.a - self.a[:, [1, 2, 0]]) ** 2, axis=2))
             self.scale = np.max(np.concatenate([l1, self.l2, self.s, sides_b], axis=1), axis=1)
+        elif arrays:
+            self.b, self.l2 = (np.asarray(x, dtype=float) for x in mechs.circles())
+            self.scale = np.asarray(mechs.scale, dtype=float)
         else:
             self.b = np.array([m.kind_object.centres(m) for m in mechs], dtype=float)
             self.l2 = np.array([m.kind_object.radii(m) for m in mechs], dtype=float)
