@@ -132,7 +132,7 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
         raise fail("case", f"cannot read base case {case_arg!r}: {exc}") from None
     if not base_case.is_mechanism:
         raise fail("case", f"base case {case_arg!r} is not a mechanism case")
-    kind = base_case.kind
+    mech = base_case.kind
 
     solvers = _str_list(d.get("solvers"), "solvers", fail)
     if not solvers:
@@ -163,15 +163,15 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
 
     grid_t = _table(d.get("grid", {}), "grid", fail)
     sample_t = _table(d.get("sample", {}), "sample", fail)
-    explicit = any((parse_field(k, kind) or _bad_field(k, f"grid.{k}", kind, fail)).explicit
+    explicit = any((parse_field(k, mech) or _bad_field(k, f"grid.{k}", mech, fail)).explicit
                    for k in grid_t) or any(
-        (parse_field(k, kind) or _bad_field(k, f"sample.{k}", kind, fail)).explicit
+        (parse_field(k, mech) or _bad_field(k, f"sample.{k}", mech, fail)).explicit
         for k in sample_t if k not in SAMPLE_KEYS)
     base = base_form(raw_case, base_case.data, explicit)
 
     grid: list[GridAxis] = []
     for key, spec in grid_t.items():
-        fld = parse_field(key, kind)
+        fld = parse_field(key, mech)
         if fld.kind == "vector":
             raise fail(f"grid.{key}", "a grid takes one value per field: name an entry "
                                       f"such as {fld.columns[0]}")
@@ -194,7 +194,7 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
         for key, spec in sample_t.items():
             if key in SAMPLE_KEYS:
                 continue
-            fld = parse_field(key, kind)
+            fld = parse_field(key, mech)
             if any(a.field.name == key for a in grid):
                 raise fail(f"sample.{key}", "also in [grid]")
             _check_present(base, fld, f"sample.{key}", fail)
@@ -225,7 +225,7 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
 
     camp = Campaign(name, description, f, sha256, text, str(case_path), base, specs,
                     tuple(int(s) for s in seeds), timeout, int(chunk), in_process, grid, sample,
-                    int(count), int(sseed), subset, kind)
+                    int(count), int(sseed), subset, mech)
     if camp.n_points > MAX_POINTS:
         raise fail("grid", f"{camp.n_points} points: more than {MAX_POINTS}")
     return camp
