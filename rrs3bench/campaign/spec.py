@@ -173,8 +173,10 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
     for key, spec in grid_t.items():
         fld = parse_field(key, mech)
         if fld.kind == "vector":
+            many = fld.rules.shorthand_vectors.get(key, (None,))[0]
+            entry = f"{many}_1_x" if many else fld.columns[0]
             raise fail(f"grid.{key}", "a grid takes one value per field: name an entry "
-                                      f"such as {fld.columns[0]}")
+                                      f"such as {entry}")
         _check_present(base, fld, f"grid.{key}", fail)
         grid.append(GridAxis(fld, _grid_values(spec, f"grid.{key}", fail)))
 
