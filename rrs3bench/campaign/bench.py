@@ -83,6 +83,9 @@ def measure(text: str, workers: int) -> dict:
 
 def _one(file: str, store: str, workers: int) -> None:
     """The measured process: a campaign run, then the peak RSS of itself and its workers."""
+    from .forkserver import start_early
+
+    start_early()           # as `campaign run` does
     from .execute import run_campaign, start_client
     from .spec import load_campaign
     from .store import Store

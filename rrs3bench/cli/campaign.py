@@ -47,6 +47,10 @@ def add_command(sub) -> None:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
+    if not args.scheduler:      # before the imports below, so that the two overlap
+        from ..campaign.forkserver import start_early
+
+        start_early()
     from ..campaign.execute import run_campaign, start_client
     from ..campaign.spec import load_campaign
     from ..campaign.store import Store
