@@ -31,8 +31,8 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent.parent
 
 
-def roots_floor(reps: int = 3000) -> float:
-    """Median seconds of one numpy.roots call on a degree-16 polynomial."""
+def roots_floor(reps: int = 3000) -> list[float]:
+    """Seconds of one numpy.roots call on a degree-16 polynomial, in 5 batches (averages)."""
     c = np.random.default_rng(16).standard_normal(17)
     times = []
     for _ in range(5):
@@ -40,7 +40,7 @@ def roots_floor(reps: int = 3000) -> float:
         for _ in range(reps // 5):
             np.roots(c)
         times.append((time.perf_counter() - t0) / (reps // 5))
-    return float(np.median(times))
+    return times
 
 
 def campaign_text(solver: str, options: list[str], n_points: int, chunk: int | None = None
@@ -117,39 +117,43 @@ def main() -> int:
         parts = {"sylvester"}
     n_p = int(os.environ.get("BENCH_PHCPY_POINTS", "20")) if "phcpy" in parts else 0
     workers = int(os.environ.get("BENCH_WORKERS", "2"))
-    floor = roots_floor()
-    print(f"floor: numpy.roots on a degree-16 polynomial: {floor * 1e3:.3f} ms "
-          f"(measured now, on this machine, load {os.getloadavg()[0]:.1f})")
-    print(f"{'solver':<34} {'FKPs':>6} {'workers':>7} {'wall s':>8} {'FKP/s':>8} "
-          f"{'cost/FKP':>10} {'x floor':>8} {'main RSS':>9} {'worker RSS':>10}")
+    # the floor is timed before and after the campaigns (between runs it drifts with the
+    # machine's state, up to 1.5x here); the ratios use the median of both
+    before = roots_floor()
+    print(f"floor before the campaigns: {np.median(before) * 1e3:.3f} ms (load "
+          f"{os.getloadavg()[0]:.1f}); measuring ...", flush=True)
     rows = []
     if "sylvester" in parts:
-        rows += [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n),
+        rows += [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n, workers),
                  ("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"],
-                  min(n, 1000))]
+                  min(n, 1000), workers)]
     if "homotopy" in parts:
-        rows += [("homotopy (continuation)", "homotopy", [], n_h)]
+        rows += [("homotopy (continuation)", "homotopy", [], n_h, workers)]
     if "homotopy-isolated" in parts:
         rows += [("homotopy (isolated worker)", "homotopy", ["homotopy.campaign=isolated"],
-                  n_i)]
+                  n_i, workers)]
     if n_p:
-        rows += [("phcpy (1 worker)", "phcpy", [], n_p)]
+        rows += [("phcpy (1 worker)", "phcpy", [], n_p, 1),
+                 (f"phcpy ({workers} workers)", "phcpy", [], n_p, workers)]
     results = {}
-    for name, solver, opts, count in rows:
-        w = 1 if "1 worker" in name else workers
-        m = measure(campaign_text(solver, opts, count, _chunk(solver, count)), w)
+    for name, solver, opts, count, w in rows:
+        results[(name, count)] = measure(campaign_text(solver, opts, count,
+                                                       _chunk(solver, count)), w)
+    after = roots_floor()
+    floor = float(np.median(before + after))
+    print(f"floor: numpy.roots on a degree-16 polynomial: {floor * 1e3:.3f} ms (median of "
+          f"{np.median(before) * 1e3:.3f} ms before and {np.median(after) * 1e3:.3f} ms after "
+          f"the campaigns, on this machine, load {os.getloadavg()[0]:.1f})")
+    print(f"{'solver':<34} {'FKPs':>6} {'workers':>7} {'wall s':>8} {'FKP/s':>8} "
+          f"{'cost/FKP':>10} {'x floor':>8} {'main RSS':>9} {'worker RSS':>10}")
+    for name, _, _, count, w in rows:
+        m = results[(name, count)]
         cost = m["wall_s"] * w / m["fkp"]
-        results[(name, count)] = m
         print(f"{name:<34} {m['fkp']:>6} {w:>7} {m['wall_s']:>8.1f} {m['fkp'] / m['wall_s']:>8.1f} "
               f"{cost * 1e3:>8.2f}ms {cost / floor:>8.0f} {m['main_rss_mb']:>7.0f}MB "
-              f"{m['worker_rss_mb']:>8.0f}MB", flush=True)
+              f"{m['worker_rss_mb']:>8.0f}MB")
     if n_p:
-        m2 = measure(campaign_text("phcpy", [], n_p, _chunk("phcpy", n_p)), workers)
-        m1 = results[("phcpy (1 worker)", n_p)]
-        cost = m2["wall_s"] * workers / m2["fkp"]
-        print(f"{'phcpy (' + str(workers) + ' workers)':<34} {m2['fkp']:>6} {workers:>7} "
-              f"{m2['wall_s']:>8.1f} {m2['fkp'] / m2['wall_s']:>8.1f} {cost * 1e3:>8.2f}ms "
-              f"{cost / floor:>8.0f} {m2['main_rss_mb']:>7.0f}MB {m2['worker_rss_mb']:>8.0f}MB")
+        m1, m2 = results[("phcpy (1 worker)", n_p)], results[(f"phcpy ({workers} workers)", n_p)]
         print(f"phcpy speed-up from 1 to {workers} workers: {m1['wall_s'] / m2['wall_s']:.2f}x")
     big, small = results.get(("sylvester (float, batched)", n)), results.get(
         ("sylvester (float, batched)", min(n, 1000)))

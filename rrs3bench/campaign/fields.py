@@ -180,11 +180,16 @@ def base_form(raw: dict[str, Any], canon: dict[str, Any], explicit: bool) -> dic
     return out
 
 
+def input_slot(field: Field) -> tuple[int, bool]:
+    """(limb index, whether the value is in degrees) of an input field."""
+    m = field.rules.input_re.match(field.name)
+    return int(m.group(1)) - 1, m.lastindex == 2 and m.group(2) == "deg"
+
+
 def input_value(field: Field, value: float) -> tuple[int, float]:
     """(limb index, canonical input value) of an input field's value (degrees to radians)."""
-    m = field.rules.input_re.match(field.name)
-    deg = m.lastindex == 2 and m.group(2) == "deg"
-    return int(m.group(1)) - 1, math.radians(value) if deg else value
+    i, deg = input_slot(field)
+    return i, math.radians(value) if deg else value
 
 
 def apply(data: dict[str, Any], field: Field, values: tuple[float, ...]) -> None:

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.case import case_from_data
-from .fields import Field, apply, current, explicit_values, input_value, rules_of
+from .fields import Field, apply, current, explicit_values, input_slot, rules_of
 from .spec import Campaign
 
 
@@ -158,7 +158,7 @@ def chunk_points(camp: Campaign, chunk: int) -> list[Point]:
     hi = min(lo + camp.chunk, camp.n_points)
     vals = _chunk_values(camp, lo, hi)
     geo_fields = [f for f in camp.fields if f.kind != "input"]
-    in_fields = [f for f in camp.fields if f.kind == "input"]
+    in_fields = [(f, *input_slot(f)) for f in camp.fields if f.kind == "input"]
     rules = rules_of(camp.kind)
     base_q = [float(x) for x in camp.base["inputs"][rules.input_key]]
     out = []
@@ -172,9 +172,9 @@ def chunk_points(camp: Campaign, chunk: int) -> list[Point]:
             out.append(Point(p, flat, None, None, "invalid", t.reason))
             continue
         q = list(base_q)
-        for f in in_fields:
-            i, x = input_value(f, vals[f.name][k][0])
-            q[i] = x
+        for f, i, deg in in_fields:
+            x = vals[f.name][k][0]
+            q[i] = math.radians(x) if deg else x
         if not all(math.isfinite(x) and (x > 0 or not rules.positive_inputs) for x in q):
             out.append(build_point(camp, p))        # the case validation says why
             continue
