@@ -217,9 +217,9 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
 
 
 def test_timeouts_inside_a_dask_worker(client, tmp_path):
-    """in_process: a hanging solve becomes a timeout run and the next FKP runs; batched: a
-    batch over timeout × FKPs is solved FKP by FKP, and an FKP over its timeout is a timeout
-    run (1 µs: no solve fits)."""
+    """in_process: a hanging solve becomes a timeout run and the next FKP runs; batched and
+    continuation: a batch (a sweep) over timeout × FKPs is solved FKP by FKP, and an FKP over
+    its timeout is a timeout run (1 µs: no solve fits)."""
     camp = _campaign(tmp_path, """
     name = "slow"
     case = "default"
@@ -246,7 +246,7 @@ def test_timeouts_inside_a_dask_worker(client, tmp_path):
     fast = _campaign(tmp_path, """
     name = "tight"
     case = "default"
-    solvers = ["sf=sylvester"]
+    solvers = ["sf=sylvester", "homotopy"]
     options = ["sf.method=float"]
     timeout = 1e-6
     chunk = 4
@@ -254,9 +254,10 @@ def test_timeouts_inside_a_dask_worker(client, tmp_path):
     q1_deg = [0, 90, 4]
     """, "t.toml")
     _run(client, fast, tmp_path / "t")
-    rows = _table(tmp_path / "t", "runs", ["point", "status", "message"])
-    assert [r[1] for r in rows] == ["timeout"] * 4
-    assert all("the batch of 4 took more than" in r[2] for r in rows)
+    rows = _table(tmp_path / "t", "runs", ["point", "label", "status", "message"])
+    assert [r[2] for r in rows] == ["timeout"] * 8
+    assert all("the batch of 4 took more than" in r[3] for r in rows if r[1] == "sf")
+    assert all("the chunk of 4 took more than" in r[3] for r in rows if r[1] == "homotopy")
     pts = _table(tmp_path / "t", "points", ["point", "verdict", "verdict_reason"])
     assert [p[1:] for p in pts] == [("unverified", "no certified solution")] * 4
 

@@ -103,14 +103,22 @@ def _solve_continuation(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarr
     """homotopy along the chunk: the first FKP from scratch, each next one from its
     predecessor's 16 solutions, re-solved from scratch (and the run's message says why)
     whenever a path fails, two endpoints meet or fewer than 16 arrive. Gammas and turns come
-    from default_rng([seed, first point of the task]), named in the first run's message."""
+    from default_rng([seed, first point of the task]), named in the first run's message.
+    Time limits as for batched: the sweep gets timeout × FKPs; past that, each FKP is solved
+    alone from scratch within `timeout` (an FKP over it is a timeout run)."""
     from solvers.homotopy.sweep import Geometries, sweep, warm_up
 
     warm_up()       # once per process, outside the first FKP's time: numba's start (~0.4 s)
     pts = task["points"]
+    n, limit = len(pts), task["timeout"]
     seed = [int(task["seed"]), int(pts[0][0])]
+    out = call_with_timeout(lambda: sweep(Geometries.of([d for _, d in pts]), seed), limit * n)
+    if out.status == "error":
+        raise out.error
+    if out.status == "timeout":
+        return _continue_alone(task, f"the chunk of {n} took more than {limit * n:g} s")
     rows, raws = [], []
-    for (p, _), r in zip(pts, sweep(Geometries.of([d for _, d in pts]), seed), strict=True):
+    for (p, _), r in zip(pts, out.value, strict=True):
         if r.error is not None:
             rows.append(_run_row(p, "error", r.error, r.time_s))
             raws.append(None)
@@ -120,6 +128,34 @@ def _solve_continuation(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarr
             msg = f"{msg}; gammas and turns from numpy default_rng({seed})"
         rows.append(_run_row(p, "ok", msg, r.time_s, r.paths))
         raws.append(r.w)
+    return rows, raws
+
+
+def _continue_alone(task: dict[str, Any], why_alone: str
+                    ) -> tuple[list[dict], list[np.ndarray | None]]:
+    """Each FKP of a sweep that overran its limit solved from scratch on its own (gammas from
+    default_rng([seed, point])), within the campaign's timeout."""
+    from solvers.homotopy.sweep import Geometries, sweep
+
+    limit = task["timeout"]
+    rows, raws = [], []
+    for p, data in task["points"]:
+        seed = [int(task["seed"]), int(p)]
+        out = call_with_timeout(lambda d=data, s=seed: sweep(Geometries.of([d]), s)[0], limit)
+        if out.status == "timeout":
+            rows.append(_timeout_row(p, limit, out.stuck, why_alone))
+            raws.append(None)
+        elif out.status == "error" or out.value.error is not None:
+            why = (f"{type(out.error).__name__}: {out.error}" if out.status == "error"
+                   else out.value.error)
+            rows.append(_run_row(p, "error", f"{why}; solved alone: {why_alone}"))
+            raws.append(None)
+        else:
+            r = out.value
+            rows.append(_run_row(p, "ok", f"{r.message}; gammas and turns from numpy "
+                                          f"default_rng({seed}); solved alone: {why_alone}",
+                                 r.time_s, r.paths))
+            raws.append(r.w)
     return rows, raws
 
 
