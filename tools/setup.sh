@@ -50,3 +50,6 @@ for mod in ("numpy", "sympy", "flint", "phcpy", "bertini", "rrs3bench", "solvers
         sys.exit(f"setup: {mod} is not importable in the virtual environment")
 print("setup: ok")
 PY
+
+# numba's kernels (campaign certificates, homotopy): compiled once here, cached in __pycache__
+"$VENV/bin/python" -m rrs3bench.campaign.warm

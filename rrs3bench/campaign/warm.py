@@ -1,12 +1,16 @@
-"""Imported by the campaign forkserver (forkserver.py): the kernels every worker needs, loaded
-once before the workers fork from it — the batched and continuation modes, and numba's cached
-machine code of the certificates and of the homotopy's sweep. Never raises: a failure here
-only means the workers load these themselves, as they would without it."""
+"""The kernels every campaign worker needs, loaded once: the batched and continuation modes,
+and numba's machine code of the certificates and of the homotopy's sweep (compiled on first
+use and cached on disk by numba, in __pycache__).
+
+Imported by the campaign forkserver (forkserver.py), so that the workers fork with them loaded;
+there it never raises (a failure only means the workers load them themselves). `make setup`
+runs it as `python -m rrs3bench.campaign.warm` so that the first campaign — and the test
+suite — does not spend its first seconds compiling (about 15 s for the certificates)."""
 
 from __future__ import annotations
 
 
-def _warm() -> None:
+def warm() -> None:
     import numpy as np
 
     from . import kernel  # noqa: F401
@@ -22,7 +26,15 @@ def _warm() -> None:
     warm_up()
 
 
-try:
-    _warm()
-except Exception:       # noqa: BLE001 - see the module docstring
-    pass
+if __name__ == "__main__":
+    import time
+
+    t0 = time.perf_counter()
+    warm()
+    print(f"setup: numba kernels compiled or loaded from their cache "
+          f"({time.perf_counter() - t0:.1f} s)")
+else:
+    try:
+        warm()
+    except Exception:       # noqa: BLE001 - see the module docstring
+        pass
