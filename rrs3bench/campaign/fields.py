@@ -30,7 +30,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any
 
-from ..mechanisms import DEFAULT_KIND
+from ..mechanisms import DEFAULT_KIND, kind_named
 
 AXES = "xyz"
 _BASE_SCALARS = ("base_circumradius", "base_side", "platform_side", "platform_circumradius")
@@ -41,20 +41,28 @@ PARTNER = {"base_circumradius": "base_side", "base_side": "base_circumradius",
 
 @dataclass(frozen=True)
 class Rules:
-    """The field rules of one mechanism kind."""
+    """The field rules of one mechanism kind (its canonical keys come from the Kind)."""
 
     kind: str
-    input_key: str                  # the canonical [inputs] key: q_rad, d, h
     input_pattern: str              # regex of the input fields; group 1 is the limb
     input_columns: tuple[str, ...]  # the inputs' explicit columns
     scalars: tuple[str, ...]
     scalar_vector: dict[str, str]   # on an explicit geometry these set all three entries
     vectors: tuple[str, ...]        # per-limb numbers (entries NAME_N), all lengths
     point_arrays: tuple[str, ...]   # per-limb 3-vectors (components NAME_N_x)
-    order: tuple[str, ...]          # the canonical geometry keys, in order
     positive_inputs: bool = False   # an input <= 0 makes the case invalid
     shorthand_vectors: dict[str, tuple[str, tuple[float, ...]]] = field(default_factory=dict)
     help: str = ""                  # the fields, for error messages
+
+    @property
+    def input_key(self) -> str:
+        """The canonical [inputs] key: q_rad, d, h."""
+        return kind_named(self.kind).canonical_input
+
+    @property
+    def order(self) -> tuple[str, ...]:
+        """The canonical geometry keys, in order."""
+        return kind_named(self.kind).geometry_keys
 
     @property
     def input_re(self) -> re.Pattern:
@@ -72,32 +80,25 @@ class Rules:
 
 
 RULES: dict[str, Rules] = {r.kind: r for r in (
-    Rules("3-RRS", "q_rad", r"^q([123])_(deg|rad)$", tuple(f"q{i}_rad" for i in (1, 2, 3)),
+    Rules("3-RRS", r"^q([123])_(deg|rad)$", tuple(f"q{i}_rad" for i in (1, 2, 3)),
           _BASE_SCALARS + ("lower_link", "upper_link"),
           {"lower_link": "lower_links", "upper_link": "upper_links",
            "platform_side": "platform_sides"},
           ("lower_links", "upper_links", "platform_sides"), ("base_points", "joint_axes"),
-          ("base_points", "joint_axes", "lower_links", "upper_links", "platform_sides"),
           help="inputs q1_deg..q3_deg or q1_rad..q3_rad; symmetric scalars such as upper_link; "
                "entries such as upper_links_2; components such as base_points_1_x"),
-    Rules("3-RPS", "d", r"^d([123])$", ("d1", "d2", "d3"), _BASE_SCALARS,
+    Rules("3-RPS", r"^d([123])$", ("d1", "d2", "d3"), _BASE_SCALARS,
           {"platform_side": "platform_sides"}, ("platform_sides",),
-          ("base_points", "joint_axes"), ("base_points", "joint_axes", "platform_sides"),
-          positive_inputs=True,
+          ("base_points", "joint_axes"), positive_inputs=True,
           help="inputs d1..d3; symmetric scalars such as platform_side; entries such as "
                "platform_sides_2; components such as base_points_1_x; no links"),
-    Rules("3-PRS", "h", r"^h([123])$", ("h1", "h2", "h3"), _BASE_SCALARS + ("link",),
+    Rules("3-PRS", r"^h([123])$", ("h1", "h2", "h3"), _BASE_SCALARS + ("link",),
           {"link": "links", "platform_side": "platform_sides"}, ("links", "platform_sides"),
           ("base_points", "rail_directions", "joint_axes"),
-          ("base_points", "rail_directions", "joint_axes", "links", "platform_sides"),
           shorthand_vectors={"rail_direction": ("rail_directions", (0.0, 0.0, 1.0))},
           help="inputs h1..h3; symmetric scalars such as link; entries such as links_2; "
                "components such as rail_directions_1_x; rail_direction for [sample]"),
 )}
-
-#: Columns of the full explicit geometry and inputs of a 3-RRS point (explicit_columns(kind)).
-EXPLICIT_COLUMNS = RULES[DEFAULT_KIND].explicit_columns
-
 
 def rules_of(kind: str) -> Rules:
     return RULES[kind]
@@ -229,9 +230,9 @@ def current(data: dict[str, Any], field: Field) -> tuple[float, ...] | None:
     r = field.rules
     name = field.name
     if field.kind == "input":
-        m = r.input_re.match(name)
-        x = data["inputs"][r.input_key][int(m.group(1)) - 1]
-        return (math.degrees(x) if m.lastindex == 2 and m.group(2) == "deg" else x,)
+        i, deg = input_slot(field)
+        x = data["inputs"][r.input_key][i]
+        return (math.degrees(x) if deg else x,)
     if field.kind == "scalar":
         if name in g:
             return (float(g[name]),)

@@ -31,7 +31,7 @@ class Point:
     index: int
     values: dict[str, float]            # field columns
     data: dict[str, Any] | None         # canonical case data (None when invalid)
-    explicit: list[float] | None        # EXPLICIT_COLUMNS values
+    explicit: list[float] | None        # fields.explicit_columns values
     status: str                         # valid | invalid
     reason: str | None = None
 
