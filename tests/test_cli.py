@@ -76,6 +76,17 @@ def test_python_dash_m_and_solvers_listing():
     assert "PHCv" not in p.stdout
 
 
+def test_the_command_line_loads_no_heavy_library_before_a_command_asks():
+    """`rrs3bench campaign run` (and every other command) starts from this import; a Dask
+    worker started by the `rrs3bench` script imports it too. SciPy, SymPy, Dask and numba
+    cost seconds together: only the command that needs one loads it."""
+    code = ("import sys, rrs3bench.cli.main; print(' '.join(m for m in ('scipy', 'sympy', "
+            "'distributed', 'numba', 'pyarrow', 'matplotlib') if m in sys.modules))")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.strip() == ""
+
+
 def test_unavailable_and_not_applicable_runs(tmp_path):
     out = tmp_path / "r.json"
     p = cli("solve", "noon-3", "--solver", "test-missing", "--solver", "red=phcpy",

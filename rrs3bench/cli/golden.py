@@ -7,7 +7,6 @@ import argparse
 import sys
 from collections.abc import Sequence
 
-from ..check.golden import GoldenRefused
 from ..errors import InputError
 from ..solve import registry
 from .options import add_solver_options, solver_specs
@@ -27,7 +26,10 @@ def golden_solver_names(named: Sequence[str]) -> list[str]:
 
 
 def check_solvers(specs: Sequence) -> None:
-    """Refuse before running anything when fewer than two distinct solvers are available."""
+    """Refuse before running anything when fewer than two distinct solvers are available.
+    (check.golden is imported here and in cmd_golden: check.compare loads SciPy, ~0.7 s.)"""
+    from ..check.golden import GoldenRefused
+
     entries = registry.entries()
     names = sorted({s.name for s in specs
                     if s.name in entries and entries[s.name].availability() is None})
@@ -52,7 +54,7 @@ def add_command(subparsers) -> None:
 
 
 def cmd_golden(args: argparse.Namespace) -> int:
-    from ..check.golden import make_golden
+    from ..check.golden import GoldenRefused, make_golden
     from ..model.case import load_case
     from ..solve.runner import solve_cases
     from ..tolerance import MATCH_TOL

@@ -43,10 +43,14 @@ class SylvesterSolver(Solver):
         return None
 
     def version(self) -> str | None:
-        import flint
-        import sympy
+        # from the installed distributions: importing SymPy to ask would cost ~0.3 s at the
+        # start of every campaign run
+        from importlib.metadata import PackageNotFoundError, version
 
-        return f"python-flint {flint.__version__}, sympy {sympy.__version__}"
+        try:
+            return f"python-flint {version('python-flint')}, sympy {version('sympy')}"
+        except PackageNotFoundError:
+            return None
 
     def solve(self, system, case, options: dict[str, Any], seed: int) -> SolveOutput:
         from .exact import solve_exact
