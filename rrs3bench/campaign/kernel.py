@@ -88,7 +88,7 @@ def _solve_batched(task: dict[str, Any], arrays: PointArrays
     rows, raws = [], []
     for (p, data), (w, why) in zip(task["points"], fast, strict=True):
         if w is not None:
-            rows.append(_run_row(p, "ok", None, share))
+            rows.append(_run_row(p, "ok", why, share))     # why: a rescue's note, or None
             raws.append(w)
             continue
         row, w = _exact_within(p, data, var, opts, task["seed"], why, limit)
@@ -177,7 +177,8 @@ def _solve_alone(task: dict[str, Any], arrays: PointArrays, var: int, why_alone:
         w, why = out.value if out.status == "ok" else (None, f"float path raised "
                                                              f"{type(out.error).__name__}")
         if w is not None:
-            rows.append(_run_row(p, "ok", f"solved alone: {why_alone}", time.perf_counter() - t0))
+            msg = "; ".join(x for x in (why, f"solved alone: {why_alone}") if x)
+            rows.append(_run_row(p, "ok", msg, time.perf_counter() - t0))
             raws.append(w)
             continue
         row, w = _exact_within(p, data, var, opts, seed, why,

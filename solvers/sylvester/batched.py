@@ -4,17 +4,26 @@ eigenvalues, back-substitution, Newton polish in the angles, the nine-equation c
 
 Every FKP of a batch uses the same random shifts (one seed), as solve_fast would with that
 seed. Where solve_fast would decline (clustered roots, a shared C_a, a Newton failure, two roots
-polished to one, a closure equation failing) the FKP comes back as None with the reason, and
-the caller falls back to the exact path, as SylvesterSolver does.
+polished to one, a closure equation failing) the batch first tries a rescue (_rescue): on a
+symmetric input two distinct solutions share an angle (q2 = q3 puts limb 1 on the mirror plane:
+every mirror pair shares θ1, and the two solutions with θ2 = θ3 share θ2 and θ3), so P has
+double roots in every variable and one (t_b, t_c) per root cannot be right. The rescue polishes
+every back-substituted triple that nearly satisfies the third equation and keeps the result
+only when exactly 16 distinct, well-conditioned solutions come out (the FKP has at most 16
+isolated ones, so these are all of them). Otherwise the FKP comes back as None with the
+reason, and the caller falls back to the exact path, as SylvesterSolver does. solve_fast (one
+case) has no rescue: it falls back at once.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from rrs3bench.tolerance import REAL_TOL
+
 from .backsub import PAIR_TOL
 from .closure import CLOSURE_TOL
-from .fast import _T, ACCEPT_TOL, CLUSTER_TOL, N_POINTS
+from .fast import _T, ACCEPT_TOL, CLUSTER_TOL, COEFF_ETA, MAX_COND, N_POINTS, NEAR_REAL, SEPARATION
 from .halfangle import PAIRS, draw_shifts
 from .resultant import elimination_order, side_index
 
@@ -23,6 +32,16 @@ _J = np.array([j for _, j in PAIRS])
 _K = np.arange(3)
 NEWTON_ITERATIONS = 6
 NEWTON_TOL = 1e-9
+#: The rescue polishes a back-substituted triple whose relative value of F_ca is below this.
+RESCUE_TOL = 1e-3
+#: Two polished solutions closer than this (max-norm, relative to the scale) are one.
+SAME_TOL = 1e-6
+#: The rescue keeps a polished solution only when it is clear-cut: κ (angle Jacobian) within
+#: this, and a further Newton step within RESCUE_STEP (radians). On the symmetric lines of the
+#: default grid κ stays below 200 and the step below 1e-14; next to a fold (cases/stress/fold-*)
+#: the near pair has κ ≈ 1e5 and steps of 1e-6 (a point between two roots, not a root).
+RESCUE_MAX_COND = 1e4
+RESCUE_STEP = 1e-12
 
 
 def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -192,9 +211,10 @@ def _quad(c: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None, str | None]]:
-    """Per FKP: (w (16, 9), None) when the float path vouches for its answer, else
-    (None, why not) — the batched twin of fast.solve_fast. `mechs`: a list of Mechanisms or
-    arrays (see mechanism_arrays)."""
+    """Per FKP: (w (16, 9), None) when the float path vouches for its answer, (w, note) when
+    the rescue found them (the note says why it was needed), else (None, why not) — the
+    batched twin of fast.solve_fast. `mechs`: a list of Mechanisms or arrays (see
+    mechanism_arrays)."""
     rng = np.random.default_rng(seed)
     shifts = np.array([float(s) for s in draw_shifts(rng)])
     bt = Batch(mechs, shifts)
@@ -217,6 +237,10 @@ def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None
         dist[:, np.arange(16), np.arange(16)] = np.inf
         mind = np.min(dist, axis=(1, 2))
         decline(mind < CLUSTER_TOL, "roots of P cluster")
+        sep = _separation(coeffs, eliminant_coeffs(bt, var, 0.5 + np.pi / N_POINTS), roots)
+        decline(~(sep >= SEPARATION), "two roots of P are closer than 100 times their estimated "
+                                      "errors (a close real pair or a near-real complex pair, "
+                                      "as near a fold)")
         a, b, c = elimination_order(var)
         m_ab, m_bc, m_ca = bt.side(a, b), bt.side(b, c), bt.side(c, a)
         ta = np.where(np.isfinite(roots), roots, 0)
@@ -247,43 +271,141 @@ def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None
         t[:, :, b] = np.take_along_axis(tb4, pick, axis=1)
         t[:, :, c] = np.take_along_axis(tc, pick, axis=1)
         rows = np.repeat(np.arange(n), 16)
-        theta = (bt.alpha[None, :] + 2 * np.arctan(t.reshape(-1, 3))).astype(complex)
-        theta = np.where(np.isfinite(theta), theta, 0)
-        for _ in range(NEWTON_ITERATIONS):
-            g, jac = bt.sides_residual(rows, theta)
-            good = np.all(np.isfinite(jac), axis=(1, 2))
-            jac[~good] = np.eye(3)
-            try:        # one solve; an exactly singular J is found by its determinant
-                step = np.linalg.solve(jac, g[..., None])[..., 0]
-            except np.linalg.LinAlgError:
-                good &= np.abs(np.linalg.det(jac)) > 0
-                jac[~good] = np.eye(3)
-                step = np.linalg.solve(jac, g[..., None])[..., 0]
-            step = np.where(good[:, None] & np.isfinite(step), step, 0)
-            theta = theta - step
-            if np.max(np.abs(step), initial=0.0) < NEWTON_TOL:
-                break
-        g, _ = bt.sides_residual(rows, theta)
+        theta = _polish(bt, rows, bt.alpha[None, :] + 2 * np.arctan(t.reshape(-1, 3)))
+        g, jac = bt.sides_residual(rows, theta)
         res = np.max(np.abs(g), axis=1).reshape(n, 16)
         decline(~np.all(res <= ACCEPT_TOL, axis=1), "Newton did not converge on every root")
+        cond = _conditions(jac).reshape(n, 16)
+        decline(~np.all(cond <= MAX_COND, axis=1), "an ill-conditioned solution (near a fold)")
         w = bt.points(rows, theta).reshape(n, 16, 9)
+        im = np.max(np.abs(w.imag), axis=2) / bt.scale[:, None]
+        decline(np.any((im > REAL_TOL) & (im < NEAR_REAL), axis=1),
+                "a near-real complex solution: real or not is not decided in double precision")
         dw = np.max(np.abs(w[:, :, None, :] - w[:, None, :, :]), axis=3)
         dw[:, np.arange(16), np.arange(16)] = np.inf
-        decline(np.min(dw, axis=(1, 2)) < 1e-6 * bt.scale, "two roots of P polished to one "
-                                                           "solution")
+        decline(np.min(dw, axis=(1, 2)) < SAME_TOL * bt.scale, "two roots of P polished to "
+                                                               "one solution")
         r9 = _closure(bt, w)
         decline(~(np.max(r9, axis=1) <= CLOSURE_TOL), "a closure equation fails")
-    return [(w[k], None) if why[k] is None else (None, why[k]) for k in range(n)]
+        out = [(w[k], None) if why[k] is None else (None, why[k]) for k in range(n)]
+        usable = (ok & np.all(np.isfinite(roots), axis=1) & np.all(okb.reshape(n, 16), axis=1)
+                  & np.all(okc.reshape(n, 32), axis=1))
+        ks = np.flatnonzero(np.array([y is not None for y in why]) & usable)
+        if ks.size:
+            for k, (wk, tried) in zip(ks, _rescue(bt, ks, (a, b, c), ta, tb4, tc, rel),
+                                      strict=True):
+                if wk is not None:
+                    out[k] = (wk, f"float path rescued ({why[k]}): {tried} back-substituted "
+                                  f"triples polished, 16 distinct solutions")
+    return out
 
 
-def _closure(bt: Batch, w: np.ndarray) -> np.ndarray:
-    """Max over the 16 solutions and nine equations of |f| / scale², per FKP (N, 16)."""
+def _polish(bt: Batch, rows: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Newton in the angles (NEWTON_ITERATIONS at most) for the FKP of each row."""
+    theta = theta.astype(complex)
+    theta = np.where(np.isfinite(theta), theta, 0)
+    for _ in range(NEWTON_ITERATIONS):
+        g, jac = bt.sides_residual(rows, theta)
+        good = np.all(np.isfinite(jac), axis=(1, 2))
+        jac[~good] = np.eye(3)
+        try:        # one solve; an exactly singular J is found by its determinant
+            step = np.linalg.solve(jac, g[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            good &= np.abs(np.linalg.det(jac)) > 0
+            jac[~good] = np.eye(3)
+            step = np.linalg.solve(jac, g[..., None])[..., 0]
+        step = np.where(good[:, None] & np.isfinite(step), step, 0)
+        theta = theta - step
+        if np.max(np.abs(step), initial=0.0) < NEWTON_TOL:
+            break
+    return theta
+
+
+def _separation(coeffs: np.ndarray, other: np.ndarray, roots: np.ndarray) -> np.ndarray:
+    """fast.root_separation per FKP: min over pairs of |r_i − r_j| / (δ_i + δ_j), δ_i the
+    first-order error of root i from the coefficients' differences between two interpolations
+    (at least COEFF_ETA relative). 0 where it is not defined."""
+    k = np.arange(coeffs.shape[1])
+    dc = np.maximum(np.abs(coeffs - other), COEFF_ETA * np.abs(coeffs))          # (N, 17)
+    ar = np.abs(roots)[..., None] ** k                                             # (N, 16, 17)
+    size = np.einsum("nk,nrk->nr", dc, ar)
+    der = coeffs[:, 1:] * k[1:]                                      # P', lowest first
+    rp = roots[..., None] ** k[:-1]
+    slope = np.abs(np.einsum("nk,nrk->nr", der, rp))
+    err = size / slope
+    d = np.abs(roots[:, :, None] - roots[:, None, :]) / (err[:, :, None] + err[:, None, :])
+    d[:, np.arange(16), np.arange(16)] = np.inf
+    out = np.min(d, axis=(1, 2))
+    return np.where(np.isnan(out), 0.0, out)
+
+
+def _conditions(jac: np.ndarray) -> np.ndarray:
+    """‖J‖_F ‖J⁻¹‖_F of each 3×3 angle Jacobian (inf where singular or not finite): an upper
+    bound of κ₂ (polish.newton's), at most 3 times it, from the adjugate — an SVD per matrix
+    cost 4 µs, a third of the batch's solve."""
+    c0 = np.cross(jac[:, 1], jac[:, 2])          # rows of the adjugate's transpose
+    c1 = np.cross(jac[:, 2], jac[:, 0])
+    c2 = np.cross(jac[:, 0], jac[:, 1])
+    det = np.abs(np.sum(jac[:, 0] * c0, axis=1))
+    adj = np.sqrt(np.sum(np.abs(c0) ** 2 + np.abs(c1) ** 2 + np.abs(c2) ** 2, axis=1))
+    norm = np.sqrt(np.sum(np.abs(jac) ** 2, axis=(1, 2)))
+    with np.errstate(all="ignore"):
+        cond = norm * adj / det
+    return np.where(np.isfinite(cond), cond, np.inf)
+
+
+def _rescue(bt: Batch, ks: np.ndarray, order: tuple[int, int, int], ta: np.ndarray,
+            tb4: np.ndarray, tc: np.ndarray, rel: np.ndarray
+            ) -> list[tuple[np.ndarray | None, int]]:
+    """For each declined FKP k of ks: every triple (t_a, t_b, t_c) of its back-substitution with
+    rel < RESCUE_TOL, polished; the 16 solutions (16, 9) when exactly 16 distinct ones converge
+    (residual within ACCEPT_TOL, κ within RESCUE_MAX_COND, a last step within RESCUE_STEP, no
+    near-real complex one, every closure equation within CLOSURE_TOL), else None; with the
+    number of triples."""
+    a, b, c = order
+    pick = rel[ks].reshape(len(ks), 64) < RESCUE_TOL
+    slot, j = np.nonzero(pick)
+    fkp = ks[slot]
+    t = np.empty((len(fkp), 3), dtype=complex)
+    t[:, a], t[:, b], t[:, c] = ta[fkp, j // 4], tb4[fkp, j], tc[fkp, j]
+    theta = _polish(bt, fkp, bt.alpha[None, :] + 2 * np.arctan(t))
+    g, jac = bt.sides_residual(fkp, theta)
+    res = np.max(np.abs(g), axis=1)
+    good = (res <= ACCEPT_TOL) & (_conditions(jac) <= RESCUE_MAX_COND)
+    if np.any(good):
+        step = np.linalg.solve(jac[good], g[good][..., None])[..., 0]
+        good[good] = np.max(np.abs(step), axis=1) <= RESCUE_STEP
+    w = bt.points(fkp, theta).reshape(-1, 9)
+    out: list[tuple[np.ndarray | None, int]] = []
+    for m, k in enumerate(ks):
+        tried = int(np.sum(slot == m))
+        idx = np.flatnonzero((slot == m) & good)
+        idx = idx[np.argsort(res[idx], kind="stable")]
+        same = np.max(np.abs(w[idx, None, :] - w[None, idx, :]), axis=2) < SAME_TOL * bt.scale[k]
+        kept: list[int] = []
+        for i in range(len(idx)):      # greedy, best residual first
+            if not same[i, kept].any():
+                kept.append(i)
+        wk = w[idx[kept]]
+        im = np.max(np.abs(wk.imag), axis=1) / bt.scale[k]
+        if (len(kept) != 16 or np.any((im > REAL_TOL) & (im < NEAR_REAL))
+                or not np.max(_closure(bt, wk[None], np.array([k]))) <= CLOSURE_TOL):
+            out.append((None, tried))
+        else:
+            out.append((wk, tried))
+    return out
+
+
+def _closure(bt: Batch, w: np.ndarray, rows: np.ndarray | slice = slice(None)) -> np.ndarray:
+    """Max over the nine equations of |f| / scale², per FKP and solution (N, 16): w holds the
+    solutions of the FKPs `rows` of the batch (default: all)."""
     c = w.reshape(w.shape[0], 16, 3, 3)
-    lin = np.abs(np.sum((c - bt.a[:, None]) * bt.u[:, None], axis=3))
-    d = c - bt.b[:, None]
-    leg = np.abs(np.sum(d * d, axis=3) - bt.l2[:, None] ** 2)
+    a, u, b, l2, s = bt.a[rows], bt.u[rows], bt.b[rows], bt.l2[rows], bt.s[rows]
+    lin = np.abs(np.sum((c - a[:, None]) * u[:, None], axis=3))
+    d = c - b[:, None]
+    leg = np.abs(np.sum(d * d, axis=3) - l2[:, None] ** 2)
     e = c[:, :, _I] - c[:, :, _J]
-    side = np.abs(np.sum(e * e, axis=3) - bt.s[:, None] ** 2)
+    side = np.abs(np.sum(e * e, axis=3) - s[:, None] ** 2)
     worst = np.maximum(np.max(lin, axis=2), np.maximum(np.max(leg, axis=2),
                                                       np.max(side, axis=2)))
-    return worst / (bt.scale ** 2)[:, None]
+    return worst / (bt.scale[rows] ** 2)[:, None]
