@@ -1,11 +1,12 @@
 """`make bench-campaign`: the cost of one FKP end to end in a campaign, per solver.
 
-Cost = wall clock of a whole `campaign run` (interpreter and cluster start, solving,
-certification, store writes) × workers / FKPs, printed as a multiple of one degree-16
-`numpy.roots` solve timed in the same run (the physical floor of this problem), with FKP/s;
-phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS of the main process and of
-the largest worker for 1,000 and 10,000 points (they should be about equal: chunked writes,
-nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
+Cost = wall clock of the command `rrs3bench campaign run FILE --workers N --no-progress`
+(the interpreter and cluster start, solving, certification, store writes, shutdown: the
+command as a user runs it, in a fresh process) × workers / FKPs, printed as a multiple of one
+degree-16 `numpy.roots` solve timed in the same run (the physical floor of this problem), with
+FKP/s; phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS (VmHWM) of the main
+process and of the largest worker process for 1,000 and 10,000 points (they should be about
+equal: chunked writes, nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
 (default 10000: the default grid, by neighbour continuation), BENCH_ISOLATED_POINTS (default
 200: homotopy with campaign=isolated, one FKP per isolate-worker job), BENCH_PHCPY_POINTS
 (default 20), BENCH_WORKERS (default 2); BENCH_PARTS, a comma-separated selection of
@@ -18,7 +19,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import resource
 import shutil
 import subprocess
 import sys
@@ -60,50 +60,71 @@ def _chunk(solver: str, count: int) -> int | None:
     return max(1, count // 10) if solver == "phcpy" else None
 
 
+def campaign_command() -> list[str]:
+    """The command users type: this environment's `rrs3bench` script (its Dask workers import
+    the script's module, as theirs will), else `python -m rrs3bench`."""
+    script = Path(sys.executable).with_name("rrs3bench")
+    return [str(script)] if script.exists() else [sys.executable, "-m", "rrs3bench"]
+
+
+def _peak_kib(pid: int) -> int:
+    """A process's peak resident set (VmHWM, KiB) so far; 0 when it is gone or not Linux."""
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1])
+    except (OSError, ValueError):
+        pass
+    return 0
+
+
+def _watch(proc: subprocess.Popen, every: float = 0.1) -> tuple[int, int]:
+    """Until proc exits: the peak RSS (KiB) of proc and of its largest descendant (the Dask
+    workers, their forkserver, solver processes), read from VmHWM every `every` seconds —
+    a high-water mark, so only the last interval before a process exits can be missed."""
+    import psutil
+
+    main = child = 0
+    me = psutil.Process(proc.pid)
+    while proc.poll() is None:
+        main = max(main, _peak_kib(proc.pid))
+        try:
+            kids = me.children(recursive=True)
+        except psutil.Error:
+            kids = []
+        for k in kids:
+            child = max(child, _peak_kib(k.pid))
+        time.sleep(every)
+    return main, child
+
+
 def measure(text: str, workers: int) -> dict:
-    """Run one campaign in a fresh process; its wall clock, FKPs and peak RSS."""
+    """`rrs3bench campaign run` of one campaign in a fresh process, as a user runs it: its wall
+    clock, FKPs and peak RSS (main process, largest worker)."""
+    from .spec import load_campaign
+
     tmp = Path(tempfile.mkdtemp(prefix="rrs3bench-bench-"))
     try:
         (tmp / "c.toml").write_text(text)
+        n = load_campaign(tmp / "c.toml").n_points
         env = dict(os.environ, PYTHONPATH=os.pathsep.join(
             [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
-        t0 = time.perf_counter()
-        r = subprocess.run([sys.executable, "-m", "rrs3bench.campaign.bench", "--one",
-                            str(tmp / "c.toml"), str(tmp / "store"), str(workers)],
-                           capture_output=True, text=True, env=env, timeout=7200)
-        wall = time.perf_counter() - t0
-        if r.returncode != 0:
-            raise RuntimeError(f"campaign failed: {r.stderr[-800:]}")
-        out = json.loads(r.stdout.strip().splitlines()[-1])
-        out["wall_s"] = wall
-        return out
+        cmd = campaign_command() + ["campaign", "run", str(tmp / "c.toml"), "--store",
+                                    str(tmp / "store"), "--workers", str(workers),
+                                    "--no-progress"]
+        with open(tmp / "out.txt", "w") as out:
+            t0 = time.perf_counter()
+            proc = subprocess.Popen(cmd, stdout=out, stderr=subprocess.STDOUT, env=env)
+            main_kib, worker_kib = _watch(proc)
+            wall = time.perf_counter() - t0
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} exited {proc.returncode}: "
+                               f"{(tmp / 'out.txt').read_text()[-800:]}")
+        return {"fkp": n, "wall_s": wall, "main_rss_mb": main_kib / 1024,
+                "worker_rss_mb": worker_kib / 1024}
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
-
-
-def _one(file: str, store: str, workers: int) -> None:
-    """The measured process: a campaign run, then the peak RSS of itself and its workers."""
-    from .forkserver import start_early
-
-    start_early()           # as `campaign run` does
-    from .execute import run_campaign, start_client
-    from .spec import load_campaign
-    from .store import Store
-
-    camp = load_campaign(file)
-    st = Store(store)
-    st.open_for(camp, {})
-    client, cluster = start_client(None, workers)
-    try:
-        summary = run_campaign(camp, st, client, progress=False, cluster=cluster)
-        rss = client.run(lambda: resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)
-    finally:
-        client.close()
-        cluster.close()
-    print(json.dumps({"fkp": camp.n_points, "runs": summary.runs_done,
-                      "status": summary.by_status,
-                      "main_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                      "worker_rss_mb": max(rss.values()) / 1024}))
 
 
 def main() -> int:
@@ -165,7 +186,4 @@ def main() -> int:
 
 
 if __name__ == "__main__":
-    if len(sys.argv) == 5 and sys.argv[1] == "--one":
-        _one(sys.argv[2], sys.argv[3], int(sys.argv[4]))
-        sys.exit(0)
     sys.exit(main())
