@@ -153,8 +153,30 @@ def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
 
 def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(residual / scale², condition κ₂ (NaN when undefined), real flag) per row, as
-    rrs3bench.solve.finalize computes them."""
+    rrs3bench.solve.finalize computes them: measure_numpy's numbers, κ₂ from numba's kernel
+    (measure_kernel.py, ~2 µs a row against numpy's batched SVD ~11 µs) except on the rows it
+    leaves to the SVD (κ above measure_kernel.KAPPA_MAX)."""
+    # numba is imported where the kernels run (Dask workers), not by the main process
+    from .measure_kernel import measure_rows
+
     res = np.max(np.abs(residual(g, w)), axis=1) / g.scale ** 2
+    n = w.shape[0]
+    cond = np.full(n, np.nan)
+    real = np.zeros(n, dtype=bool)
+    redo = np.zeros(n, dtype=bool)
+    if n:
+        measure_rows(*(np.ascontiguousarray(x, dtype=float) for x in (g.u, g.b, g.scale)),
+                     np.ascontiguousarray(w, dtype=complex), cond, real, redo)
+    if redo.any():
+        k = np.flatnonzero(redo)
+        cond[k] = _svd_condition(g.take(k), w[k])
+    cond[~np.isfinite(cond) | (cond >= 1e300)] = np.nan
+    return res, cond, real
+
+
+def _svd_condition(g: Geometry, w: np.ndarray) -> np.ndarray:
+    """κ₂ of each row's Jacobian by numpy's batched SVD, NaN where J is not finite (before
+    measure's NaN rule for κ ≥ 1e300)."""
     with np.errstate(all="ignore"):
         jac = jacobian(g, w)
         finite = np.all(np.isfinite(jac), axis=(1, 2))
@@ -162,6 +184,14 @@ def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
         if np.any(finite):
             sv = np.linalg.svd(jac[finite], compute_uv=False)
             cond[finite] = sv[:, 0] / sv[:, -1]
+    return cond
+
+
+def measure_numpy(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """measure in numpy (batched SVD): the reference, and the path of the rows the kernel
+    leaves."""
+    res = np.max(np.abs(residual(g, w)), axis=1) / g.scale ** 2
+    cond = _svd_condition(g, w)
     cond[~np.isfinite(cond) | (cond >= 1e300)] = np.nan
     real = np.max(np.abs(w.imag), axis=1) <= REAL_TOL * g.scale
     return res, cond, real

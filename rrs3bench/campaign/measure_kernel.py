@@ -1,0 +1,215 @@
+"""numba kernel of the per-solution measures of a campaign chunk (closure.measure): condition
+κ₂ of the 9×9 Jacobian and real flag, one row at a time inside one compiled loop (the residual
+stays numpy's: it is a cancellation, and numpy's complex products round differently).
+
+numpy's batched SVD cost ~11.5 µs a row. Here κ₂ = sqrt(λmax / λmin) of the Gram matrix JᴴJ
+(built from J's sparsity, J first scaled by a power of two so nothing over- or underflows):
+a Householder reduction to a real symmetric tridiagonal T, then each extreme eigenvalue by
+Laguerre's iteration on det(T − x I) from a Gershgorin bound (monotone and cubically convergent
+for a real-rooted polynomial: 3-5 steps). Rows whose w is exactly real run in real arithmetic.
+Squaring costs accuracy: λmin carries an absolute error of a small multiple of eps·λmax, i.e.
+a relative error of about eps·κ² in κ (measured: ≤ 1.5 eps·κ² on the default grid). Rows with
+κ above KAPPA_MAX (there ≈ 3e-10 relative), or whose iteration does not settle, are flagged
+for numpy's SVD (closure.measure redoes them). Compiled once and cached on disk (numba's
+cache=True in __pycache__); warm.py compiles it at `make setup`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from ..tolerance import REAL_TOL
+
+EPS = np.finfo(float).eps
+#: above this κ (estimated from the Gram matrix) a row goes to numpy's SVD
+KAPPA_MAX = 1e3
+LAGUERRE_ITERATIONS = 40
+_PAIRS = np.array([[0, 1], [1, 2], [2, 0]], dtype=np.int64)
+
+
+@njit(cache=True)
+def _jacobian_rows(u, b, c, rows) -> bool:
+    """The nonzero entries of J (closure.jacobian) into rows (9, 6): rows 0-5 hold their
+    3 entries (columns 3i..3i+2 of block i), rows 6-8 (pair i, j) the 3 entries e of block i
+    (block j holds -e). False if an entry is not finite."""
+    for i in range(3):
+        for k in range(3):
+            rows[i, k] = u[i, k]
+            rows[3 + i, k] = 2 * (c[3 * i + k] - b[i, k])
+    for p in range(3):
+        i, j = _PAIRS[p, 0], _PAIRS[p, 1]
+        for k in range(3):
+            rows[6 + p, k] = 2 * (c[3 * i + k] - c[3 * j + k])
+    for r in range(9):
+        for k in range(3):
+            x = rows[r, k]
+            if not (np.isfinite(x.real) and np.isfinite(x.imag)):
+                return False
+    return True
+
+
+@njit(cache=True)
+def _gram(rows, g) -> None:
+    """g ← JᴴJ from the nonzero entries of J, J scaled by a power of two near 1/max|J_ij|
+    (κ does not change; the Gram entries stay near 1)."""
+    big = 0.0
+    for r in range(9):
+        for k in range(3):
+            big = max(big, abs(rows[r, k].real), abs(rows[r, k].imag))
+    f = math.ldexp(1.0, -math.frexp(big)[1]) if big > 0 else 1.0
+    for r in range(9):
+        for k in range(3):
+            rows[r, k] *= f
+    g[:, :] = 0
+    for i in range(3):           # rows 0-5: one block each
+        for p in range(3):
+            for q in range(3):
+                g[3 * i + p, 3 * i + q] += (np.conj(rows[i, p]) * rows[i, q]
+                                            + np.conj(rows[3 + i, p]) * rows[3 + i, q])
+    for pr in range(3):          # rows 6-8: e on block i, -e on block j
+        i, j = _PAIRS[pr, 0], _PAIRS[pr, 1]
+        for p in range(3):
+            for q in range(3):
+                x = np.conj(rows[6 + pr, p]) * rows[6 + pr, q]
+                g[3 * i + p, 3 * i + q] += x
+                g[3 * j + p, 3 * j + q] += x
+                g[3 * i + p, 3 * j + q] -= x
+                g[3 * j + p, 3 * i + q] -= x
+
+
+@njit(cache=True)
+def _tridiagonal(g, v, p, d, e) -> None:
+    """Householder reduction of the Hermitian g (overwritten) to a real symmetric tridiagonal
+    matrix of the same eigenvalues: diagonal d, off-diagonal e (e[k] couples k, k+1; e[n-1] = 0).
+    v, p: scratch vectors of g's type."""
+    n = g.shape[0]
+    for k in range(n - 2):
+        x0 = g[k + 1, k]
+        ax0 = abs(x0)
+        tail = 0.0
+        for i in range(k + 2, n):
+            tail += g[i, k].real ** 2 + g[i, k].imag ** 2
+        if tail == 0.0:
+            e[k] = ax0          # already tridiagonal in this column (up to a phase)
+            continue
+        xn = math.sqrt(ax0 * ax0 + tail)
+        e[k] = xn
+        alpha = -(x0 / ax0) * xn if ax0 > 0 else -xn + 0 * x0
+        h = 0.0
+        for i in range(k + 1, n):
+            v[i] = g[i, k]
+        v[k + 1] -= alpha
+        for i in range(k + 1, n):
+            h += v[i].real ** 2 + v[i].imag ** 2
+        tau = 2.0 / h
+        vp = 0.0 * x0
+        for i in range(k + 1, n):
+            acc = 0.0 * x0
+            for j in range(k + 1, n):
+                acc += g[i, j] * v[j]
+            p[i] = tau * acc
+            vp += np.conj(v[i]) * p[i]
+        kk = 0.5 * tau * vp.real
+        for i in range(k + 1, n):
+            p[i] -= kk * v[i]
+        for i in range(k + 1, n):
+            for j in range(k + 1, n):
+                g[i, j] -= v[i] * np.conj(p[j]) + p[i] * np.conj(v[j])
+    for k in range(n):
+        d[k] = g[k, k].real
+    e[n - 2] = abs(g[n - 1, n - 2])
+    e[n - 1] = 0.0
+
+
+@njit(cache=True)
+def _laguerre(d, e2, x, down) -> float:
+    """The extreme eigenvalue of the symmetric tridiagonal (diagonal d, squared off-diagonal
+    e2) beyond x: Laguerre's iteration on det(T - x I) (its three-term recurrence), which from
+    outside the spectrum of a real-rooted polynomial moves monotonically (towards the largest
+    root if down, else the smallest) and converges cubically. NaN if it does not settle."""
+    n = d.shape[0]
+    for _ in range(LAGUERRE_ITERATIONS):
+        p0, p1 = 1.0, d[0] - x          # p_{k-2}, p_{k-1}
+        q0, q1 = 0.0, -1.0              # first derivatives
+        r0, r1 = 0.0, 0.0               # second derivatives
+        for k in range(1, n):
+            t = d[k] - x
+            p2 = t * p1 - e2[k - 1] * p0
+            q2 = t * q1 - p1 - e2[k - 1] * q0
+            r2 = t * r1 - 2.0 * q1 - e2[k - 1] * r0
+            p0, p1, q0, q1, r0, r1 = p1, p2, q1, q2, r1, r2
+        if p1 == 0.0:
+            return x
+        h = (n - 1) * ((n - 1) * q1 * q1 - n * p1 * r1)
+        den = q1 + math.copysign(math.sqrt(max(h, 0.0)), q1)
+        step = n * p1 / den
+        if not np.isfinite(step):
+            return np.nan
+        if (step <= 0.0) if down else (step >= 0.0):
+            return x                    # past the root: rounding noise
+        x -= step
+        if abs(step) <= 2 * EPS * abs(x):
+            return x
+    return np.nan
+
+
+@njit(cache=True)
+def _kappa(rows, g, v, p, d, e) -> float:
+    """κ₂ of J from its nonzero entries rows (scratch of rows' type: g (9, 9), v, p (9,);
+    real: d, e (9,)); NaN when the Gram estimate exceeds KAPPA_MAX or does not converge."""
+    _gram(rows, g)
+    _tridiagonal(g, v, p, d, e)
+    lo = d[0]
+    hi = d[0]
+    for k in range(9):          # Gershgorin: the spectrum lies in [lo, hi]
+        off = e[k] + (e[k - 1] if k else 0.0)
+        lo = min(lo, d[k] - off)
+        hi = max(hi, d[k] + off)
+    for k in range(9):
+        e[k] = e[k] * e[k]
+    lmax = _laguerre(d, e, hi, True)
+    lmin = _laguerre(d, e, lo, False)
+    if not (lmin > 0 and lmax <= KAPPA_MAX * KAPPA_MAX * lmin):
+        return np.nan
+    return math.sqrt(lmax) / math.sqrt(lmin)
+
+
+@njit(cache=True)
+def measure_rows(u, b, scale, w, cond, real, redo) -> None:
+    """Per row: cond = κ₂ of J (NaN: J not finite), the real flag (max |Im w| ≤
+    REAL_TOL·scale); redo marks the rows left to numpy's SVD (κ above KAPPA_MAX, or the
+    eigenvalue iteration did not settle). Rows whose w is exactly real run in real arithmetic
+    (the same J, a quarter of the work)."""
+    crow = np.empty((9, 3), np.complex128)
+    cg = np.empty((9, 9), np.complex128)
+    cv = np.empty(9, np.complex128)
+    cp = np.empty(9, np.complex128)
+    rrow = np.empty((9, 3))
+    rg = np.empty((9, 9))
+    rv = np.empty(9)
+    rp = np.empty(9)
+    xr = np.empty(9)
+    d = np.empty(9)
+    e = np.empty(9)
+    for n in range(w.shape[0]):
+        wk = w[n]
+        exact_real = True
+        tol = REAL_TOL * scale[n]
+        real[n] = True
+        for k in range(9):
+            exact_real &= wk[k].imag == 0.0
+            if not abs(wk[k].imag) <= tol:
+                real[n] = False
+        if exact_real:
+            for k in range(9):
+                xr[k] = wk[k].real
+            ok = _jacobian_rows(u[n], b[n], xr, rrow)
+            kappa = _kappa(rrow, rg, rv, rp, d, e) if ok else np.nan
+        else:
+            ok = _jacobian_rows(u[n], b[n], wk, crow)
+            kappa = _kappa(crow, cg, cv, cp, d, e) if ok else np.nan
+        cond[n] = kappa
+        redo[n] = ok and np.isnan(kappa)
