@@ -82,9 +82,9 @@ def _gram(rows, g) -> None:
 
 @njit(cache=True)
 def _tridiagonal(g, v, p, d, e) -> None:
-    """Householder reduction of the Hermitian g (overwritten) to a real symmetric tridiagonal
-    matrix of the same eigenvalues: diagonal d, off-diagonal e (e[k] couples k, k+1; e[n-1] = 0).
-    v, p: scratch vectors of g's type."""
+    """Householder reduction of the Hermitian g (its lower triangle read and overwritten) to a
+    real symmetric tridiagonal matrix of the same eigenvalues: diagonal d, off-diagonal e (e[k]
+    couples k, k+1; e[n-1] = 0). v, p: scratch vectors of g's type."""
     n = g.shape[0]
     for k in range(n - 2):
         x0 = g[k + 1, k]
@@ -105,19 +105,28 @@ def _tridiagonal(g, v, p, d, e) -> None:
         for i in range(k + 1, n):
             h += v[i].real ** 2 + v[i].imag ** 2
         tau = 2.0 / h
+        for i in range(k + 1, n):       # p = τ g v from g's lower triangle
+            p[i] = 0.0 * x0
+        for j in range(k + 1, n):
+            vj = v[j]
+            acc = g[j, j].real * vj
+            for i in range(j + 1, n):
+                gij = g[i, j]
+                p[i] += gij * vj
+                acc += np.conj(gij) * v[i]
+            p[j] += acc
         vp = 0.0 * x0
         for i in range(k + 1, n):
-            acc = 0.0 * x0
-            for j in range(k + 1, n):
-                acc += g[i, j] * v[j]
-            p[i] = tau * acc
+            p[i] *= tau
             vp += np.conj(v[i]) * p[i]
         kk = 0.5 * tau * vp.real
         for i in range(k + 1, n):
             p[i] -= kk * v[i]
-        for i in range(k + 1, n):
-            for j in range(k + 1, n):
-                g[i, j] -= v[i] * np.conj(p[j]) + p[i] * np.conj(v[j])
+        for i in range(k + 1, n):       # g -= v pᴴ + p vᴴ, lower triangle
+            vi = v[i]
+            pi = p[i]
+            for j in range(k + 1, i + 1):
+                g[i, j] -= vi * np.conj(p[j]) + pi * np.conj(v[j])
     for k in range(n):
         d[k] = g[k, k].real
     e[n - 2] = abs(g[n - 1, n - 2])
