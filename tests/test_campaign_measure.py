@@ -1,8 +1,8 @@
 """The campaign's per-solution measures (rrs3bench.campaign.closure.measure, κ₂ from numba's
 kernel measure_kernel.py) against numpy's batched SVD (closure.measure_numpy): on the
 solutions of grid points of the default case (sylvester's float path and the homotopy sweep),
-on near-fold and badly scaled stress cases (κ up to 1e11: the rows the kernel leaves to the
-SVD), and on rows that are not finite or whose Jacobian is singular."""
+on near-fold and badly scaled stress cases (κ up to 1e11: the kernel's J⁻¹ route and the rows
+it leaves to the SVD), and on rows that are not finite or whose Jacobian is singular."""
 
 from __future__ import annotations
 
@@ -11,7 +11,7 @@ import pytest
 
 from rrs3bench.campaign.bench import campaign_text
 from rrs3bench.campaign.closure import Geometry, measure, measure_numpy, point_arrays
-from rrs3bench.campaign.measure_kernel import KAPPA_MAX, measure_rows
+from rrs3bench.campaign.measure_kernel import KAPPA_INVERSE, KAPPA_MAX, measure_rows
 from rrs3bench.campaign.points import chunk_points
 from rrs3bench.campaign.spec import load_campaign
 from rrs3bench.model.case import load_case
@@ -53,13 +53,14 @@ def _agree(g: Geometry, w: np.ndarray, rtol: float = 1e-9) -> np.ndarray:
 
 def _kernel(g: Geometry, w: np.ndarray, cond0: np.ndarray) -> np.ndarray:
     """The kernel's own κ (before closure.measure redoes rows) agrees with numpy's SVD to 1e-9
-    on every row it keeps, and it hands over just the rows of κ above KAPPA_MAX (J finite);
-    returns its redo flags."""
+    on every row it keeps, and it hands over just the rows of κ above KAPPA_INVERSE (J
+    finite); returns its redo flags."""
     n = len(w)
     cond, real, redo = np.full(n, np.nan), np.zeros(n, bool), np.zeros(n, bool)
     measure_rows(g.u, g.b, g.scale, np.ascontiguousarray(w, dtype=complex), cond, real, redo)
-    big = ~(cond0 <= KAPPA_MAX)
-    assert np.all(redo[cond0 > 1.01 * KAPPA_MAX]) and not np.any(redo[cond0 < 0.99 * KAPPA_MAX])
+    big = ~(cond0 <= KAPPA_INVERSE)
+    assert np.all(redo[cond0 > 1.01 * KAPPA_INVERSE])
+    assert not np.any(redo[cond0 < 0.99 * KAPPA_INVERSE])
     keep = ~redo & ~np.isnan(cond0)
     assert np.all(np.abs(cond[keep] / cond0[keep] - 1) <= 1e-9)
     assert np.isnan(cond[~redo & big]).all()
@@ -71,8 +72,8 @@ def test_grid_points_agree_with_numpy_svd(grid):
     exact_real = np.all(w.imag == 0, axis=1)
     assert exact_real.any() and (~exact_real).any()        # both of the kernel's paths
     cond0 = _agree(g, w)
-    redo = _kernel(g, w, cond0)
-    assert redo.mean() < 0.1            # the grid's edges (q = 0°, 90°) are near singular
+    assert not _kernel(g, w, cond0).any()
+    assert np.mean(cond0 > KAPPA_MAX) > 0.01    # near singular rows (q near 0° or 90°): J⁻¹
     # a real-flagged row that is not exactly real takes the complex path: same κ
     wt = w[exact_real] + 1e-12j * g.scale[exact_real, None]
     assert measure(g.take(exact_real), wt)[2].all()
@@ -98,7 +99,7 @@ def test_homotopy_sweep_rows_agree(grid):
 @pytest.mark.parametrize("name", STRESS)
 def test_near_singular_cases(name):
     """Near folds (two solutions ~5e-7·scale apart), near-parallel axes, far and tiny scales:
-    κ from 1e3 to 1e11, where the kernel hands the row to the SVD (the same number)."""
+    κ from 1e3 to 1e11: J⁻¹'s norm up to KAPPA_INVERSE, numpy's SVD beyond."""
     case = load_case(f"cases/stress/{name}.toml")
     g, w = _solved([case.data])
     cond0 = _agree(g, w)
@@ -114,7 +115,7 @@ def test_non_finite_and_singular_rows(grid):
     bad[0, 2] = np.nan
     bad[1, 4] = complex(0.0, np.inf)
     bad[2, 1] = 1e308                 # finite, but 2 (c - b) overflows in J
-    bad[3] *= 1e100                   # finite J, κ far above KAPPA_MAX
+    bad[3] *= 1e100                   # finite J, κ far above KAPPA_INVERSE
     gb = g.take([0, 0, 0, 1, 2, 3])
     gb.u = gb.u.copy()
     gb.u[5, 1] = 0.0                  # a zero row of J (u_2 = 0): J singular

@@ -155,7 +155,7 @@ def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     """(residual / scale², condition κ₂ (NaN when undefined), real flag) per row, as
     rrs3bench.solve.finalize computes them: measure_numpy's numbers, κ₂ from numba's kernel
     (measure_kernel.py, ~2 µs a row against numpy's batched SVD ~11 µs) except on the rows it
-    leaves to the SVD (κ above measure_kernel.KAPPA_MAX)."""
+    leaves to the SVD (κ above measure_kernel.KAPPA_INVERSE)."""
     # numba is imported where the kernels run (Dask workers), not by the main process
     from .measure_kernel import measure_rows
 

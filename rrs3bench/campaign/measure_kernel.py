@@ -8,10 +8,12 @@ a Householder reduction to a real symmetric tridiagonal T, then each extreme eig
 Laguerre's iteration on det(T − x I) from a Gershgorin bound (monotone and cubically convergent
 for a real-rooted polynomial: 3-5 steps). Rows whose w is exactly real run in real arithmetic.
 Squaring costs accuracy: λmin carries an absolute error of a small multiple of eps·λmax, i.e.
-a relative error of about eps·κ² in κ (measured: ≤ 1.5 eps·κ² on the default grid). Rows with
-κ above KAPPA_MAX (there ≈ 3e-10 relative), or whose iteration does not settle, are flagged
-for numpy's SVD (closure.measure redoes them). Compiled once and cached on disk (numba's
-cache=True in __pycache__); warm.py compiles it at `make setup`.
+a relative error of about eps·κ² in κ (measured: ≤ 1.7 eps·κ² on the default grid), so above
+KAPPA_MAX (there ≤ 4e-10) σmin is 1 / ‖J⁻¹‖₂ instead: the same Gram route on X = J⁻¹ from
+Gaussian elimination, whose normwise error ~eps·κ is an SVD's (measured ≤ 1e-10 against
+numpy up to κ 5e6). Rows estimated above KAPPA_INVERSE, or whose iteration does not settle,
+are flagged for numpy's SVD (closure.measure redoes them). Compiled once and cached on disk
+(numba's cache=True in __pycache__); warm.py compiles it at `make setup`.
 """
 
 from __future__ import annotations
@@ -24,8 +26,10 @@ from numba import njit
 from ..tolerance import REAL_TOL
 
 EPS = np.finfo(float).eps
-#: above this κ (estimated from the Gram matrix) a row goes to numpy's SVD
+#: up to this κ (estimated from the Gram matrix) κ comes from the Gram matrix's eigenvalues,
+#: up to KAPPA_INVERSE from J⁻¹'s largest singular value, beyond from numpy's SVD
 KAPPA_MAX = 1e3
+KAPPA_INVERSE = 1e6
 LAGUERRE_ITERATIONS = 40
 _PAIRS = np.array([[0, 1], [1, 2], [2, 0]], dtype=np.int64)
 
@@ -166,10 +170,9 @@ def _laguerre(d, e2, x, down) -> float:
 
 
 @njit(cache=True)
-def _kappa(rows, g, v, p, d, e) -> float:
-    """κ₂ of J from its nonzero entries rows (scratch of rows' type: g (9, 9), v, p (9,);
-    real: d, e (9,)); NaN when the Gram estimate exceeds KAPPA_MAX or does not converge."""
-    _gram(rows, g)
+def _extremes(g, v, p, d, e, want_min) -> tuple[float, float]:
+    """(λmax, λmin) of the Hermitian g (lower triangle, overwritten); λmin NaN unless
+    want_min."""
     _tridiagonal(g, v, p, d, e)
     lo = d[0]
     hi = d[0]
@@ -180,10 +183,88 @@ def _kappa(rows, g, v, p, d, e) -> float:
     for k in range(9):
         e[k] = e[k] * e[k]
     lmax = _laguerre(d, e, hi, True)
-    lmin = _laguerre(d, e, lo, False)
-    if not (lmin > 0 and lmax <= KAPPA_MAX * KAPPA_MAX * lmin):
+    return lmax, _laguerre(d, e, lo, False) if want_min else np.nan
+
+
+@njit(cache=True)
+def _full(rows, jac) -> None:
+    """The 9×9 J of its nonzero entries rows (_jacobian_rows)."""
+    jac[:, :] = 0
+    for i in range(3):
+        for k in range(3):
+            jac[i, 3 * i + k] = rows[i, k]
+            jac[3 + i, 3 * i + k] = rows[3 + i, k]
+    for pr in range(3):
+        i, j = _PAIRS[pr, 0], _PAIRS[pr, 1]
+        for k in range(3):
+            jac[6 + pr, 3 * i + k] = rows[6 + pr, k]
+            jac[6 + pr, 3 * j + k] = -rows[6 + pr, k]
+
+
+@njit(cache=True)
+def _solve(a, x) -> bool:
+    """x ← A⁻¹ x (x (9, k)) by Gaussian elimination with partial pivoting, overwriting a;
+    False when a pivot is exactly zero (A singular). krawczyk_kernel._solve's twin: numba's
+    disk cache does not notice a change in a kernel of another module it calls."""
+    n = a.shape[0]
+    for col in range(n):
+        piv, best = col, abs(a[col, col])
+        for r in range(col + 1, n):
+            v = abs(a[r, col])
+            if v > best:
+                piv, best = r, v
+        if best == 0.0:
+            return False
+        if piv != col:
+            for k in range(n):
+                a[col, k], a[piv, k] = a[piv, k], a[col, k]
+            for k in range(x.shape[1]):
+                x[col, k], x[piv, k] = x[piv, k], x[col, k]
+        inv = 1.0 / a[col, col]
+        for r in range(col + 1, n):
+            m = a[r, col] * inv
+            if m != 0:
+                for k in range(col + 1, n):
+                    a[r, k] -= m * a[col, k]
+                for k in range(x.shape[1]):
+                    x[r, k] -= m * x[col, k]
+    for col in range(n - 1, -1, -1):
+        inv = 1.0 / a[col, col]
+        for k in range(x.shape[1]):
+            acc = x[col, k]
+            for j in range(col + 1, n):
+                acc -= a[col, j] * x[j, k]
+            x[col, k] = acc * inv
+    return True
+
+
+@njit(cache=True)
+def _kappa(rows, g, v, p, d, e, jac, x) -> float:
+    """κ₂ of J from its nonzero entries rows (scratch of rows' type: g, jac, x (9, 9), v, p
+    (9,); real: d, e (9,)). Up to KAPPA_MAX from JᴴJ's extreme eigenvalues; up to
+    KAPPA_INVERSE σmin = 1 / ‖J⁻¹‖₂ instead, from the largest eigenvalue of X ᴴX for
+    X = J⁻¹ by Gaussian elimination (relative error ~eps·κ, as an SVD's); NaN beyond, or when
+    an iteration does not settle or a pivot is zero."""
+    _gram(rows, g)
+    lmax, lmin = _extremes(g, v, p, d, e, True)
+    if lmin > 0 and lmax <= KAPPA_MAX * KAPPA_MAX * lmin:
+        return math.sqrt(lmax) / math.sqrt(lmin)
+    if not (lmin > 0 and lmax <= KAPPA_INVERSE * KAPPA_INVERSE * lmin):
         return np.nan
-    return math.sqrt(lmax) / math.sqrt(lmin)
+    _full(rows, jac)                # rows were scaled by _gram: so is J, κ is not
+    x[:, :] = 0
+    for k in range(9):
+        x[k, k] = 1.0
+    if not _solve(jac, x):
+        return np.nan
+    for i in range(9):              # g ← XᴴX, lower triangle
+        for j in range(i + 1):
+            acc = 0.0 * x[0, 0]
+            for k in range(9):
+                acc += np.conj(x[k, i]) * x[k, j]
+            g[i, j] = acc
+    linv = _extremes(g, v, p, d, e, False)[0]
+    return math.sqrt(lmax) * math.sqrt(linv)
 
 
 @njit(cache=True)
@@ -194,10 +275,14 @@ def measure_rows(u, b, scale, w, cond, real, redo) -> None:
     (the same J, a quarter of the work)."""
     crow = np.empty((9, 3), np.complex128)
     cg = np.empty((9, 9), np.complex128)
+    cj = np.empty((9, 9), np.complex128)
+    cx = np.empty((9, 9), np.complex128)
     cv = np.empty(9, np.complex128)
     cp = np.empty(9, np.complex128)
     rrow = np.empty((9, 3))
     rg = np.empty((9, 9))
+    rj = np.empty((9, 9))
+    rx = np.empty((9, 9))
     rv = np.empty(9)
     rp = np.empty(9)
     xr = np.empty(9)
@@ -216,9 +301,9 @@ def measure_rows(u, b, scale, w, cond, real, redo) -> None:
             for k in range(9):
                 xr[k] = wk[k].real
             ok = _jacobian_rows(u[n], b[n], xr, rrow)
-            kappa = _kappa(rrow, rg, rv, rp, d, e) if ok else np.nan
+            kappa = _kappa(rrow, rg, rv, rp, d, e, rj, rx) if ok else np.nan
         else:
             ok = _jacobian_rows(u[n], b[n], wk, crow)
-            kappa = _kappa(crow, cg, cv, cp, d, e) if ok else np.nan
+            kappa = _kappa(crow, cg, cv, cp, d, e, cj, cx) if ok else np.nan
         cond[n] = kappa
         redo[n] = ok and np.isnan(kappa)
