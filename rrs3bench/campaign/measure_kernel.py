@@ -242,7 +242,7 @@ def _solve(a, x) -> bool:
 def _kappa(rows, g, v, p, d, e, jac, x) -> float:
     """κ₂ of J from its nonzero entries rows (scratch of rows' type: g, jac, x (9, 9), v, p
     (9,); real: d, e (9,)). Up to KAPPA_MAX from JᴴJ's extreme eigenvalues; up to
-    KAPPA_INVERSE σmin = 1 / ‖J⁻¹‖₂ instead, from the largest eigenvalue of X ᴴX for
+    KAPPA_INVERSE σmin = 1 / ‖J⁻¹‖₂ instead, from the largest eigenvalue of XᴴX for
     X = J⁻¹ by Gaussian elimination (relative error ~eps·κ, as an SVD's); NaN beyond, or when
     an iteration does not settle or a pivot is zero."""
     _gram(rows, g)
@@ -270,9 +270,9 @@ def _kappa(rows, g, v, p, d, e, jac, x) -> float:
 @njit(cache=True)
 def measure_rows(u, b, scale, w, cond, real, redo) -> None:
     """Per row: cond = κ₂ of J (NaN: J not finite), the real flag (max |Im w| ≤
-    REAL_TOL·scale); redo marks the rows left to numpy's SVD (κ above KAPPA_MAX, or the
-    eigenvalue iteration did not settle). Rows whose w is exactly real run in real arithmetic
-    (the same J, a quarter of the work)."""
+    REAL_TOL·scale); redo marks the rows left to numpy's SVD (κ above KAPPA_INVERSE, an
+    iteration that did not settle, a zero pivot). Rows whose w is exactly real run in real
+    arithmetic (the same J, a quarter of the work)."""
     crow = np.empty((9, 3), np.complex128)
     cg = np.empty((9, 9), np.complex128)
     cj = np.empty((9, 9), np.complex128)
