@@ -20,15 +20,21 @@ STRESS = ["fold-p3e11", "fold-m3e11", "default-fold-q2m1e11", "nearpar3", "far1e
 
 
 def _solved(datas: list[dict]) -> tuple[Geometry, np.ndarray]:
-    """All of sylvester's float-path solutions of the points, with their geometry rows."""
+    """All solutions of the points with their geometry rows: sylvester's float path, and its
+    exact path where the float path declines (next to a fold)."""
+    from rrs3bench.campaign.closure import MechanismCase
     from solvers.sylvester.batched import solve_fast_batch
+    from solvers.sylvester.exact import solve_exact
 
     arr = point_arrays(datas)
-    out = solve_fast_batch(arr, 0, 1)
-    ks = [k for k, (w, _) in enumerate(out) if w is not None]
-    assert ks
-    slot = np.concatenate([np.full(len(out[k][0]), k) for k in ks])
-    return arr.geometry().take(slot), np.concatenate([out[k][0] for k in ks])
+    out = []
+    for d, (w, _) in zip(datas, solve_fast_batch(arr, 0, 1), strict=True):
+        if w is None:
+            sols = solve_exact(None, MechanismCase(d), 0, "flint", 1).solutions
+            w = np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in sols])
+        out.append(w)
+    slot = np.concatenate([np.full(len(w), k) for k, w in enumerate(out)])
+    return arr.geometry().take(slot), np.concatenate(out)
 
 
 @pytest.fixture(scope="module")
