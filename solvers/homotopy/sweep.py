@@ -22,6 +22,7 @@ formulation.HalfAngle).
 
 from __future__ import annotations
 
+import cmath
 import gc
 import time
 from dataclasses import dataclass, field
@@ -194,8 +195,10 @@ def neighbour_gamma(rng: np.random.Generator) -> complex:
     """γ = exp(±iθ), θ uniform in [0.3, 1.2]: random and never real (the arc leaves the real
     parameter space, so it misses the discriminant with probability one), but never near −1,
     where the arc τ(t) = γt / (1 + (γ − 1)t) swings far out (τ = ∞ at t = 1/2 for γ = −1) and a
-    neighbour step that needs one predictor step on a short arc needs several."""
-    return complex(np.exp(1j * rng.uniform(0.3, 1.2) * rng.choice((-1.0, 1.0))))
+    neighbour step that needs one predictor step on a short arc needs several. (The draws of
+    rng.choice((-1.0, 1.0)), which costs 16 µs more.)"""
+    theta = rng.uniform(0.3, 1.2)
+    return cmath.exp(1j * (theta * (-1.0, 1.0)[int(rng.integers(0, 2, dtype=np.int64))]))
 
 
 _CLEAN = {"tracked": PATHS, "success": PATHS, "at_infinity": 0, "singular": 0, "failed": 0}
