@@ -14,8 +14,10 @@ from __future__ import annotations
 import os
 import pickle
 import sys
+from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
+from operator import itemgetter
 from typing import Any
 
 import numpy as np
@@ -26,7 +28,7 @@ from ..solve.solver import resolved_options
 from .fields import explicit_columns
 from .kernel import PATH_KEYS, mode_of, run_chunk_pickled
 from .krawczyk import certify
-from .points import Point, chunk_points, n_chunks
+from .points import ChunkPoints, chunk_table, n_chunks
 from .spec import Campaign
 from .store import (
     CERTIFIED_SCHEMA,
@@ -44,13 +46,10 @@ WATCHDOG_S = 30.0
 
 @dataclass
 class _Chunk:
-    points: list[Point]
+    points: ChunkPoints
     pending: int = 0
     boxes: list[dict[str, np.ndarray]] = field(default_factory=list)
     conds: list[tuple[np.ndarray, np.ndarray]] = field(default_factory=list)
-
-    def __post_init__(self) -> None:
-        self.values = {p.index: p.values for p in self.points}
 
 
 @dataclass
@@ -104,8 +103,12 @@ def _task_heads(camp: Campaign) -> dict[str, dict[str, Any]]:
     return out
 
 
-def _task(head: dict[str, Any], chunk: int, seed: int, pts: list[Point]) -> dict[str, Any]:
-    return dict(head, chunk=chunk, seed=seed, points=[(p.index, p.data) for p in pts])
+def _task(head: dict[str, Any], chunk: int, seed: int, pts: ChunkPoints, which: np.ndarray
+          ) -> dict[str, Any]:
+    """The task of the chunk's points at positions `which`."""
+    lo, data = pts.lo, pts.data
+    return dict(head, chunk=chunk, seed=seed,
+                points=[(lo + k, data[k]) for k in which.tolist()])
 
 
 def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
@@ -115,7 +118,7 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     from distributed.scheduler import KilledWorker
 
     done = store.done_runs()
-    done_points = {p for p, _, _ in done}
+    done_points = np.unique(np.array([p for p, _, _ in done], dtype=np.int64))
     have_points = set(store.parts("points"))
     field_cols = camp.field_columns
     rschema = runs_schema(field_cols)
@@ -129,21 +132,26 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
 
     def tasks() -> Iterator[dict[str, Any]]:
         for c in range(n_chunks(camp)):
-            pts = chunk_points(camp, c)
+            pts = chunk_table(camp, c)
             ch = _Chunk(pts)
+            index = pts.index
+            resumed = bool(np.any(np.isin(index, done_points))) if len(done_points) else False
             todo = []
             for spec in camp.specs:
+                runs = pts.valid & camp.runs_points(spec.label, index)
                 for seed in camp.seeds:
-                    mine = [p for p in pts if p.status == "valid"
-                            and camp.runs_point(spec.label, p.index)
-                            and (p.index, spec.label, seed) not in done]
-                    if mine:
-                        todo.append(_task(heads[spec.label], c, seed, mine))
+                    mine = np.flatnonzero(runs)
+                    if resumed:
+                        mine = np.array([k for k in mine.tolist()
+                                         if (pts.lo + k, spec.label, seed) not in done],
+                                        dtype=np.int64)
+                    if len(mine):
+                        todo.append(_task(heads[spec.label], c, seed, pts, mine))
             if not todo and c in have_points:
                 continue
             ch.pending = len(todo)
             chunks[c] = ch
-            if any(p.index in done_points for p in pts):
+            if resumed:
                 _reload(store, camp, ch)    # runs stored by an earlier, interrupted run
             if not todo:
                 _finish_chunk(store, camp, c, ch, pschema)
@@ -230,17 +238,16 @@ def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dic
                   rschema: pa.Schema, summary: Summary, bars: dict) -> None:
     rows = result["runs"]
     n = len(rows)
-    cols: dict[str, Any] = {c: [ch.values[r["point"]][c] for r in rows]
-                            for c in camp.field_columns}
-    cols["label"] = [t["label"]] * n
-    cols["solver"] = [t["solver"]] * n
-    cols["seed"] = [t["seed"]] * n
-    for k in ("point", "status", "message", "time_s", "n_solutions", "n_real"):
-        cols[k] = [r[k] for r in rows]
-    for k in PATH_KEYS:
-        cols[f"paths_{k}"] = [r[f"paths_{k}"] for r in rows]
-    for r in rows:
-        summary.by_status[r["status"]] = summary.by_status.get(r["status"], 0) + 1
+    cols: dict[str, Any] = {k: list(map(itemgetter(k), rows)) for k in _ROW_KEYS}
+    pos = np.array(cols["point"], dtype=np.int64) - ch.points.lo
+    values = ch.points.values[pos]
+    for j, c in enumerate(camp.field_columns):
+        cols[c] = values[:, j]
+    cols["label"] = pa.repeat(pa.scalar(t["label"], pa.string()), n)
+    cols["solver"] = pa.repeat(pa.scalar(t["solver"], pa.string()), n)
+    cols["seed"] = np.full(n, t["seed"], dtype=np.int64)
+    for st, k in Counter(cols["status"]).items():
+        summary.by_status[st] = summary.by_status.get(st, 0) + k
     runs = pa.table(cols, schema=rschema)
     sol = result["solutions"]
     stab = None
@@ -270,6 +277,10 @@ def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dic
         bar.update(n)
 
 
+_ROW_KEYS = ("point", "status", "message", "time_s", "n_solutions", "n_real",
+             *(f"paths_{k}" for k in PATH_KEYS))
+
+
 def _run_key(camp: Campaign, label: str, seed: int) -> tuple[int, int]:
     """A run's place in the campaign (label, then seed, in file order): the verdict takes the
     boxes in this order, whatever order the tasks finished in."""
@@ -283,13 +294,12 @@ def _reload(store: Store, camp: Campaign, ch: _Chunk) -> None:
     the stored solutions: a resumed chunk's verdict covers every run)."""
     from .closure import geometry_of
 
-    lo, hi = ch.points[0].index, ch.points[-1].index
+    lo, hi = ch.points.lo, ch.points.lo + len(ch.points) - 1
     t = store.read("solutions", None, [("point", ">=", lo), ("point", "<=", hi)])
     if t.num_rows == 0:
         return
     pts = t["point"].to_numpy()
-    by_index = {p.index: p for p in ch.points}
-    g = geometry_of([by_index[int(p)].data for p in pts])
+    g = geometry_of([ch.points.data[k] for k in (pts - lo).tolist()])
     cert = certify(g, w_of(t))
     c = cert.certified
     keys = {(lab, seed): _run_key(camp, lab, seed) for lab in set(t["label"].to_pylist())
@@ -301,36 +311,45 @@ def _reload(store: Store, camp: Campaign, ch: _Chunk) -> None:
     ch.conds.append((pts, t["condition"].to_numpy(zero_copy_only=False)))
 
 
-def _max_condition(ch: _Chunk) -> dict[int, float]:
-    """Per point, the largest finite condition number of its solutions (all runs)."""
+def _max_condition(ch: _Chunk) -> tuple[np.ndarray, np.ndarray]:
+    """Per point that has one, the largest finite condition number of its solutions (all
+    runs): (points, values)."""
+    none = np.zeros(0, dtype=np.int64), np.zeros(0)
     if not ch.conds:
-        return {}
+        return none
     pts = np.concatenate([p for p, _ in ch.conds])
     cond = np.concatenate([np.asarray(c, dtype=float) for _, c in ch.conds])
     ok = np.isfinite(cond) & (cond > 0)
     pts, cond = pts[ok], cond[ok]
     if not len(pts):
-        return {}
+        return none
     order = np.argsort(pts, kind="stable")
     pts, cond = pts[order], cond[order]
     first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
-    return dict(zip(pts[first].tolist(), np.maximum.reduceat(cond, first).tolist(),
-                    strict=True))
+    return pts[first], np.maximum.reduceat(cond, first)
+
+
+def _on_valid(valid: np.ndarray, values: Any, type_: pa.DataType) -> pa.Array:
+    """A column of the chunk's points: `values` on the valid points (in order), null on the
+    others."""
+    if valid.all():
+        return pa.array(values, type_)
+    out = np.full(len(valid), None, dtype=object)
+    out[valid] = values if not isinstance(values, np.ndarray) else values.tolist()
+    return pa.array(out, type_)
 
 
 def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.Schema) -> None:
     pts = ch.points
-    valid = [p for p in pts if p.status == "valid"]
-    cols: dict[str, Any] = {"point": [p.index for p in pts]}
-    for k in camp.field_columns:
-        cols[k] = [p.values[k] for p in pts]
-    names = explicit_columns(camp.kind)
-    explicit = [p.explicit or [None] * len(names) for p in pts]
-    for j, k in enumerate(names):
+    valid = pts.valid
+    cols: dict[str, Any] = {"point": pts.index}
+    for j, k in enumerate(camp.field_columns):
+        cols[k] = pts.values[:, j]
+    for j, k in enumerate(explicit_columns(camp.kind)):
         if k in pschema.names and k not in camp.field_columns:
-            cols[k] = [e[j] for e in explicit]
-    cols["status"] = [p.status for p in pts]
-    cols["reason"] = [p.reason for p in pts]
+            cols[k] = pa.array(pts.explicit[:, j], pa.float64(), mask=~valid)
+    cols["status"] = np.where(valid, "valid", "invalid").tolist()
+    cols["reason"] = pts.reason
     if ch.boxes:
         b = {k: np.concatenate([x[k] for x in ch.boxes])
              for k in ("point", "centre", "radius", "real", "nonreal", "run")}
@@ -339,21 +358,18 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
     else:
         b = {"point": np.zeros(0, np.int64), "centre": np.zeros((0, 18)),
              "radius": np.zeros(0), "real": np.zeros(0, bool), "nonreal": np.zeros(0, bool)}
-    v = point_verdicts(np.array([p.index for p in valid], dtype=np.int64), b["point"],
-                       b["centre"], b["radius"], b["real"], b["nonreal"])
-    slot = {p.index: j for j, p in enumerate(valid)}
-    max_cond = _max_condition(ch)
-    for k in ("verdict", "verdict_reason", "n_certified", "n_real", "max_condition"):
-        cols[k] = [None] * len(pts)
-    for i, p in enumerate(pts):
-        j = slot.get(p.index)
-        if j is None:
-            continue
-        cols["verdict"][i] = v.status[j]
-        cols["verdict_reason"][i] = v.reason[j]
-        cols["n_certified"][i] = v.n_certified[j]
-        cols["n_real"][i] = v.n_real[j]
-        cols["max_condition"][i] = max_cond.get(p.index)
+    v = point_verdicts(pts.index[valid], b["point"], b["centre"], b["radius"], b["real"],
+                       b["nonreal"])
+    cols["verdict"] = _on_valid(valid, v.status, pa.string())
+    cols["verdict_reason"] = _on_valid(valid, v.reason, pa.string())
+    cols["n_certified"] = _on_valid(valid, v.n_certified, pa.int64())
+    cols["n_real"] = _on_valid(valid, v.n_real, pa.int64())
+    mp, mv = _max_condition(ch)
+    has = np.zeros(len(pts), dtype=bool)
+    cond = np.zeros(len(pts))
+    pos = mp - pts.lo
+    has[pos], cond[pos] = True, mv
+    cols["max_condition"] = pa.array(cond, pa.float64(), mask=~(has & valid))
     first = np.flatnonzero(np.r_[True, v.point[1:] != v.point[:-1]])
     index = np.arange(len(v.point)) - np.repeat(first, np.diff(np.r_[first, len(v.point)]))
     ctab = pa.table({"point": v.point, "index": index,
@@ -369,7 +385,7 @@ def _bars(camp: Campaign, done: set, progress: bool) -> dict:
 
     out = {}
     for k, spec in enumerate(camp.specs):
-        total = sum(1 for p in range(camp.n_points) if camp.runs_point(spec.label, p))
+        total = int(np.sum(camp.runs_points(spec.label, np.arange(camp.n_points))))
         total *= len(camp.seeds)
         have = sum(1 for (_, lab, _) in done if lab == spec.label)
         out[spec.label] = tqdm(total=total, initial=have, desc=spec.label, unit="FKP",

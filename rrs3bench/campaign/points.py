@@ -14,7 +14,6 @@ form (`q_rad`, `d`, `h`) — the same data build_point makes.
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -22,7 +21,15 @@ import numpy as np
 
 from ..errors import InputError
 from ..model.case import case_from_data
-from .fields import Field, apply, current, explicit_values, input_slot, rules_of
+from .fields import (
+    Field,
+    apply,
+    current,
+    explicit_columns,
+    explicit_values,
+    input_slot,
+    rules_of,
+)
 from .spec import Campaign
 
 
@@ -134,55 +141,112 @@ def _template(camp: Campaign, key: tuple, geo: list[tuple[Field, tuple[float, ..
     return t
 
 
-def _chunk_values(camp: Campaign, lo: int, hi: int) -> dict[str, list[tuple[float, ...]]]:
-    """Field name -> its values at points lo..hi-1 (as point_values, for a range at once)."""
+def _chunk_values(camp: Campaign, lo: int, hi: int) -> np.ndarray:
+    """(hi - lo, field columns) values at points lo..hi-1, in camp.field_columns order (as
+    point_values, for a range at once)."""
     s_idx, g_idx = np.divmod(np.arange(lo, hi), camp.n_grid)
-    out: dict[str, list[tuple[float, ...]]] = {}
+    parts = []
     if camp.sample:
-        rows = _samples(camp)[s_idx].tolist()
-        k = 0
-        for s in camp.sample:
-            w = s.field.width
-            out[s.field.name] = [tuple(r[k:k + w]) for r in rows]
-            k += w
+        parts.append(_samples(camp)[s_idx])
     if camp.grid:
         idx = np.unravel_index(g_idx, [len(a.values) for a in camp.grid])
-        for ax, i in zip(camp.grid, idx, strict=True):
-            out[ax.field.name] = [(ax.values[j],) for j in i.tolist()]
-    return out
+        parts += [np.asarray(ax.values, dtype=float)[i][:, None]
+                  for ax, i in zip(camp.grid, idx, strict=True)]
+    return np.concatenate(parts, axis=1) if parts else np.zeros((hi - lo, 0))
+
+
+@dataclass
+class ChunkPoints:
+    """The points lo..lo+n-1 of one chunk as arrays: what build_point makes point by point."""
+
+    lo: int
+    columns: list[str]          # camp.field_columns
+    values: np.ndarray          # (n, len(columns)) field values
+    explicit: np.ndarray        # (n, len(explicit_columns)); NaN on invalid points
+    valid: np.ndarray           # (n,) bool
+    reason: list[str | None]    # why a point is invalid (None when valid)
+    data: list[dict[str, Any] | None]   # canonical case data (None when invalid)
+
+    def __len__(self) -> int:
+        return len(self.valid)
+
+    @property
+    def index(self) -> np.ndarray:
+        return np.arange(self.lo, self.lo + len(self), dtype=np.int64)
+
+    def point(self, k: int) -> Point:
+        """Point lo + k as a Point."""
+        ok = bool(self.valid[k])
+        return Point(self.lo + k, dict(zip(self.columns, self.values[k].tolist(), strict=True)),
+                     self.data[k], self.explicit[k].tolist() if ok else None,
+                     "valid" if ok else "invalid", self.reason[k])
+
+
+def chunk_table(camp: Campaign, chunk: int) -> ChunkPoints:
+    """The points of one chunk (see the module docstring), the per-point work vectorised: one
+    template per distinct geometry, the inputs as one array; only the case data of each valid
+    point is a dict of its own (shallow: the template's geometry is shared)."""
+    lo = chunk * camp.chunk
+    hi = min(lo + camp.chunk, camp.n_points)
+    n = hi - lo
+    vals = _chunk_values(camp, lo, hi)
+    col = {c: j for j, c in enumerate(camp.field_columns)}
+    rules = rules_of(camp.kind)
+    q = np.tile(np.array([float(x) for x in camp.base["inputs"][rules.input_key]]), (n, 1))
+    for f in camp.fields:
+        if f.kind == "input":
+            i, deg = input_slot(f)
+            x = vals[:, col[f.name]]
+            q[:, i] = np.radians(x) if deg else x       # bit for bit math.radians
+    geo_fields = [f for f in camp.fields if f.kind != "input"]
+    gcols = [col[c] for f in geo_fields for c in f.columns]
+    if gcols:
+        which: dict[tuple, int] = {}
+        tid = np.array([which.setdefault(k, len(which))
+                        for k in map(tuple, vals[:, gcols].tolist())], dtype=np.int64)
+        keys = list(which)
+    else:
+        tid, keys = np.zeros(n, dtype=np.int64), [()]
+    temps = []
+    for key in keys:
+        geo, a = [], 0
+        for f in geo_fields:
+            geo.append((f, key[a:a + f.width]))
+            a += f.width
+        temps.append(_template(camp, tuple(v for _, v in geo), geo))
+    ok_t = np.array([t.canon is not None for t in temps])[tid]
+    ok_q = np.isfinite(q).all(axis=1)
+    if rules.positive_inputs:
+        ok_q &= (q > 0).all(axis=1)
+    valid = ok_t & ok_q
+    n_exp = len(explicit_columns(camp.kind))
+    geo_exp = np.array([t.explicit if t.canon is not None else [np.nan] * (n_exp - 3)
+                        for t in temps], dtype=float).reshape(len(temps), n_exp - 3)
+    explicit = np.concatenate([geo_exp[tid], q], axis=1)
+    explicit[~valid] = np.nan
+    reason: list[str | None] = [None] * n
+    data: list[dict[str, Any] | None] = [None] * n
+    for k in np.flatnonzero(~ok_t).tolist():
+        reason[k] = temps[tid[k]].reason
+    for k in np.flatnonzero(ok_t & ~ok_q).tolist():
+        pt = build_point(camp, lo + k)              # the case validation says why
+        reason[k], data[k] = pt.reason, pt.data
+        if pt.status == "valid":
+            valid[k] = True
+            explicit[k] = pt.explicit
+    qs, key, name = q.tolist(), rules.input_key, camp.name
+    for k in np.flatnonzero(ok_t & ok_q).tolist():
+        d = dict(temps[tid[k]].canon)
+        d["name"] = f"{name}-p{lo + k}"
+        d["inputs"] = {key: qs[k]}
+        data[k] = d
+    return ChunkPoints(lo, list(camp.field_columns), vals, explicit, valid, reason, data)
 
 
 def chunk_points(camp: Campaign, chunk: int) -> list[Point]:
     """The points of one chunk, each as build_point makes it (see the module docstring)."""
-    lo = chunk * camp.chunk
-    hi = min(lo + camp.chunk, camp.n_points)
-    vals = _chunk_values(camp, lo, hi)
-    geo_fields = [f for f in camp.fields if f.kind != "input"]
-    in_fields = [(f, *input_slot(f)) for f in camp.fields if f.kind == "input"]
-    rules = rules_of(camp.kind)
-    base_q = [float(x) for x in camp.base["inputs"][rules.input_key]]
-    out = []
-    for k, p in enumerate(range(lo, hi)):
-        geo = [(f, vals[f.name][k]) for f in geo_fields]
-        t = _template(camp, tuple(v for _, v in geo), geo)
-        flat: dict[str, float] = {}
-        for f in camp.fields:
-            flat.update(zip(f.columns, vals[f.name][k], strict=True))
-        if t.canon is None:
-            out.append(Point(p, flat, None, None, "invalid", t.reason))
-            continue
-        q = list(base_q)
-        for f, i, deg in in_fields:
-            x = vals[f.name][k][0]
-            q[i] = math.radians(x) if deg else x
-        if not all(math.isfinite(x) and (x > 0 or not rules.positive_inputs) for x in q):
-            out.append(build_point(camp, p))        # the case validation says why
-            continue
-        data = dict(t.canon)
-        data["name"] = f"{camp.name}-p{p}"
-        data["inputs"] = {rules.input_key: q}
-        out.append(Point(p, flat, data, t.explicit + q, "valid"))
-    return out
+    pts = chunk_table(camp, chunk)
+    return [pts.point(k) for k in range(len(pts))]
 
 
 def n_chunks(camp: Campaign) -> int:

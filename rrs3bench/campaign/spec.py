@@ -12,13 +12,16 @@ import tomllib
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ..errors import InputError
 from ..mechanisms import DEFAULT_KIND
 from ..model.case import case_from_data, resolve_case_path
 from ..solve.runner import SolverSpec, parse_specs
 from .fields import Field, base_form, current, kinds_with, parse_field, rules_of
+
+if TYPE_CHECKING:
+    import numpy as np
 
 TOP_KEYS = ("name", "description", "case", "solvers", "options", "seeds", "timeout", "chunk",
             "in_process", "grid", "sample", "subset")
@@ -91,6 +94,16 @@ class Campaign:
             return True
         kind, n = rule
         return point % n == 0 if kind == "every" else point < n
+
+    def runs_points(self, label: str, points: np.ndarray) -> np.ndarray:
+        """runs_point of an array of points, as a bool array."""
+        import numpy as np
+
+        rule = self.subset.get(label)
+        if rule is None:
+            return np.ones(len(points), dtype=bool)
+        kind, n = rule
+        return points % n == 0 if kind == "every" else points < n
 
 
 def load_campaign(path: str | Path) -> Campaign:
