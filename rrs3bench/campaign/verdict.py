@@ -80,20 +80,19 @@ def point_verdicts(points: np.ndarray, box_point: np.ndarray, centre: np.ndarray
     the merge order at a time."""
     points = np.asarray(points, dtype=np.int64)
     conj = np.flatnonzero(nonreal)
-    flipped = centre[conj].copy()
+    flipped = centre[conj]
     flipped[:, 9:] *= -1
-    grp = np.concatenate([box_point, box_point[conj]]).astype(np.int64)
+    grp = np.concatenate([box_point, box_point[conj]]).astype(np.int64, copy=False)
     c = np.concatenate([centre, flipped]).reshape(-1, 18)
     r = np.concatenate([radius, radius[conj]])
-    re = np.concatenate([real, real[conj]]).astype(bool)
-    nr = np.concatenate([nonreal, nonreal[conj]]).astype(bool)
-    tail = np.concatenate([np.zeros(len(box_point), bool), np.ones(len(conj), bool)])
+    re = np.concatenate([real, real[conj]]).astype(bool, copy=False)
+    nr = np.concatenate([nonreal, nonreal[conj]]).astype(bool, copy=False)
     n = len(grp)
-    # merge order: per point the original boxes, then the conjugates; classified first, then
-    # by radius, ties by that position (np.lexsort is stable)
-    pos = np.lexsort((np.arange(n), tail, grp))
-    idx = pos[np.lexsort((r[pos], ~(re[pos] | nr[pos]), grp[pos]))]
-    starts = np.flatnonzero(np.r_[True, grp[idx][1:] != grp[idx][:-1]]) if n else idx
+    # merge order: per point, classified first, then by radius, ties by position (np.lexsort is
+    # stable): the original boxes before the conjugates
+    idx = np.lexsort((r, ~(re | nr), grp))
+    gi = grp[idx]
+    starts = np.flatnonzero(np.r_[True, gi[1:] != gi[:-1]]) if n else idx
     rank = np.empty(n, dtype=np.int64)
     rank[idx] = np.arange(n) - np.repeat(starts, np.diff(np.r_[starts, n]))
     early, late = _overlapping_pairs(grp, c, r)
@@ -101,30 +100,34 @@ def point_verdicts(points: np.ndarray, box_point: np.ndarray, centre: np.ndarray
     early, late = np.where(swap, late, early), np.where(swap, early, late)
     kept = np.ones(n, dtype=bool)
     if len(late):
-        by = np.argsort(rank[late], kind="stable")
-        early, late = early[by], late[by]
-        cut = np.flatnonzero(np.r_[True, rank[late][1:] != rank[late][:-1], True])
-        for s0, s1 in zip(cut[:-1], cut[1:], strict=True):
+        rl = rank[late]
+        by = np.argsort(rl, kind="stable")
+        early, late, rl = early[by], late[by], rl[by]
+        cut = np.flatnonzero(np.r_[True, rl[1:] != rl[:-1], True])
+        for s0, s1 in zip(cut[:-1].tolist(), cut[1:].tolist(), strict=True):
             e, lt = early[s0:s1], late[s0:s1]
             kept[lt[kept[e]]] = False
     k_idx = idx[kept[idx]]
     kp = grp[k_idx]
-    sorter = np.argsort(points, kind="stable")
-    slot = sorter[np.searchsorted(points, kp, sorter=sorter)]
+    if np.all(points[1:] > points[:-1]):
+        slot = np.searchsorted(points, kp)
+    else:
+        sorter = np.argsort(points, kind="stable")
+        slot = sorter[np.searchsorted(points, kp, sorter=sorter)]
     m = len(points)
-    n_cert = np.bincount(slot, minlength=m)
-    n_real = np.bincount(slot, weights=re[k_idx], minlength=m).astype(int)
-    uncl = np.bincount(slot, weights=~(re[k_idx] | nr[k_idx]), minlength=m).astype(int)
-    out = ChunkVerdicts([], [], [], [], kp, c[k_idx], r[k_idx], re[k_idx])
-    for j in range(m):
-        if n_cert[j] == 0:
-            st, why = "unverified", "no certified solution"
-        else:
-            st, why = _status(int(n_cert[j]), int(uncl[j]))
-        out.status.append(st)
-        out.reason.append(why)
-        out.n_certified.append(int(n_cert[j]))
-        out.n_real.append(int(n_real[j]) if st == "verified" else None)
+    n_cert = np.bincount(slot, minlength=m).tolist()
+    n_real = np.bincount(slot, weights=re[k_idx], minlength=m).astype(int).tolist()
+    uncl = np.bincount(slot, weights=~(re[k_idx] | nr[k_idx]), minlength=m).astype(int).tolist()
+    out = ChunkVerdicts([], [], n_cert, [], kp, c[k_idx], r[k_idx], re[k_idx])
+    seen: dict[tuple[int, int], tuple[str, str | None]] = {}
+    for nc, un, nre in zip(n_cert, uncl, n_real, strict=True):
+        st_why = seen.get((nc, un))
+        if st_why is None:
+            st_why = seen[(nc, un)] = (("unverified", "no certified solution") if nc == 0
+                                       else _status(nc, un))
+        out.status.append(st_why[0])
+        out.reason.append(st_why[1])
+        out.n_real.append(nre if st_why[0] == "verified" else None)
     return out
 
 
@@ -133,29 +136,51 @@ def _overlapping_pairs(grp: np.ndarray, c: np.ndarray, r: np.ndarray
     """Pairs (a, b) of boxes of the same point that overlap: not disjoint by krawczyk.disjoint's
     test |c_a − c_b| > (r_a + r_b)(1 + 1e-12) in any coordinate. Candidates come from a sweep
     along one coordinate, sorted within each point: b follows a by at most r_a + the point's
-    largest radius (with the same rounding, so no overlapping pair is missed)."""
+    largest radius (with the same rounding, so no overlapping pair is missed). A box whose
+    candidate at some offset fails has none further on (sorted, and rounding is monotone), so
+    each offset looks only at the boxes that passed the one before; the candidates are then
+    tested coordinate by coordinate, the widest first, each test on the pairs left."""
     none = np.zeros(0, dtype=np.int64)
     if len(grp) < 2:
         return none, none
-    k = int(np.argmax(np.ptp(c, axis=0)))
-    s = np.lexsort((c[:, k], grp))
+    spread = _reduce_rows(np.maximum, c) - _reduce_rows(np.minimum, c)     # np.ptp
+    k = int(np.argmax(spread))
+    s = np.argsort(c[:, k])                         # ties in any order: the pairs are the same
+    s = s[np.argsort(grp[s], kind="stable")]
     gs, cs, rs = grp[s], c[s, k], r[s]
+    m = len(s)
     first = np.flatnonzero(np.r_[True, gs[1:] != gs[:-1]])
-    rmax = np.repeat(np.maximum.reduceat(rs, first), np.diff(np.r_[first, len(s)]))
+    rmax = np.repeat(np.maximum.reduceat(rs, first), np.diff(np.r_[first, m]))
     bound = (rs + rmax) * (1 + 1e-12)
     aa, bb = [], []
-    for o in range(1, len(s)):
-        ok = (gs[o:] == gs[:-o]) & (cs[o:] - cs[:-o] <= bound[:-o])
-        if not ok.any():
-            break
-        aa.append(s[:-o][ok])
-        bb.append(s[o:][ok])
-    if not aa:
-        return none, none
+    live = np.arange(m - 1)
+    o = 1
+    while len(live):
+        nxt = live + o
+        live = live[(gs[nxt] == gs[live]) & (cs[nxt] - cs[live] <= bound[live])]
+        aa.append(s[live])
+        bb.append(s[live + o])
+        o += 1
+        live = live[live < m - o]
     a, b = np.concatenate(aa), np.concatenate(bb)
-    gap = np.abs(c[a] - c[b])
-    overlap = ~np.any(gap > ((r[a] + r[b]) * (1 + 1e-12))[:, None], axis=1)
-    return a[overlap], b[overlap]
+    lim = (r[a] + r[b]) * (1 + 1e-12)
+    widest = np.argsort(-spread, kind="stable")
+    for j in widest[:2].tolist():                   # where most candidates fail
+        x = c[:, j]
+        keep = ~(np.abs(x[a] - x[b]) > lim)
+        a, b, lim = a[keep], b[keep], lim[keep]
+    keep = ~np.any(np.abs(c[a] - c[b]) > lim[:, None], axis=1)
+    return a[keep], b[keep]
+
+
+def _reduce_rows(op: np.ufunc, x: np.ndarray, block: int = 16) -> np.ndarray:
+    """op.reduce(x, axis=0) of an (n, m) array, the same values, by blocks of rows laid side by
+    side (numpy reduces a tall narrow array one short row at a time)."""
+    q = len(x) // block * block
+    if q == 0:
+        return op.reduce(x, axis=0)
+    head = op.reduce(x[:q].reshape(-1, block * x.shape[1]), axis=0).reshape(block, -1)
+    return op.reduce(np.concatenate([head, x[q:]]), axis=0)
 
 
 def _status(n: int, unclassified: int) -> tuple[str, str | None]:
