@@ -253,28 +253,53 @@ def _store_result(store: Store, camp: Campaign, ch: _Chunk, t: dict, result: dic
     stab = None
     if len(sol["point"]):
         pts = np.asarray(sol["point"], dtype=np.int64)
-        first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
-        index = np.arange(len(pts)) - np.repeat(first, np.diff(np.r_[first, len(pts)]))
-        data = {"point": pts, "label": pa.array([t["label"]] * len(pts), pa.string()),
-                "seed": np.full(len(pts), t["seed"], dtype=np.int64), "index": index,
+        m = len(pts)
+        data = {"point": pts, "label": pa.repeat(pa.scalar(t["label"], pa.string()), m),
+                "seed": np.full(m, t["seed"], dtype=np.int64), "index": _index_within(pts),
                 **w_columns(sol["w"]),
                 "real": sol["real"], "residual": sol["residual"],
                 "condition": sol["condition"], "certified": sol["certified"],
                 "certified_real": sol["certified_real"],
                 "certified_nonreal": sol["certified_nonreal"], "box_radius": sol["box_radius"]}
         stab = pa.table(data, schema=SOLUTIONS_SCHEMA)
-        c = sol["certified"]
-        ch.boxes.append({"point": pts[c], "centre": sol["box_centre"][c],
-                         "radius": sol["box_radius"][c], "real": sol["certified_real"][c],
-                         "nonreal": sol["certified_nonreal"][c],
-                         "run": np.full((int(np.sum(c)), 2), _run_key(camp, t["label"],
-                                                                      t["seed"]))})
+        c = np.asarray(sol["certified"], dtype=bool)
+        pick = (lambda x: x) if c.all() else (lambda x: x[c])
+        ch.boxes.append({"point": pick(pts), "centre": pick(sol["box_centre"]),
+                         "radius": pick(sol["box_radius"]), "real": pick(sol["certified_real"]),
+                         "nonreal": pick(sol["certified_nonreal"]),
+                         "key": _run_key(camp, t["label"], t["seed"])})
         ch.conds.append((pts, sol["condition"]))
     store.write_task(runs, stab)
     summary.runs_done += n
     bar = bars.get(t["label"])
     if bar is not None:
         bar.update(n)
+
+
+def _index_within(pts: np.ndarray) -> np.ndarray:
+    """Each row's place among the consecutive rows of its point (0, 1, ...)."""
+    first = np.flatnonzero(np.r_[True, pts[1:] != pts[:-1]])
+    return np.arange(len(pts)) - np.repeat(first, np.diff(np.r_[first, len(pts)]))
+
+
+_BOX_KEYS = ("point", "centre", "radius", "real", "nonreal")
+
+
+def _chunk_boxes(ch: _Chunk) -> dict[str, np.ndarray]:
+    """The certified boxes of the chunk's runs in run order (_run_key; stable). A task's boxes
+    are one run (`key`), so its block moves whole; reloaded ones carry a run per box."""
+    if not ch.boxes:
+        return {"point": np.zeros(0, np.int64), "centre": np.zeros((0, 18)),
+                "radius": np.zeros(0), "real": np.zeros(0, bool), "nonreal": np.zeros(0, bool)}
+    if all("key" in x for x in ch.boxes):
+        blocks = sorted(ch.boxes, key=itemgetter("key"))
+        return {k: np.concatenate([x[k] for x in blocks]) for k in _BOX_KEYS}
+    b = {k: np.concatenate([x[k] for x in ch.boxes]) for k in _BOX_KEYS}
+    run = np.concatenate([x["run"] if "key" not in x else
+                          np.full((len(x["point"]), 2), x["key"], dtype=np.int64)
+                          for x in ch.boxes])
+    order = np.lexsort((run[:, 1], run[:, 0]))
+    return {k: v[order] for k, v in b.items()}
 
 
 _ROW_KEYS = ("point", "status", "message", "time_s", "n_solutions", "n_real",
@@ -350,14 +375,7 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
             cols[k] = pa.array(pts.explicit[:, j], pa.float64(), mask=~valid)
     cols["status"] = np.where(valid, "valid", "invalid").tolist()
     cols["reason"] = pts.reason
-    if ch.boxes:
-        b = {k: np.concatenate([x[k] for x in ch.boxes])
-             for k in ("point", "centre", "radius", "real", "nonreal", "run")}
-        order = np.lexsort((b["run"][:, 1], b["run"][:, 0]))
-        b = {k: v[order] for k, v in b.items()}
-    else:
-        b = {"point": np.zeros(0, np.int64), "centre": np.zeros((0, 18)),
-             "radius": np.zeros(0), "real": np.zeros(0, bool), "nonreal": np.zeros(0, bool)}
+    b = _chunk_boxes(ch)
     v = point_verdicts(pts.index[valid], b["point"], b["centre"], b["radius"], b["real"],
                        b["nonreal"])
     cols["verdict"] = _on_valid(valid, v.status, pa.string())
@@ -370,9 +388,7 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
     pos = mp - pts.lo
     has[pos], cond[pos] = True, mv
     cols["max_condition"] = pa.array(cond, pa.float64(), mask=~(has & valid))
-    first = np.flatnonzero(np.r_[True, v.point[1:] != v.point[:-1]])
-    index = np.arange(len(v.point)) - np.repeat(first, np.diff(np.r_[first, len(v.point)]))
-    ctab = pa.table({"point": v.point, "index": index,
+    ctab = pa.table({"point": v.point, "index": _index_within(v.point),
                      **w_columns(v.roots[:, :9] + 1j * v.roots[:, 9:]),
                      "real": v.real, "box_radius": v.radius}, schema=CERTIFIED_SCHEMA)
     store.write_chunk(c, pa.table(cols, schema=pschema), ctab)
