@@ -118,7 +118,8 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     from distributed.scheduler import KilledWorker
 
     done = store.done_runs()
-    done_points = np.unique(np.array([p for p, _, _ in done], dtype=np.int64))
+    # sorted, distinct (np.unique would import numpy.ma: 0.1 s)
+    done_points = np.array(sorted({p for p, _, _ in done}), dtype=np.int64)
     have_points = set(store.parts("points"))
     field_cols = camp.field_columns
     rschema = runs_schema(field_cols)
@@ -135,7 +136,9 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
             pts = chunk_table(camp, c)
             ch = _Chunk(pts)
             index = pts.index
-            resumed = bool(np.any(np.isin(index, done_points))) if len(done_points) else False
+            first_done = int(np.searchsorted(done_points, pts.lo))
+            resumed = (first_done < len(done_points)
+                       and int(done_points[first_done]) < pts.lo + len(pts))
             todo = []
             for spec in camp.specs:
                 runs = pts.valid & camp.runs_points(spec.label, index)

@@ -250,9 +250,11 @@ def _write_table(path: Path, table: pa.Table) -> None:
 
 def w_columns(w: np.ndarray) -> dict[str, np.ndarray]:
     """w (n, 9) complex as the w1_re, w1_im, ... columns."""
-    # complex128 is (re, im) float pairs: the columns in W_COLUMNS order, one transposed copy
-    parts = np.ascontiguousarray(np.ascontiguousarray(w, dtype=complex).view(float).T)
-    return dict(zip(W_COLUMNS, parts, strict=True))
+    out = {}
+    for i in range(9):
+        out[f"w{i + 1}_re"] = w[:, i].real.astype(float)
+        out[f"w{i + 1}_im"] = w[:, i].imag.astype(float)
+    return out
 
 
 def w_of(table: pa.Table) -> np.ndarray:

@@ -118,16 +118,14 @@ def point_verdicts(points: np.ndarray, box_point: np.ndarray, centre: np.ndarray
     n_cert = np.bincount(slot, minlength=m).tolist()
     n_real = np.bincount(slot, weights=re[k_idx], minlength=m).astype(int).tolist()
     uncl = np.bincount(slot, weights=~(re[k_idx] | nr[k_idx]), minlength=m).astype(int).tolist()
-    out = ChunkVerdicts([], [], n_cert, [], kp, c[k_idx], r[k_idx], re[k_idx])
-    seen: dict[tuple[int, int], tuple[str, str | None]] = {}
-    for nc, un, nre in zip(n_cert, uncl, n_real, strict=True):
-        st_why = seen.get((nc, un))
-        if st_why is None:
-            st_why = seen[(nc, un)] = (("unverified", "no certified solution") if nc == 0
-                                       else _status(nc, un))
-        out.status.append(st_why[0])
-        out.reason.append(st_why[1])
-        out.n_real.append(nre if st_why[0] == "verified" else None)
+    counts = list(zip(n_cert, uncl, strict=True))
+    of = {(nc, un): ("unverified", "no certified solution") if nc == 0 else _status(nc, un)
+          for nc, un in set(counts)}
+    st = [of[k] for k in counts]
+    out = ChunkVerdicts([s for s, _ in st], [why for _, why in st], n_cert,
+                        [x if s == "verified" else None for (s, _), x in zip(st, n_real,
+                                                                               strict=True)],
+                        kp, c[k_idx], r[k_idx], re[k_idx])
     return out
 
 
@@ -139,7 +137,8 @@ def _overlapping_pairs(grp: np.ndarray, c: np.ndarray, r: np.ndarray
     largest radius (with the same rounding, so no overlapping pair is missed). A box whose
     candidate at some offset fails has none further on (sorted, and rounding is monotone), so
     each offset looks only at the boxes that passed the one before; the candidates are then
-    tested coordinate by coordinate, the widest first, each test on the pairs left."""
+    tested coordinate by coordinate, the widest first, each test on the pairs left (1-D
+    temporaries: the (pairs, 18) ones cost more than the work)."""
     none = np.zeros(0, dtype=np.int64)
     if len(grp) < 2:
         return none, none
@@ -164,13 +163,12 @@ def _overlapping_pairs(grp: np.ndarray, c: np.ndarray, r: np.ndarray
         live = live[live < m - o]
     a, b = np.concatenate(aa), np.concatenate(bb)
     lim = (r[a] + r[b]) * (1 + 1e-12)
-    widest = np.argsort(-spread, kind="stable")
-    for j in widest[:2].tolist():                   # where most candidates fail
+    for j in np.argsort(-spread, kind="stable").tolist():   # the widest first: most fail there
         x = c[:, j]
         keep = ~(np.abs(x[a] - x[b]) > lim)
-        a, b, lim = a[keep], b[keep], lim[keep]
-    keep = ~np.any(np.abs(c[a] - c[b]) > lim[:, None], axis=1)
-    return a[keep], b[keep]
+        if not keep.all():
+            a, b, lim = a[keep], b[keep], lim[keep]
+    return a, b
 
 
 def _reduce_rows(op: np.ufunc, x: np.ndarray, block: int = 16) -> np.ndarray:
