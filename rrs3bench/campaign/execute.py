@@ -80,10 +80,16 @@ def start_client(scheduler: str | None, workers: int | None):
     # forkserver: the worker processes fork from one server process that imported Dask once
     # (spawn re-imports everything in each worker: ~0.5 s of start-up more per campaign run);
     # unlike fork, the server does not inherit this process's threads
+    # the event-loop watchdog of each server (scheduler and client here, nannies and workers)
+    # ticks every 20 ms by default, and each worker samples its stacks every 10 ms for the
+    # dashboard's profiles (there is no dashboard): idle, 0.88 s of CPU per 6 s over this
+    # process and the 2-worker cluster, 0.25 s with a 1 s tick and no profiler
     dask.config.set({"distributed.scheduler.allowed-failures": 1,
                      "distributed.worker.daemon": False,
                      "distributed.worker.multiprocessing-method": "forkserver",
-                     "distributed.logging.distributed": "error"})
+                     "distributed.logging.distributed": "error",
+                     "distributed.admin.tick.interval": "1s",
+                     "distributed.worker.profile.enabled": False})
     cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                            dashboard_address=None, silence_logs=40)
     cluster.rrs3bench_workers = n
