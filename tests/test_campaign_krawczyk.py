@@ -101,14 +101,29 @@ def test_point_verdicts_match_point_verdict_on_overlapping_boxes():
         if not pt:
             continue
         pt, c, r, re, nr = map(np.array, (pt, c, r, re, nr))
-        asked = np.r_[np.unique(pt), [999]]             # 999: a point without boxes
-        vs = point_verdicts(asked, pt, c, r, re, nr)
-        for j, p in enumerate(asked):
-            m = pt == p
-            one = point_verdict(c[m].reshape(-1, 18), r[m], re[m], nr[m])
-            assert (one.status, one.reason, one.n_certified, one.n_real) == (
-                vs.status[j], vs.reason[j], vs.n_certified[j], vs.n_real[j])
-            k = vs.point == p
-            assert np.array_equal(one.roots, vs.roots[k])
-            assert np.array_equal(one.radius, vs.radius[k])
-            assert np.array_equal(one.real, vs.real[k])
+        ids = np.r_[np.unique(pt), [999]]               # 999: a point without boxes
+        for asked in (ids, rng.permutation(ids)):       # the points asked in any order
+            vs = point_verdicts(asked, pt, c, r, re, nr)
+            for j, p in enumerate(asked):
+                m = pt == p
+                one = point_verdict(c[m].reshape(-1, 18), r[m], re[m], nr[m])
+                assert (one.status, one.reason, one.n_certified, one.n_real) == (
+                    vs.status[j], vs.reason[j], vs.n_certified[j], vs.n_real[j])
+                k = vs.point == p
+                assert np.array_equal(one.roots, vs.roots[k])
+                assert np.array_equal(one.radius, vs.radius[k])
+                assert np.array_equal(one.real, vs.real[k])
+
+
+def test_reduce_rows_is_numpys_reduce_along_the_rows():
+    """verdict._reduce_rows (blocks of rows side by side) against op.reduce(x, axis=0), bit for
+    bit, NaN included, for heights around the block size."""
+    from rrs3bench.campaign.verdict import _reduce_rows
+
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 15, 16, 17, 33, 200):
+        x = rng.normal(size=(n, 18)) * 10.0 ** rng.integers(-30, 3, size=(n, 18))
+        if n > 2:
+            x[1, 4] = np.nan
+        for op in (np.maximum, np.minimum):
+            assert np.array_equal(_reduce_rows(op, x), op.reduce(x, axis=0), equal_nan=True)
