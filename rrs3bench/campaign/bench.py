@@ -6,10 +6,11 @@ command as a user runs it, in a fresh process) × workers / FKPs, printed as a m
 degree-16 `numpy.roots` solve timed in the same run (the physical floor of this problem), with
 FKP/s; phcpy's speed-up from 1 to 2 workers on a subset; and the peak RSS (VmHWM) of the main
 process and of the largest worker process for 1,000 and 10,000 points (they should be about
-equal: chunked writes, nothing held per point). Environment: BENCH_POINTS (default 10000), BENCH_HOMOTOPY_POINTS
-(default 10000: the default grid, by neighbour continuation), BENCH_ISOLATED_POINTS (default
-200: homotopy with campaign=isolated, one FKP per isolate-worker job), BENCH_PHCPY_POINTS
-(default 20), BENCH_WORKERS (default 2); BENCH_PARTS, a comma-separated selection of
+equal: chunked writes, nothing held per point). Environment: BENCH_POINTS (default 10000),
+BENCH_HOMOTOPY_POINTS (default 10000: the default grid, by neighbour continuation),
+BENCH_ISOLATED_POINTS (default 200: homotopy with campaign=isolated, one FKP per
+isolate-worker job), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2); BENCH_PARTS,
+a comma-separated selection of
 sylvester, homotopy, homotopy-isolated, phcpy (default: sylvester,homotopy,phcpy);
 BENCH_PHCPY_ONLY=1 is BENCH_PARTS=phcpy, BENCH_SYLVESTER_ONLY=1 is BENCH_PARTS=sylvester.
 """
