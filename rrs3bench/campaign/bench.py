@@ -9,9 +9,10 @@ process and of the largest worker process for 1,000 and 10,000 points (they shou
 equal: chunked writes, nothing held per point). Environment: BENCH_POINTS (default 10000),
 BENCH_HOMOTOPY_POINTS (default 10000: the default grid, by neighbour continuation),
 BENCH_ISOLATED_POINTS (default 200: homotopy with campaign=isolated, one FKP per
-isolate-worker job), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2); BENCH_PARTS,
-a comma-separated selection of
-sylvester, homotopy, homotopy-isolated, phcpy (default: sylvester,homotopy,phcpy);
+isolate-worker job), BENCH_PHCPY_POINTS (default 20), BENCH_WORKERS (default 2), BENCH_REPEAT
+(default 3: runs of each fast solver's 10,000 FKPs, in rounds; the medians are printed);
+BENCH_PARTS, a comma-separated selection of sylvester, homotopy, homotopy-isolated, phcpy
+(default: sylvester,homotopy,phcpy);
 BENCH_PHCPY_ONLY=1 is BENCH_PARTS=phcpy, BENCH_SYLVESTER_ONLY=1 is BENCH_PARTS=sylvester.
 """
 
@@ -128,10 +129,23 @@ def measure(text: str, workers: int) -> dict:
         shutil.rmtree(tmp, ignore_errors=True)
 
 
+def _timed(text: str, workers: int) -> dict:
+    """measure() between two timings of the floor: this run's cost in floors uses the median of
+    both (the machine's speed drifts with its host, by 2x within minutes here)."""
+    before = roots_floor(1500)
+    m = measure(text, workers)
+    after = roots_floor(1500)
+    m["floor_s"] = float(np.median(before + after))
+    m["cost_s"] = m["wall_s"] * workers / m["fkp"]
+    m["ratio"] = m["cost_s"] / m["floor_s"]
+    return m
+
+
 def main() -> int:
     n = int(os.environ.get("BENCH_POINTS", "10000"))
     n_h = int(os.environ.get("BENCH_HOMOTOPY_POINTS", "10000"))
     n_i = int(os.environ.get("BENCH_ISOLATED_POINTS", "200"))
+    repeat = max(1, int(os.environ.get("BENCH_REPEAT", "3")))
     parts = set(os.environ.get("BENCH_PARTS", "sylvester,homotopy,phcpy").split(","))
     if os.environ.get("BENCH_PHCPY_ONLY"):
         parts = {"phcpy"}
@@ -139,45 +153,52 @@ def main() -> int:
         parts = {"sylvester"}
     n_p = int(os.environ.get("BENCH_PHCPY_POINTS", "20")) if "phcpy" in parts else 0
     workers = int(os.environ.get("BENCH_WORKERS", "2"))
-    # the floor is timed before and after the campaigns (between runs it drifts with the
-    # machine's state, up to 1.5x here); the ratios use the median of both
-    before = roots_floor()
-    print(f"floor before the campaigns: {np.median(before) * 1e3:.3f} ms (load "
-          f"{os.getloadavg()[0]:.1f}); measuring ...", flush=True)
+    print(f"floor at the start: {np.median(roots_floor()) * 1e3:.3f} ms (load "
+          f"{os.getloadavg()[0]:.1f}); measuring, the fast solvers {repeat} times in turn ...",
+          flush=True)
+    # (name, solver, options, FKPs, workers, times): the fast solvers' rows are repeated in
+    # rounds, so that a drift of the machine's speed touches each of them alike
     rows = []
     if "sylvester" in parts:
-        rows += [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n, workers),
+        rows += [("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"], n, workers,
+                  repeat),
                  ("sylvester (float, batched)", "sf=sylvester", ["sf.method=float"],
-                  min(n, 1000), workers)]
+                  min(n, 1000), workers, 1)]
     if "homotopy" in parts:
-        rows += [("homotopy (continuation)", "homotopy", [], n_h, workers)]
+        rows += [("homotopy (continuation)", "homotopy", [], n_h, workers, repeat)]
     if "homotopy-isolated" in parts:
         rows += [("homotopy (isolated worker)", "homotopy", ["homotopy.campaign=isolated"],
-                  n_i, workers)]
+                  n_i, workers, 1)]
     if n_p:
-        rows += [("phcpy (1 worker)", "phcpy", [], n_p, 1),
-                 (f"phcpy ({workers} workers)", "phcpy", [], n_p, workers)]
-    results = {}
-    for name, solver, opts, count, w in rows:
-        results[(name, count)] = measure(campaign_text(solver, opts, count,
-                                                       _chunk(solver, count)), w)
-    after = roots_floor()
-    floor = float(np.median(before + after))
-    print(f"floor: numpy.roots on a degree-16 polynomial: {floor * 1e3:.3f} ms (median of "
-          f"{np.median(before) * 1e3:.3f} ms before and {np.median(after) * 1e3:.3f} ms after "
-          f"the campaigns, on this machine, load {os.getloadavg()[0]:.1f})")
+        rows += [("phcpy (1 worker)", "phcpy", [], n_p, 1, 1),
+                 (f"phcpy ({workers} workers)", "phcpy", [], n_p, workers, 1)]
+    results: dict[tuple[str, int], list[dict]] = {(r[0], r[3]): [] for r in rows}
+    for rnd in range(repeat):
+        for name, solver, opts, count, w, times in rows:
+            if rnd < times:
+                results[(name, count)].append(_timed(
+                    campaign_text(solver, opts, count, _chunk(solver, count)), w))
+    print(f"floor: numpy.roots on a degree-16 polynomial, timed before and after each run: "
+          f"{np.median([m['floor_s'] for ms in results.values() for m in ms]) * 1e3:.3f} ms "
+          f"median (load {os.getloadavg()[0]:.1f} at the end)")
     print(f"{'solver':<34} {'FKPs':>6} {'workers':>7} {'wall s':>8} {'FKP/s':>8} "
-          f"{'cost/FKP':>10} {'x floor':>8} {'main RSS':>9} {'worker RSS':>10}")
-    for name, _, _, count, w in rows:
-        m = results[(name, count)]
-        cost = m["wall_s"] * w / m["fkp"]
-        print(f"{name:<34} {m['fkp']:>6} {w:>7} {m['wall_s']:>8.1f} {m['fkp'] / m['wall_s']:>8.1f} "
-              f"{cost * 1e3:>8.2f}ms {cost / floor:>8.0f} {m['main_rss_mb']:>7.0f}MB "
-              f"{m['worker_rss_mb']:>8.0f}MB")
+          f"{'cost/FKP':>10} {'x floor':>8} {'runs':>9} {'main RSS':>9} {'worker RSS':>10}")
+    med: dict[tuple[str, int], dict] = {}
+    for name, _, _, count, w, _ in rows:
+        ms = results[(name, count)]
+        m = {k: float(np.median([x[k] for x in ms])) for k in ms[0]}
+        med[(name, count)] = m
+        spread = (f"{min(x['ratio'] for x in ms):.0f}-{max(x['ratio'] for x in ms):.0f}"
+                  if len(ms) > 1 else "1")
+        print(f"{name:<34} {int(m['fkp']):>6} {w:>7} {m['wall_s']:>8.1f} "
+              f"{m['fkp'] / m['wall_s']:>8.1f} {m['cost_s'] * 1e3:>8.2f}ms {m['ratio']:>8.1f} "
+              f"{spread:>9} {m['main_rss_mb']:>7.0f}MB {m['worker_rss_mb']:>8.0f}MB")
+    print(f"(medians over the runs; x floor: each run's cost over the floor timed around it; "
+          f"runs: the range of x floor over the {repeat} runs)")
     if n_p:
-        m1, m2 = results[("phcpy (1 worker)", n_p)], results[(f"phcpy ({workers} workers)", n_p)]
+        m1, m2 = med[("phcpy (1 worker)", n_p)], med[(f"phcpy ({workers} workers)", n_p)]
         print(f"phcpy speed-up from 1 to {workers} workers: {m1['wall_s'] / m2['wall_s']:.2f}x")
-    big, small = results.get(("sylvester (float, batched)", n)), results.get(
+    big, small = med.get(("sylvester (float, batched)", n)), med.get(
         ("sylvester (float, batched)", min(n, 1000)))
     if big and small and n != min(n, 1000):
         print(f"peak RSS, {min(n, 1000)} vs {n} points: main {small['main_rss_mb']:.0f} vs "

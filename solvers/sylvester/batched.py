@@ -376,23 +376,32 @@ def _rescue(bt: Batch, ks: np.ndarray, order: tuple[int, int, int], ta: np.ndarr
         step = np.linalg.solve(jac[good], g[good][..., None])[..., 0]
         good[good] = np.max(np.abs(step), axis=1) <= RESCUE_STEP
     w = bt.points(fkp, theta).reshape(-1, 9)
-    out: list[tuple[np.ndarray | None, int]] = []
-    for m, k in enumerate(ks):
-        tried = int(np.sum(slot == m))
-        idx = np.flatnonzero((slot == m) & good)
-        idx = idx[np.argsort(res[idx], kind="stable")]
-        same = np.max(np.abs(w[idx, None, :] - w[None, idx, :]), axis=2) < SAME_TOL * bt.scale[k]
-        kept: list[int] = []
-        for i in range(len(idx)):      # greedy, best residual first
-            if not same[i, kept].any():
-                kept.append(i)
-        wk = w[idx[kept]]
-        im = np.max(np.abs(wk.imag), axis=1) / bt.scale[k]
-        if (len(kept) != 16 or np.any((im > REAL_TOL) & (im < NEAR_REAL))
-                or not np.max(_closure(bt, wk[None], np.array([k]))) <= CLOSURE_TOL):
-            out.append((None, tried))
-        else:
-            out.append((wk, tried))
+    # per FKP (row m of ks) its candidates, best residual first, padded to the widest
+    tried = np.bincount(slot, minlength=len(ks))
+    order_ = np.lexsort((res, slot))
+    first = np.r_[0, np.cumsum(tried)[:-1]]
+    width = max(1, int(tried.max(initial=0)))
+    pad = np.full((len(ks), width), -1)
+    pad[slot[order_], np.arange(len(fkp)) - first[slot[order_]]] = order_
+    live = pad >= 0
+    live[live] = good[pad[live]]
+    wp = np.where(live[..., None], w[np.maximum(pad, 0)], np.nan)
+    with np.errstate(invalid="ignore"):
+        same = (np.max(np.abs(wp[:, :, None, :] - wp[:, None, :, :]), axis=3)
+                < SAME_TOL * bt.scale[ks][:, None, None])
+    kept = np.zeros_like(live)
+    for i in range(width):          # greedy over all FKPs at once: keep i unless it meets a kept
+        kept[:, i] = live[:, i] & ~np.any(same[:, i, :] & kept, axis=1)
+    out: list[tuple[np.ndarray | None, int]] = [(None, int(t)) for t in tried]
+    full = np.flatnonzero(kept.sum(axis=1) == 16)
+    if full.size:
+        wk = wp[full][kept[full]].reshape(len(full), 16, 9)
+        im = np.max(np.abs(wk.imag), axis=2) / bt.scale[ks[full]][:, None]
+        fine = (~np.any((im > REAL_TOL) & (im < NEAR_REAL), axis=1)
+                & (np.max(_closure(bt, wk, ks[full]), axis=1) <= CLOSURE_TOL))
+        for m, w16, ok in zip(full, wk, fine, strict=True):
+            if ok:
+                out[m] = (w16, int(tried[m]))
     return out
 
 
