@@ -1,6 +1,7 @@
 """The kernels every campaign worker needs, loaded once: the batched and continuation modes,
-and numba's machine code of the certificates, of the per-solution measures and of the
-homotopy's sweep (compiled on first use and cached on disk by numba, in __pycache__).
+and numba's machine code of the certificates, of the per-solution measures, of sylvester's
+batched Newton polish and of the homotopy's sweep (compiled on first use and cached on disk by
+numba, in __pycache__).
 
 Imported by the campaign forkserver (forkserver.py), so that the workers fork with them loaded;
 there it never raises (a failure only means the workers load them themselves). `make setup`
@@ -22,9 +23,10 @@ def warm() -> None:
     certify(g, np.ones((1, 9), dtype=complex))
     # measure's kernel (its real and complex paths compile together)
     measure(g.take([0, 0]), np.array([[1j] * 9, [1.0] * 9]))
-    import solvers.sylvester.batched  # noqa: F401
     from solvers.homotopy.sweep import warm_up
+    from solvers.sylvester.batched import warm_up as warm_up_batched
 
+    warm_up_batched()
     warm_up()
 
 

@@ -6,7 +6,8 @@ and a floating-point fast path (fast.py) that falls back to the exact one where 
 Modules: halfangle (exact platform equations), resultant (eliminations), roots (isolation,
 Sturm), balls (the exact back-substitution in arb ball arithmetic), backsub (the side matrices
 in float), polish (Newton in the angles, float path), closure (the nine closure equations in
-numpy), exact (the exact pipeline and its account of every root), fast (the float pipeline).
+numpy), exact (the exact pipeline and its account of every root), fast (the float pipeline),
+batched (the float pipeline over a campaign chunk; its Newton polish compiled: polish_kernel).
 The case's SymPy system is not used: the backend works from the mechanism's numbers.
 """
 

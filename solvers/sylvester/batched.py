@@ -29,7 +29,6 @@ from .resultant import elimination_order, side_index
 
 _I = np.array([i for i, _ in PAIRS])
 _J = np.array([j for _, j in PAIRS])
-_K = np.arange(3)
 NEWTON_ITERATIONS = 6
 NEWTON_TOL = 1e-9
 #: The rescue polishes a back-substituted triple whose relative value of F_ca is below this.
@@ -120,34 +119,12 @@ class Batch:
         m = self.fc[:, k]
         return np.swapaxes(m, 1, 2) if swapped else m
 
-    def _at(self, rows: np.ndarray) -> tuple[np.ndarray, ...]:
-        """(B, e, f, l2[..., None], s², scale²[:, None]) gathered at FKP rows; the last rows
-        asked are kept, since Newton asks for the same rows at every iteration."""
-        key = getattr(self, "_rows_key", None)
-        if key is not None and key[0] is rows:
-            return key[1]
-        out = (self.b[rows], self.e[rows], self.f[rows], self.l2[rows][..., None],
-               self.s[rows] ** 2, (self.scale[rows] ** 2)[:, None])
-        self._rows_key = (rows, out)
-        return out
-
-    def points(self, rows: np.ndarray, theta: np.ndarray) -> np.ndarray:
-        """C_i (r, 3, 3) of angles theta (r, 3) for FKP rows."""
-        b, e, f, l2, _, _ = self._at(rows)
-        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
-        return b + l2 * (c * e + s * f)
-
-    def sides_residual(self, rows: np.ndarray, theta: np.ndarray):
-        b, e, f, l2, s_sq, s2 = self._at(rows)
-        c, s = np.cos(theta)[..., None], np.sin(theta)[..., None]
-        pts = b + l2 * (c * e + s * f)
-        dpts = l2 * (-s * e + c * f)
-        d = pts[:, _I] - pts[:, _J]
-        g = np.sum(d * d, axis=2) - s_sq
-        jac = np.zeros((theta.shape[0], 3, 3), dtype=complex)
-        jac[:, _K, _I] = 2 * np.sum(d * dpts[:, _I], axis=2)
-        jac[:, _K, _J] = -2 * np.sum(d * dpts[:, _J], axis=2)
-        return g / s2, jac / s2[..., None]
+    def contiguous(self) -> tuple[np.ndarray, ...]:
+        """(B, e, f, r, s, scale) as C-contiguous float arrays, for the compiled polish."""
+        if not hasattr(self, "_contiguous"):
+            self._contiguous = tuple(np.ascontiguousarray(x, dtype=float) for x in
+                                     (self.b, self.e, self.f, self.l2, self.s, self.scale))
+        return self._contiguous
 
 
 def _polymul(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -271,13 +248,12 @@ def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None
         t[:, :, b] = np.take_along_axis(tb4, pick, axis=1)
         t[:, :, c] = np.take_along_axis(tc, pick, axis=1)
         rows = np.repeat(np.arange(n), 16)
-        theta = _polish(bt, rows, bt.alpha[None, :] + 2 * np.arctan(t.reshape(-1, 3)))
-        g, jac = bt.sides_residual(rows, theta)
-        res = np.max(np.abs(g), axis=1).reshape(n, 16)
+        res, cond, _, w = _polish(bt, rows, bt.alpha[None, :] + 2 * np.arctan(t.reshape(-1, 3)))
+        res = res.reshape(n, 16)
         decline(~np.all(res <= ACCEPT_TOL, axis=1), "Newton did not converge on every root")
-        cond = _conditions(jac).reshape(n, 16)
-        decline(~np.all(cond <= MAX_COND, axis=1), "an ill-conditioned solution (near a fold)")
-        w = bt.points(rows, theta).reshape(n, 16, 9)
+        decline(~np.all(cond.reshape(n, 16) <= MAX_COND, axis=1),
+                "an ill-conditioned solution (near a fold)")
+        w = w.reshape(n, 16, 9)
         im = np.max(np.abs(w.imag), axis=2) / bt.scale[:, None]
         decline(np.any((im > REAL_TOL) & (im < NEAR_REAL), axis=1),
                 "a near-real complex solution: real or not is not decided in double precision")
@@ -300,25 +276,32 @@ def solve_fast_batch(mechs, var: int, seed: int) -> list[tuple[np.ndarray | None
     return out
 
 
-def _polish(bt: Batch, rows: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """Newton in the angles (NEWTON_ITERATIONS at most) for the FKP of each row."""
-    theta = theta.astype(complex)
-    theta = np.where(np.isfinite(theta), theta, 0)
-    for _ in range(NEWTON_ITERATIONS):
-        g, jac = bt.sides_residual(rows, theta)
-        good = np.all(np.isfinite(jac), axis=(1, 2))
-        jac[~good] = np.eye(3)
-        try:        # one solve; an exactly singular J is found by its determinant
-            step = np.linalg.solve(jac, g[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            good &= np.abs(np.linalg.det(jac)) > 0
-            jac[~good] = np.eye(3)
-            step = np.linalg.solve(jac, g[..., None])[..., 0]
-        step = np.where(good[:, None] & np.isfinite(step), step, 0)
-        theta = theta - step
-        if np.max(np.abs(step), initial=0.0) < NEWTON_TOL:
-            break
-    return theta
+def _polish(bt: Batch, rows: np.ndarray, theta: np.ndarray
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Newton in the angles (at most NEWTON_ITERATIONS, to a step below NEWTON_TOL) for the FKP
+    of each row, compiled (polish_kernel.py): per row the residual |g| / scale², the Jacobian's
+    ‖J‖_F ‖J⁻¹‖_F (an upper bound of κ₂ within a factor 3), the size of one more step, and the
+    points w (r, 9)."""
+    from .polish_kernel import polish_rows
+
+    n = len(rows)
+    theta = np.array(theta, dtype=complex, order="C")
+    res, cond, last = np.empty(n), np.empty(n), np.empty(n)
+    w = np.empty((n, 9), dtype=complex)
+    if n:
+        polish_rows(*bt.contiguous(), np.ascontiguousarray(rows, dtype=np.int64), theta,
+                    NEWTON_ITERATIONS, NEWTON_TOL, res, cond, last, w)
+    return res, cond, last, w
+
+
+def warm_up() -> None:
+    """Compile (or load from numba's cache) the polish kernel: rrs3bench.campaign.warm."""
+    from .polish_kernel import polish_rows
+
+    z = np.zeros((1, 3, 3))
+    polish_rows(z, z, z, np.ones((1, 3)), np.ones((1, 3)), np.ones(1), np.zeros(1, np.int64),
+                np.zeros((1, 3), complex), 1, NEWTON_TOL, np.empty(1), np.empty(1),
+                np.empty(1), np.empty((1, 9), complex))
 
 
 def _separation(coeffs: np.ndarray, other: np.ndarray, roots: np.ndarray) -> np.ndarray:
@@ -339,21 +322,6 @@ def _separation(coeffs: np.ndarray, other: np.ndarray, roots: np.ndarray) -> np.
     return np.where(np.isnan(out), 0.0, out)
 
 
-def _conditions(jac: np.ndarray) -> np.ndarray:
-    """‖J‖_F ‖J⁻¹‖_F of each 3×3 angle Jacobian (inf where singular or not finite): an upper
-    bound of κ₂ (polish.newton's), at most 3 times it, from the adjugate — an SVD per matrix
-    cost 4 µs, a third of the batch's solve."""
-    c0 = np.cross(jac[:, 1], jac[:, 2])          # rows of the adjugate's transpose
-    c1 = np.cross(jac[:, 2], jac[:, 0])
-    c2 = np.cross(jac[:, 0], jac[:, 1])
-    det = np.abs(np.sum(jac[:, 0] * c0, axis=1))
-    adj = np.sqrt(np.sum(np.abs(c0) ** 2 + np.abs(c1) ** 2 + np.abs(c2) ** 2, axis=1))
-    norm = np.sqrt(np.sum(np.abs(jac) ** 2, axis=(1, 2)))
-    with np.errstate(all="ignore"):
-        cond = norm * adj / det
-    return np.where(np.isfinite(cond), cond, np.inf)
-
-
 def _rescue(bt: Batch, ks: np.ndarray, order: tuple[int, int, int], ta: np.ndarray,
             tb4: np.ndarray, tc: np.ndarray, rel: np.ndarray
             ) -> list[tuple[np.ndarray | None, int]]:
@@ -368,14 +336,8 @@ def _rescue(bt: Batch, ks: np.ndarray, order: tuple[int, int, int], ta: np.ndarr
     fkp = ks[slot]
     t = np.empty((len(fkp), 3), dtype=complex)
     t[:, a], t[:, b], t[:, c] = ta[fkp, j // 4], tb4[fkp, j], tc[fkp, j]
-    theta = _polish(bt, fkp, bt.alpha[None, :] + 2 * np.arctan(t))
-    g, jac = bt.sides_residual(fkp, theta)
-    res = np.max(np.abs(g), axis=1)
-    good = (res <= ACCEPT_TOL) & (_conditions(jac) <= RESCUE_MAX_COND)
-    if np.any(good):
-        step = np.linalg.solve(jac[good], g[good][..., None])[..., 0]
-        good[good] = np.max(np.abs(step), axis=1) <= RESCUE_STEP
-    w = bt.points(fkp, theta).reshape(-1, 9)
+    res, cond, last, w = _polish(bt, fkp, bt.alpha[None, :] + 2 * np.arctan(t))
+    good = (res <= ACCEPT_TOL) & (cond <= RESCUE_MAX_COND) & (last <= RESCUE_STEP)
     # per FKP (row m of ks) its candidates, best residual first, padded to the widest
     tried = np.bincount(slot, minlength=len(ks))
     order_ = np.lexsort((res, slot))
