@@ -69,8 +69,9 @@ def _solve_batched(task: dict[str, Any], arrays: PointArrays
     that, each FKP is solved alone within `timeout` (float path, then exact if declined), and
     so is each exact fallback: an FKP over its limit is a timeout run."""
     from solvers.sylvester import ORDERS
-    from solvers.sylvester.batched import solve_fast_batch
+    from solvers.sylvester.batched import solve_fast_batch, warm_up
 
+    warm_up()       # once per process, outside the batch's time: numba's start (~0.5 s)
     opts = task["options"]
     var = ORDERS.index(opts.get("order", "t1"))
     n, limit = len(task["points"]), task["timeout"]

@@ -294,8 +294,15 @@ def _polish(bt: Batch, rows: np.ndarray, theta: np.ndarray
     return res, cond, last, w
 
 
+_WARM: list[bool] = []
+
+
 def warm_up() -> None:
-    """Compile (or load from numba's cache) the polish kernel: rrs3bench.campaign.warm."""
+    """Once per process: compile (or load from numba's cache) the polish kernel, so that no
+    timed batch pays for it (rrs3bench.campaign.warm; kernel._solve_batched)."""
+    if _WARM:
+        return
+    _WARM.append(True)
     from .polish_kernel import polish_rows
 
     z = np.zeros((1, 3, 3))
