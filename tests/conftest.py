@@ -40,8 +40,23 @@ def phcpy_random(random_cases_200) -> list[ResultFile]:
 
 
 def pytest_collection_modifyitems(config, items) -> None:
-    """Under pytest-xdist (`--dist loadgroup`), every test that needs the 200 phcpy solves runs
-    in one worker, so that the session fixture is computed once, not once per worker."""
+    """Under pytest-xdist (`--dist loadgroup`) a module-scoped fixture is computed once in each
+    worker that runs one of its module's tests, so the tests of a module run in one worker
+    (most modules solve their cases once, in a module fixture: split over both workers, the
+    stress, verdict, generic, demo and random-geometry fixtures were each computed twice,
+    ~350 s of the suite's ~2,100 worker-seconds). The tests that need the 200 phcpy solves
+    (or sylvester's runs on the same geometries) share one group across modules, so that
+    those session fixtures are computed once, not once per worker; they are collected first."""
+    first = []
     for item in items:
-        if "phcpy_random" in getattr(item, "fixturenames", ()):
-            item.add_marker(pytest.mark.xdist_group("phcpy_random"))
+        names = getattr(item, "fixturenames", ())
+        if "phcpy_random" in names or "random_runs" in names:
+            group = "phcpy_random"
+        else:
+            group = item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group(group))
+        first.append(group != "phcpy_random")
+    # the longest group (~6 min of phcpy) first, so that the other worker runs the rest beside
+    # it instead of one worker finishing it alone at the end
+    order = sorted(range(len(items)), key=lambda k: first[k])
+    items[:] = [items[k] for k in order]
