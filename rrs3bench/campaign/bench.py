@@ -188,7 +188,7 @@ def main() -> int:
         ms = results[(name, count)]
         m = {k: float(np.median([x[k] for x in ms])) for k in ms[0]}
         med[(name, count)] = m
-        spread = (f"{min(x['ratio'] for x in ms):.0f}-{max(x['ratio'] for x in ms):.0f}"
+        spread = (f"{min(x['ratio'] for x in ms):.1f}-{max(x['ratio'] for x in ms):.1f}"
                   if len(ms) > 1 else "1")
         print(f"{name:<34} {int(m['fkp']):>6} {w:>7} {m['wall_s']:>8.1f} "
               f"{m['fkp'] / m['wall_s']:>8.1f} {m['cost_s'] * 1e3:>8.2f}ms {m['ratio']:>8.1f} "

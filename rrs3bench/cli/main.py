@@ -2,22 +2,24 @@
 with `add_command(subparsers)`. Bad input: one line on stderr, exit 2.
 
 Nothing here imports a backend: solvers run in workers (rrs3bench.solve.isolate), so stdout carries
-only what the command means to print.
+only what the command means to print. Importing this module loads nothing else (the subcommand
+modules load with the parser): the `rrs3bench` script imports it, and so does every Dask worker
+that `campaign run` starts from the script.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 from collections.abc import Sequence
 
 from ..errors import InputError
-from . import bench, campaign, compare, golden, ik, import_case, report, solve, solvers, system
-from .options import Parser
 
-#: Every subcommand, in the order `rrs3bench --help` lists them: each module adds its parser.
-COMMANDS = (solve, system, ik, solvers, report, compare, golden, bench, import_case, campaign)
+#: Every subcommand module, in the order `rrs3bench --help` lists them: each adds its parser.
+COMMANDS = ("solve", "system", "ik", "solvers", "report", "compare", "golden", "bench",
+            "import_case", "campaign")
 
 
 def _version() -> str:
@@ -26,17 +28,32 @@ def _version() -> str:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .options import Parser
+
     p = Parser(prog="rrs3bench", description="Cross-validate solvers of the 3-RRS forward "
                 "kinematic problem (and of any square polynomial system).")
     p.add_argument("--version", action="version", version=f"rrs3bench {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
 
-    for module in COMMANDS:
-        module.add_command(sub)
+    for name in COMMANDS:
+        importlib.import_module(f"{__package__}.{name}").add_command(sub)
     return p
 
 
+def _start_workers_early(argv: Sequence[str]) -> None:
+    """`campaign run` without --scheduler: start the LocalCluster workers' forkserver before
+    the parser's imports, so that its preloading (~1 s, the critical path of the cluster's
+    start) overlaps them (rrs3bench.campaign.forkserver)."""
+    if list(argv[:2]) == ["campaign", "run"] and not any(
+            a == "--scheduler" or a.startswith("--scheduler=") for a in argv) and not any(
+            a in ("-h", "--help") for a in argv):
+        from ..campaign.forkserver import start_early
+
+        start_early()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    _start_workers_early(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
