@@ -40,20 +40,7 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _start_workers_early(argv: Sequence[str]) -> None:
-    """`campaign run` without --scheduler: start the LocalCluster workers' forkserver before
-    the parser's imports, so that its preloading (~1 s, the critical path of the cluster's
-    start) overlaps them (rrs3bench.campaign.forkserver)."""
-    if list(argv[:2]) == ["campaign", "run"] and not any(
-            a == "--scheduler" or a.startswith("--scheduler=") for a in argv) and not any(
-            a in ("-h", "--help") for a in argv):
-        from ..campaign.forkserver import start_early
-
-        start_early()
-
-
 def main(argv: Sequence[str] | None = None) -> int:
-    _start_workers_early(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
