@@ -7,7 +7,9 @@ exactly to the case's roots.
 For a box X around a centre c and Y ≈ J(c)⁻¹ (any matrix, used exactly), the Krawczyk operator
 K(X) = c − Y f(c) + (I − Y J(X))(X − c) is evaluated in ball arithmetic (python-flint acb);
 K(X) inside the interior of X proves that X holds exactly one root of f and that J is
-non-singular there. The polynomials are evaluated term by term with exact rational coefficients.
+non-singular there. The polynomials are evaluated term by term with their coefficients as balls:
+exact rationals, or enclosures of the transcendental ones (rrs3bench.model.exact) — the operator
+then encloses K for every system in the balls, the case's own among them.
 
 How a candidate point becomes a certified root:
 1. Newton's method in `prec`-bit arithmetic from the point (for a real system and a nearly real
@@ -34,8 +36,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
-import sympy as sp
 
+from ..model.exact import ExactSystem, from_polynomial_system
 from ..model.problem import PolynomialSystem
 
 PRECISIONS = (128, 256, 512)    # bits of the ball arithmetic, tried in turn
@@ -64,47 +66,46 @@ class Root:
 
 
 class IntervalSystem:
-    """A polynomial system with its Jacobian, evaluable on acb vectors (exact coefficients) and,
-    for Newton starts and models, in complex double precision."""
+    """A polynomial system with its Jacobian, evaluable on acb vectors (exact or enclosed
+    coefficients: rrs3bench.model.exact) and, for Newton starts and models, in complex double
+    precision."""
 
-    def __init__(self, system: PolynomialSystem) -> None:
-        from flint import fmpq
-
-        self.system = system
-        self.n = system.n
-        syms = system.symbols
-
-        def terms(expr: sp.Expr) -> list[tuple[object, complex, tuple[int, ...]]]:
-            poly = sp.Poly(expr, *syms)
-            out = []
-            for exps, c in poly.terms():
-                re, im = (sp.Rational(str(x)) if isinstance(x, sp.Float) else sp.Rational(x)
-                          for x in c.as_real_imag())
-                out.append(((fmpq(int(re.p), int(re.q)), fmpq(int(im.p), int(im.q))),
-                            complex(float(re), float(im)), tuple(int(e) for e in exps)))
-            return out
-
-        self.f = [terms(e) for e in system.equations]
-        self.jac = [[terms(sp.diff(e, s)) for s in syms] for e in system.equations]
-        self.real_coefficients = all(c[0][1] == 0 for t in self.f for c in t)
-        self.degrees = tuple(max((sum(ex) for _, _, ex in t), default=0) for t in self.f)
-        self.max_power = max((max((max(ex) for _, _, ex in t), default=0) for t in self.f),
-                             default=0)
+    def __init__(self, system: ExactSystem | PolynomialSystem) -> None:
+        self.exact = system if isinstance(system, ExactSystem) else from_polynomial_system(system)
+        self.system = self.exact.source if self.exact.source is not None else self.exact
+        self.n = self.exact.n
+        self.real_coefficients = self.exact.real_coefficients
+        self.degrees = self.exact.degrees
+        self.max_power = max((max(max(ex, default=0) for ex in row) if row else 0
+                              for row in self.exact.exponents), default=0)
+        # Jacobian: for each (equation, variable), the (equation-term index, factor, exps)
+        self.jac_terms = [[[(t, ex[j], ex[:j] + (ex[j] - 1,) + ex[j + 1:])
+                            for t, ex in enumerate(row) if ex[j] > 0]
+                           for j in range(self.n)] for row in self.exact.exponents]
         self._cache: dict[int, tuple] = {}
 
     # ----------------------------------------------------------- ball arithmetic
 
     def _coeffs(self, prec: int) -> tuple:
-        """acb coefficients at `prec` bits (cached per precision)."""
+        """acb terms of f and of its Jacobian at `prec` bits (cached per precision)."""
         if prec not in self._cache:
-            from flint import acb
-
-            def conv(t):
-                return [(acb(c[0]) + acb(0, 1) * acb(c[1]) if c[1] != 0 else acb(c[0]), ex)
-                        for c, _, ex in t]
-            self._cache[prec] = ([conv(t) for t in self.f],
-                                 [[conv(t) for t in row] for row in self.jac])
+            cs = self.exact.coefficients(prec)
+            f = [list(zip(row, ex, strict=True))
+                 for row, ex in zip(cs, self.exact.exponents, strict=True)]
+            jac = [[[(cs[k][t] * m, ex) for t, m, ex in col] for col in row]
+                   for k, row in enumerate(self.jac_terms)]
+            self._cache[prec] = (f, jac)
         return self._cache[prec]
+
+    def _approx(self) -> tuple:
+        if -1 not in self._cache:
+            a = self.exact.approx
+            f = [list(zip(row, ex, strict=True))
+                 for row, ex in zip(a, self.exact.exponents, strict=True)]
+            jac = [[[(a[k][t] * m, ex) for t, m, ex in col] for col in row]
+                   for k, row in enumerate(self.jac_terms)]
+            self._cache[-1] = (f, jac)
+        return self._cache[-1]
 
     def _powers(self, x: Sequence) -> list[list]:
         from flint import acb
@@ -149,7 +150,7 @@ class IntervalSystem:
     @staticmethod
     def _feval(terms: list, x: np.ndarray) -> complex:
         s = 0j
-        for _, c, exps in terms:
+        for c, exps in terms:
             t = c
             for i, e in enumerate(exps):
                 if e:
@@ -157,11 +158,9 @@ class IntervalSystem:
             s += t
         return s
 
-    def fvalue(self, x: np.ndarray) -> np.ndarray:
-        return np.array([self._feval(t, x) for t in self.f])
-
     def fjacobian(self, x: np.ndarray) -> np.ndarray:
-        return np.array([[self._feval(t, x) for t in row] for row in self.jac])
+        _, jac = self._approx()
+        return np.array([[self._feval(t, x) for t in row] for row in jac])
 
 
 # ----------------------------------------------------------------------------- helpers

@@ -171,9 +171,25 @@ class Kind(ABC):
         """r_1..r_3."""
 
     @abstractmethod
-    def exact_centre(self, mech: Mechanism, i: int, q: Exact, e: tuple, f: tuple) -> tuple:
+    def exact_centre(self, mech: Mechanism, i: int, q: Exact, e: tuple, f: tuple,
+                     trig: Callable[[float], tuple] | None = None) -> tuple:
         """B_i in exact arithmetic: q turns a float into the exact number it equals; e, f are the
-        exact limb-plane basis. Only + and * are used, so any exact field works."""
+        limb-plane basis in the same field. Only + and * are used, so any exact field works, and
+        so do balls: `trig(x)` gives (cos x, sin x) there (default: the rounded doubles, made
+        exact by q)."""
+
+    def plane_point(self, mech: Mechanism, i: int, q: Exact) -> tuple:
+        """A point of limb i's plane (the plane through the joint B_i normal to u_i), exactly:
+        A_i where B_i − A_i lies in the plane by construction (3-RRS, 3-RPS)."""
+        return tuple(q(float(x)) for x in mech.base_points[i])
+
+    def plane_points(self, mech: Mechanism) -> np.ndarray:
+        """The points of `plane_point` in double precision, (3, 3)."""
+        return np.asarray(mech.base_points, dtype=float)
+
+    def batch_plane_points(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """`plane_points` of n mechanisms from their A_i and circle centres B_i (n, 3, 3)."""
+        return a
 
     def batch_circles(self, a: np.ndarray, u: np.ndarray, e: np.ndarray, f: np.ndarray,
                       links: dict[str, np.ndarray], inputs: np.ndarray
@@ -212,9 +228,9 @@ class Kind(ABC):
         return [("length", float(x))]
 
     def check_plane(self, mech: Mechanism, c: np.ndarray, i: int, tol: float) -> np.ndarray:
-        """C_i − A_i, after checking that C_i lies in limb i's plane."""
+        """C_i − A_i, after checking that C_i lies in limb i's plane (through the joint)."""
         d = c[i] - mech.base_points[i]
-        off = float(d @ mech.joint_axes[i])
+        off = float((c[i] - self.plane_points(mech)[i]) @ mech.joint_axes[i])
         if abs(off) > tol * mech.scale:
             raise UnreachableError(f"C{i + 1} is {off:.3g} off limb {i + 1}'s plane")
         return d

@@ -86,10 +86,22 @@ class PRS(Kind):
     def batch_circles(self, a, u, e, f, links, inputs):
         return a + inputs[..., None] * links["rail_directions"], links["links"]
 
-    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
+    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple,
+                     trig=None) -> tuple:
         h = q(float(mech.inputs[i]))
         r = mech.links["rail_directions"][i]
         return tuple(q(float(mech.base_points[i, k])) + h * q(float(r[k])) for k in range(3))
+
+    def plane_point(self, mech: Mechanism, i: int, q) -> tuple:
+        """The slider P_i: the joint's plane passes through it, not through A_i (the rail is
+        perpendicular to u_i only to the loader's tolerance)."""
+        return self.exact_centre(mech, i, q, (), ())
+
+    def plane_points(self, mech: Mechanism) -> np.ndarray:
+        return self.centres(mech)
+
+    def batch_plane_points(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        return b
 
     def lengths(self, mech: Mechanism) -> list[float]:
         return list(mech.links["links"])

@@ -58,7 +58,8 @@ class RPS(Kind):
     def batch_circles(self, a, u, e, f, links, inputs):
         return a, inputs
 
-    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
+    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple,
+                     trig=None) -> tuple:
         return tuple(q(float(x)) for x in mech.base_points[i])
 
     def lengths(self, mech: Mechanism) -> list[float]:

@@ -85,10 +85,11 @@ class RRS(Kind):
                                                    + np.sin(q)[..., None] * f)
         return b, links["upper_links"]
 
-    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple) -> tuple:
+    def exact_centre(self, mech: Mechanism, i: int, q, e: tuple, f: tuple,
+                     trig=None) -> tuple:
         l1 = q(float(mech.lower_links[i]))
-        cq = q(math.cos(float(mech.inputs[i])))
-        sq = q(math.sin(float(mech.inputs[i])))
+        x = float(mech.inputs[i])
+        cq, sq = trig(x) if trig is not None else (q(math.cos(x)), q(math.sin(x)))
         return tuple(q(float(mech.base_points[i, k])) + l1 * (cq * e[k] + sq * f[k])
                      for k in range(3))
 

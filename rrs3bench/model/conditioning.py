@@ -6,10 +6,11 @@ close to its scale. The length is a power of two, so dividing the case's lengths
 in floating point; only the translation rounds (by an ulp of the original coordinates, which is
 the precision the case's data has anyway). Solutions come back by w = centre + length · x.
 
-`Frame.exact_system` is the case's own system with its exact rational coefficients, rewritten in
-the local coordinates x by the exact substitution w = centre + length · x and divided by
-length^degree per equation: its roots correspond one to one, exactly, to the roots of the case's
-system, so a certificate in the local frame is a certificate about the case.
+`Frame.exact_system` is the case's own system (its floats as exact rationals, its transcendental
+coefficients as balls: rrs3bench.model.exact), rewritten in the local coordinates x by the exact
+substitution w = centre + length · x and divided by length^degree per equation: its roots
+correspond one to one, exactly, to the roots of the case's system, so a certificate in the local
+frame is a certificate about the case.
 
 Generic systems are left as they are (the identity frame).
 """
@@ -21,7 +22,6 @@ from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
-import sympy as sp
 
 from .case import Case, mechanism_data
 
@@ -53,6 +53,17 @@ class Frame:
         n = len(self.case.variables)
         return np.tile(self.centre, n // 3) if self.centre.shape[0] else np.zeros(n)
 
+    @property
+    def origin(self) -> np.ndarray:
+        """The local origin in the case's coordinates (one entry per variable): sizes of points
+        are measured from it, so that a tolerance relative to a point's size means the same
+        wherever the case is written."""
+        return self._offset()
+
+    def size(self, w: np.ndarray) -> float:
+        """max(scale, |w − origin|) for a point w in the case's coordinates."""
+        return max(self.case.scale, float(np.max(np.abs(np.asarray(w) - self._offset()))))
+
     def to_world(self, x: np.ndarray) -> np.ndarray:
         """Local coordinates (..., n) to the case's coordinates."""
         return self._offset() + self.length * np.asarray(x)
@@ -81,16 +92,11 @@ class Frame:
         return np.array([ratio ** d for d in degrees], dtype=float)
 
     def exact_system(self):
-        """The case's system with exact coefficients, in local coordinates (see module doc)."""
-        from .problem import PolynomialSystem, build_system
+        """The case's own system in local coordinates, with exact or enclosed coefficients
+        (rrs3bench.model.exact): what certificates are about."""
+        from .exact import from_polynomial_system, mechanism_exact
+        from .problem import build_system
 
-        exact = build_system(self.case, exact=True)
-        if self.identity:
-            return exact
-        L = sp.Rational(self.length)
-        off = self._offset()
-        subs = {s: sp.Rational(float(off[k])) + L * s for k, s in enumerate(exact.symbols)}
-        eqs = []
-        for e, d in zip(exact.equations, exact.degrees, strict=True):
-            eqs.append(sp.expand(e.xreplace(subs) / L ** d))
-        return PolynomialSystem(exact.name, exact.symbols, tuple(eqs), 1.0, exact.kind)
+        if not self.case.is_mechanism:
+            return from_polynomial_system(build_system(self.case, exact=True))
+        return mechanism_exact(self.case, self.centre, self.length)

@@ -11,7 +11,7 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
-from ..mechanisms.kinematics import elbow_points
+from ..mechanisms.kinematics import elbow_points, limb_frames
 from .case import Case, Mechanism
 from .equations import parse_equations
 
@@ -80,34 +80,54 @@ class PolynomialSystem:
 
 # ----------------------------------------------------------------------------- mechanism
 
-def _num(x: float, exact: bool) -> sp.Expr:
-    """A float as SymPy number: exactly as a rational (exact=True), else as a Float."""
-    return sp.Rational(float(x)) if exact else sp.Float(float(x), 17)
-
-
 def closure_equations(mech: Mechanism, exact: bool = False) -> tuple[tuple[sp.Symbol, ...],
                                                                        list[sp.Expr]]:
-    """The nine closure equations in w1..w9, in the order: three linear (limb planes), three legs
-    |C_i − B_i|² − l2_i², three platform sides |C1−C2|² − s12², |C2−C3|² − s23², |C3−C1|² − s31².
-    With exact=True every float of the data becomes the rational it equals.
+    """The nine closure equations in w1..w9, in the order: three linear (limb planes through
+    the joints, (C_i − B_i)·u_i), three legs |C_i − B_i|² − r_i², three platform sides
+    |C1−C2|² − s12², |C2−C3|² − s23², |C3−C1|² − s31².
+
+    With exact=True every float of the data becomes the rational it equals and B_i is computed
+    from them in exact arithmetic (only cos q_i, sin q_i and the limb frames are the rounded
+    doubles); certificates use rrs3bench.model.exact, which encloses those too.
     """
     w = sp.symbols("w1:10")
     c = [sp.Matrix(w[3 * i:3 * i + 3]) for i in range(3)]
-    b = elbow_points(mech)
-    radii = mech.kind_object.radii(mech)
-    a = mech.base_points
+    kind = mech.kind_object
+    radii = kind.radii(mech)
     u = mech.joint_axes
+    if exact:
+        from .exact import fmpq_of
+
+        def num(x: float) -> sp.Expr:
+            return _rational(fmpq_of(float(x)))
+
+        e_f, f_f = limb_frames(mech)
+        ef = [(tuple(fmpq_of(x) for x in e_f[i]), tuple(fmpq_of(x) for x in f_f[i]))
+              for i in range(3)]
+        planes = [[_rational(x) for x in kind.plane_point(mech, i, fmpq_of)] for i in range(3)]
+        b = [[_rational(x) for x in kind.exact_centre(mech, i, fmpq_of, *ef[i])]
+             for i in range(3)]
+    else:
+        def num(x: float) -> sp.Expr:
+            return sp.Float(float(x), 17)
+
+        planes = [[num(x) for x in row] for row in kind.plane_points(mech)]
+        b = [[num(x) for x in row] for row in elbow_points(mech)]
     eqs: list[sp.Expr] = []
     for i in range(3):
-        eqs.append(sp.expand(sum((c[i][k] - _num(a[i, k], exact)) * _num(u[i, k], exact)
-                                 for k in range(3))))
+        eqs.append(sp.expand(sum((c[i][k] - planes[i][k]) * num(u[i, k]) for k in range(3))))
     for i in range(3):
-        d = [c[i][k] - _num(b[i, k], exact) for k in range(3)]
-        eqs.append(sp.expand(sum(x * x for x in d) - _num(radii[i], exact) ** 2))
+        d = [c[i][k] - b[i][k] for k in range(3)]
+        eqs.append(sp.expand(sum(x * x for x in d) - num(radii[i]) ** 2))
     for i, j in ((0, 1), (1, 2), (2, 0)):
         d = [c[i][k] - c[j][k] for k in range(3)]
-        eqs.append(sp.expand(sum(x * x for x in d) - _num(mech.platform_sides[i], exact) ** 2))
+        eqs.append(sp.expand(sum(x * x for x in d) - num(mech.platform_sides[i]) ** 2))
     return w, eqs
+
+
+def _rational(x) -> sp.Rational:
+    """A python-flint fmpq as a SymPy Rational."""
+    return sp.Rational(int(x.p), int(x.q))
 
 
 def mechanism_system(case: Case, exact: bool = False) -> PolynomialSystem:
