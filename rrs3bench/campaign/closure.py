@@ -18,7 +18,8 @@ DISTINCT_TOL = 1e-6
 
 @dataclass
 class Geometry:
-    """Per-row data of the closure system: A_i, u_i, B_i (n, 3, 3), l2_i, s_ij (n, 3), scale."""
+    """Per-row data of the closure system: a point of each limb plane (A_i, or a 3-PRS's slider:
+    the plane through the joint), u_i, B_i (n, 3, 3), l2_i, s_ij (n, 3), scale."""
 
     a: np.ndarray
     u: np.ndarray
@@ -82,7 +83,8 @@ class PointArrays:
     def geometry(self) -> Geometry:
         """The closure Geometry of the circles."""
         b, r = self.circles()
-        return Geometry(self.a, self.u, b, r, self.s, self.scale)
+        planes = kind_named(self.kind).batch_plane_points(self.a, b)
+        return Geometry(planes, self.u, b, r, self.s, self.scale)
 
 
 def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:

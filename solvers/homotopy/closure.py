@@ -22,7 +22,8 @@ _SIDES = ((0, 1), (1, 2), (2, 0))
 
 @dataclass(frozen=True)
 class Closure:
-    """A (3, 3) base points, U (3, 3) axes, B (3, 3) elbows, l2 (3,), s (3,): all divided by
+    """A (3, 3) a point of each limb plane (the plane through the joint: A_i, or a 3-PRS's
+    slider), U (3, 3) axes, B (3, 3) elbows, l2 (3,), s (3,): all divided by
     `scale` except the axes."""
 
     a: np.ndarray
@@ -36,7 +37,7 @@ class Closure:
     @classmethod
     def of(cls, mech: Mechanism) -> Closure:
         sc = float(mech.scale)
-        raw = (np.asarray(mech.base_points, float), elbow_points(mech),
+        raw = (mech.kind_object.plane_points(mech), elbow_points(mech),
                np.asarray(mech.kind_object.radii(mech), float),
                np.asarray(mech.platform_sides, float))
         return cls(raw[0] / sc, np.asarray(mech.joint_axes, float), raw[1] / sc, raw[2] / sc,
