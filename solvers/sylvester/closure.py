@@ -27,7 +27,8 @@ def closure_residuals(mech, w: np.ndarray, elbows: np.ndarray | None = None,
     out = np.empty((c.shape[0], 9), dtype=complex)
     sc = mech.scale if scale is None else scale
     # the limb-plane equations are linear: divided by scale, so that /scale² below leaves /scale
-    out[:, 0:3] = np.einsum("nik,ik->ni", c - mech.base_points, mech.joint_axes) * sc
+    planes = mech.kind_object.plane_points(mech)
+    out[:, 0:3] = np.einsum("nik,ik->ni", c - planes, mech.joint_axes) * sc
     d = c - b
     out[:, 3:6] = np.sum(d * d, axis=2) - mech.kind_object.radii(mech) ** 2
     for k, (i, j) in enumerate(PAIRS):
@@ -44,14 +45,24 @@ def worst_failure(res: np.ndarray) -> str | None:
     return f"fails {EQUATION_NAMES[k]} by {res[k]:.2g}"
 
 
-def size_relative_failures(mech, w: np.ndarray, scale: float, centre: np.ndarray
-                           ) -> list[str | None]:
-    """worst_failure of each point (n, 9), its residuals divided by max(1, |w − centre|/scale)²
-    as well: a genuine solution of size 1e4·scale cannot satisfy |C|²-sized equations to better
-    than 1e8·eps·scale² in double precision."""
+#: The sentinel of `closure_failures` for a point at infinity, numerically.
+AT_INFINITY = "at infinity"
+
+
+def closure_failures(mech, w: np.ndarray, scale: float, centre: np.ndarray
+                     ) -> list[str | None]:
+    """Per point of w (n, 9): None when it satisfies the nine closure equations (residuals /
+    scale^deg below CLOSURE_TOL); AT_INFINITY when it fails them but satisfies them relative to
+    its size (residuals / max(1, |w − centre|/scale)²): a double point of that size cannot do
+    better, so it stands for a solution at infinity of the case (INF-G1-par: |w| ≈ 1e8·scale,
+    residual 5); else worst_failure's sentence. Only the first kind is a solution."""
     if len(w) == 0:
         return []
     w = np.asarray(w, dtype=complex).reshape(-1, 9)
     res = closure_residuals(mech, w, scale=scale)
     size = np.maximum(1.0, np.max(np.abs(w - np.tile(centre, 3)), axis=1) / scale)
-    return [worst_failure(r) for r in res / size[:, None] ** 2]
+    out: list[str | None] = []
+    for r, rel in zip(res, res / size[:, None] ** 2, strict=True):
+        why = worst_failure(r)
+        out.append(None if why is None else AT_INFINITY if worst_failure(rel) is None else why)
+    return out

@@ -15,7 +15,7 @@ from rrs3bench.solve.solver import RawSolution, SolveOutput
 from rrs3bench.tolerance import REAL_TOL
 
 from .balls import RootOutcome, lift_all
-from .closure import size_relative_failures
+from .closure import AT_INFINITY, closure_failures
 from .halfangle import draw_shifts, half_angle_system
 from .polish import Circles
 from .resultant import NAMES, eliminate
@@ -125,19 +125,26 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
     tally = {"found": 0, "at_infinity": 0, "not_recovered": 0, "certified_real": 0,
              "below_real_tol": 0, "closure_failed": 0}
     every = [s.w for o in outcomes for s in o.solutions]
-    fails = iter(size_relative_failures(mech, np.array(every), scale, centre) if every else [])
+    fails = iter(closure_failures(mech, np.array(every), scale, centre) if every else [])
     for o in outcomes:
         sols = list(o.solutions)
         ts = [np.array([complex(x.mid()) for x in s.t]) for s in sols]
         why = [next(fails) for _ in sols]
         keep = [k for k, y in enumerate(why) if y is None]
         for k, y in enumerate(why):
-            if y is not None:
+            if y == AT_INFINITY:
+                size = float(np.max(np.abs(sols[k].w - np.tile(centre, 3)))) / scale
+                removed.append({"w9": [float(sols[k].w[8].real), float(sols[k].w[8].imag)],
+                                "reason": f"at infinity: |w| = {size:.2g}·scale, the closure "
+                                          "equations hold only relative to that size"})
+                o.at_infinity += 1
+            elif y is not None:
                 removed.append({"w9": [float(sols[k].w[8].real), float(sols[k].w[8].imag)],
                                 "reason": y})
                 tally["closure_failed"] += 1
         mults = [1] * len(keep)
-        rest = o.multiplicity - len(sols) - o.at_infinity
+        # the points at infinity found here are among sols and now in o.at_infinity too
+        rest = o.multiplicity - len(sols) - o.at_infinity + why.count(AT_INFINITY)
         if rest > 0 and keep:
             # the singular solutions share what is left, the worst-conditioned first
             conds = [_condition(circ, alpha, ts[k]) for k in keep]
