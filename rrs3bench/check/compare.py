@@ -1,8 +1,10 @@
 """Cross-validation of the runs of one case, and regression diffs between two result files.
 
-Distances are max-norms of the complex difference divided by max(scale, |a|, |b|) (the case's
-length scale, or the solutions' own size when they are larger: a solution at 1e3·scale that
-agrees to 9 digits is the same solution). Solutions of two runs are paired by an optimal
+Distances are max-norms of the complex difference divided by max(scale, |a − o|, |b − o|) (the
+case's length scale, or the solutions' own size measured from the mechanism's local origin o
+(rrs3bench.model.conditioning.Frame.origin) when they are larger: a solution at 1e3·scale that
+agrees to 9 digits is the same solution, and a case written 1e6 m from the world origin is
+judged as the same case written at it). Solutions of two runs are paired by an optimal
 one-to-one assignment (scipy's linear_sum_assignment on the distance matrix); a pair farther
 apart than the tolerance is no match.
 
@@ -32,26 +34,27 @@ from ..tolerance import DIGITS_FLOOR, MATCH_TOL, MOVE_WINDOW, REAL_TOL, RESIDUAL
 MAX_DIGITS = 16.0
 
 
-def distance(a: np.ndarray, b: np.ndarray, scale: float) -> float:
-    """Max-norm of a − b relative to max(scale, |a|, |b|)."""
-    a, b = np.asarray(a), np.asarray(b)
-    size = max(scale, float(np.max(np.abs(a))), float(np.max(np.abs(b))))
-    return float(np.max(np.abs(a - b))) / size
+def distance(a: np.ndarray, b: np.ndarray, scale: float, origin: np.ndarray | None = None
+             ) -> float:
+    """Max-norm of a − b relative to max(scale, |a − origin|, |b − origin|)."""
+    return float(distance_matrix([np.asarray(a)], [np.asarray(b)], scale, origin)[0, 0])
 
 
-def distance_matrix(xs: list[np.ndarray], ys: list[np.ndarray], scale: float) -> np.ndarray:
+def distance_matrix(xs: list[np.ndarray], ys: list[np.ndarray], scale: float,
+                    origin: np.ndarray | None = None) -> np.ndarray:
     if not xs or not ys:
         return np.zeros((len(xs), len(ys)))
-    a = np.stack(xs)[:, None, :]
-    b = np.stack(ys)[None, :, :]
+    o = 0.0 if origin is None else np.asarray(origin)
+    a = np.stack(xs)[:, None, :] - o
+    b = np.stack(ys)[None, :, :] - o
     size = np.maximum(np.maximum(np.max(np.abs(a), axis=-1), np.max(np.abs(b), axis=-1)), scale)
     return np.max(np.abs(a - b), axis=-1) / size
 
 
-def assign(xs: list[np.ndarray], ys: list[np.ndarray], scale: float, tol: float
-           ) -> list[tuple[int, int, float]]:
-    """Optimal one-to-one pairs (i, j, distance) with distance ≤ tol."""
-    d = distance_matrix(xs, ys, scale)
+def assign(xs: list[np.ndarray], ys: list[np.ndarray], scale: float, tol: float,
+           origin: np.ndarray | None = None) -> list[tuple[int, int, float]]:
+    """Optimal one-to-one pairs (i, j, distance) with distance ≤ tol (sizes from `origin`)."""
+    d = distance_matrix(xs, ys, scale, origin)
     if d.size == 0:
         return []
     big = 1e300
@@ -166,6 +169,7 @@ def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = T
         raise InputError("results", "runs", f"run label {dup!r} appears twice")
     ok = [r for r in result.runs if r.status == "ok"]
     n = len(case.variables)
+    origin = Frame.of(case).origin
     for r in ok:
         for s in r.solutions:
             if s.w.shape[0] != n:
@@ -193,7 +197,7 @@ def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = T
             taken |= {i for i, k in enumerate(verdict.matches[r.label]) if k is not None}
         rest = [i for i in range(len(r.solutions)) if i not in taken]
         pts = [r.solutions[i].w for i in rest]
-        pairs = assign(pts, reps[n_roots:], case.scale, tol)
+        pairs = assign(pts, reps[n_roots:], case.scale, tol, origin)
         used = set()
         for i, j, _ in pairs:
             clusters[n_roots + j][r.label] = rest[i]
@@ -216,7 +220,8 @@ def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = T
     for a in range(len(ok)):
         for b in range(a + 1, len(ok)):
             ra, rb = ok[a], ok[b]
-            m = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], case.scale, tol)
+            m = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], case.scale, tol,
+                       origin)
             pairs_out.append(PairMatch(ra.label, rb.label, len(m), len(ra.solutions) - len(m),
                                        len(rb.solutions) - len(m),
                                        max((d for _, _, d in m), default=None)))
@@ -324,7 +329,8 @@ def check_same_case(old: ResultFile, new: ResultFile, old_name: str, new_name: s
 def diff_results(old: ResultFile, new: ResultFile, tol: float = MATCH_TOL,
                  window: float = MOVE_WINDOW) -> list[RunDiff]:
     """Per run label: solutions the same (≤ tol), moved (tol < d ≤ window), lost and new."""
-    scale = case_of(old).scale
+    case = case_of(old)
+    scale, origin = case.scale, Frame.of(case).origin
     window = max(window, tol)
     labels = [r.label for r in old.runs] + [r.label for r in new.runs
                                            if old.run(r.label) is None]
@@ -334,7 +340,7 @@ def diff_results(old: ResultFile, new: ResultFile, tol: float = MATCH_TOL,
         d = RunDiff(lab, ro.status if ro else None, rn.status if rn else None)
         xs = [s.w for s in ro.solutions] if ro else []
         ys = [s.w for s in rn.solutions] if rn else []
-        pairs = assign(xs, ys, scale, window)
+        pairs = assign(xs, ys, scale, window, origin)
         for i, j, dist in pairs:
             if dist <= tol:
                 d.same += 1

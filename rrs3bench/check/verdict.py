@@ -13,7 +13,8 @@ in (P¹)³); for a generic system the smallest m-homogeneous Bézout number over
 its variables (rrs3bench.model.bezout), which is at most the total degree. Anything less is
 `unverified`, with the reason.
 
-A run's point matches a certified root when it lies within `tol` · max(scale, |root|) of it and
+A run's point matches a certified root when it lies within `tol` · max(scale, |root − o|) of it
+(o: the mechanism's local origin, so that the rule does not depend on the case's frame) and
 the nearest other certified root is at least `AMBIGUITY` times farther: the midpoint of a close
 pair matches neither root of the pair, and is reported as an uncertified point.
 """
@@ -90,8 +91,8 @@ def bound_of(case: Case, isys: IntervalSystem) -> tuple[int, str]:
     return total, "the total degree (Bézout)"
 
 
-def _size(x: np.ndarray, scale: float) -> float:
-    return max(scale, float(np.max(np.abs(x))))
+def _size(x: np.ndarray, scale: float, origin: np.ndarray | float = 0.0) -> float:
+    return max(scale, float(np.max(np.abs(x - origin))))
 
 
 class Certifier:
@@ -158,7 +159,7 @@ class Certifier:
 
 
 def match(points: Sequence[np.ndarray], roots_w: Sequence[np.ndarray], scale: float,
-          tol: float = MATCH_TOL) -> list[int | None]:
+          tol: float = MATCH_TOL, origin: np.ndarray | float = 0.0) -> list[int | None]:
     """For each point, the index of the certified root it matches (module docstring) or None."""
     out: list[int | None] = []
     if not roots_w:
@@ -168,7 +169,7 @@ def match(points: Sequence[np.ndarray], roots_w: Sequence[np.ndarray], scale: fl
         d = np.max(np.abs(r - np.asarray(p)[None, :]), axis=1)
         order = np.argsort(d)
         k = int(order[0])
-        ok = d[k] <= tol * _size(r[k], scale)
+        ok = d[k] <= tol * _size(r[k], scale, origin)
         if ok and len(order) > 1 and d[order[1]] < AMBIGUITY * d[k]:
             ok = False
         out.append(k if ok else None)
@@ -187,10 +188,12 @@ def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdi
     order = sorted(range(len(cert.roots)), key=lambda k: _root_order(cert.roots[k]))
     cert.roots = [cert.roots[k] for k in order]
     roots_w = [cert.world(k) for k in range(len(cert.roots))]
-    matches = {r.label: match([s.w for s in r.solutions], roots_w, case.scale, tol) for r in ok}
+    origin = cert.frame.origin
+    matches = {r.label: match([s.w for s in r.solutions], roots_w, case.scale, tol, origin)
+               for r in ok}
     unmatched = [s.w for r in ok for s, m in zip(r.solutions, matches[r.label], strict=True)
                  if m is None]
-    uncertified = _count_clusters(unmatched, case.scale, tol)
+    uncertified = _count_clusters(unmatched, case.scale, tol, origin)
     bound, source = bound_of(case, cert.isys)
     n = len(cert.roots)
     real_coef = cert.isys.real_coefficients
@@ -206,17 +209,19 @@ def _root_order(r: Root) -> tuple:
     return (not r.real, round(float(r.x[-1].real), 12), round(float(r.x[-1].imag), 12))
 
 
-def _count_clusters(points: list[np.ndarray], scale: float, tol: float) -> int:
+def _count_clusters(points: list[np.ndarray], scale: float, tol: float,
+                    origin: np.ndarray | float = 0.0) -> int:
     reps: list[np.ndarray] = []
     for p in points:
-        if not any(float(np.max(np.abs(p - q))) <= tol * _size(q, scale) for q in reps):
+        if not any(float(np.max(np.abs(p - q))) <= tol * _size(q, scale, origin) for q in reps):
             reps.append(p)
     return len(reps)
 
 
 def _judge(n: int, n_real: int | None, undecided: int, bound: int, source: str,
            uncertified: int, clashes: int, any_ok: bool, real_coef: bool) -> tuple[str, str]:
-    bits = "Krawczyk test in ball arithmetic, exact coefficients"
+    bits = ("Krawczyk test in ball arithmetic on the case's own system: exact rational "
+            "coefficients, transcendental ones enclosed in balls")
     extra = ""
     if uncertified:
         extra = (f" {uncertified} point(s) reported by runs match no certified solution "

@@ -17,6 +17,7 @@ from ..check.compare import (
     cross_validate,
 )
 from ..model import formats
+from ..model.conditioning import Frame
 from ..model.problem import build_system
 from ..model.tidy import tidy_system
 from ..store.atomic import publish, temp_beside
@@ -348,12 +349,13 @@ def _pair_digits(cv: CrossValidation, result: ResultFile) -> dict[tuple[str, str
 
     ok = [r for r in result.runs if r.status == "ok"]
     floor = DIGITS_FLOOR * cv.scale
+    origin = Frame.of(cv.case).origin
     out: dict[tuple[str, str], float] = {}
     for a in range(len(ok)):
         for b in range(a + 1, len(ok)):
             ra, rb = ok[a], ok[b]
             pairs = assign([s.w for s in ra.solutions], [s.w for s in rb.solutions], cv.scale,
-                           cv.tol)
+                           cv.tol, origin)
             if pairs:
                 out[(ra.label, rb.label)] = min(
                     digits(ra.solutions[i].w[k], rb.solutions[j].w[k], floor)

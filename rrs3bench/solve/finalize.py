@@ -10,8 +10,9 @@ local coordinates x and leave in the case's coordinates w = centre + length · x
 - condition: κ₂ of the Jacobian in the local frame (None when not finite);
 - pose: for real solutions of mechanism cases;
 - duplicates: two candidates are one solution only when their certified boxes say so
-  (rrs3bench.check.certify.same_root). Candidates farther apart than DISTINCT_TOL · max(scale, |w|)
-  are distinct without asking; closer ones are certified (a candidate counts as certified when
+  (rrs3bench.check.certify.same_root). Candidates farther apart than DISTINCT_TOL ·
+  max(scale, |w − o|) (o the local origin: the rule does not depend on the case's frame) are
+  distinct without asking; closer ones are certified (a candidate counts as certified when
   Newton from it reaches a certified root within VOUCH × the distance between the two
   candidates: the midpoint of a pair reaches a root too, but not that close): one root -> a
   duplicate (the better residual kept); two disjoint boxes -> two solutions; only one
@@ -113,8 +114,8 @@ def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
         verdict = "new"
         for j, other in enumerate(kept):
             d = float(np.max(np.abs(other[2].w - r.w))) * frame.length
-            size = max(scale, float(np.max(np.abs(frame.to_world(other[2].w)))))
-            if d > DISTINCT_TOL * size:
+            tol = DISTINCT_TOL * max(scale, frame.length * float(np.max(np.abs(other[2].w))))
+            if d > tol:
                 continue
             a, b = judge.root(other[1], other[2].w), judge.root(k, r.w)
             # a certificate vouches for a candidate only when its root is much closer to the
@@ -134,8 +135,9 @@ def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
                 verdict = "replaced"
             else:
                 verdict = "duplicate"
-                removed.append({"index": k, "reason": "uncertified, within "
-                                f"{DISTINCT_TOL:g}·scale of candidate {other[1]}"
+                removed.append({"index": k, "reason": f"uncertified, {d:.2g} from candidate "
+                                f"{other[1]}, within the tolerance {tol:.2g} ({DISTINCT_TOL:g}·"
+                                "max(scale, |w − local origin|))"
                                 + (" (also uncertified): counted as one solution" if a is None
                                    else " (certified): a duplicate of it")})
             break
