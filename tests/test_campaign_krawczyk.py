@@ -14,6 +14,7 @@ from rrs3bench.campaign.krawczyk import certify, disjoint
 from rrs3bench.campaign.verdict import point_verdict
 from rrs3bench.check.verdict import verdict_of
 from rrs3bench.model.case import load_case
+from rrs3bench.model.conditioning import Frame
 from rrs3bench.model.problem import build_system
 from rrs3bench.solve.runner import SolverSpec, solve_cases
 
@@ -32,9 +33,11 @@ def solved():
 def test_closure_matches_sympy(solved):
     case, _, w = solved[0]
     g = geometry_of([case.data] * len(w))
-    system = build_system(case)
-    assert np.allclose(residual(g, w), system.residual(w), atol=1e-15)
-    assert np.allclose(jacobian(g, w), system.jacobian(w), atol=1e-14)
+    frame = Frame.of(case)          # the campaign's rows work in the case's local frame too
+    system = build_system(frame.local_case)
+    x = frame.to_local(w)
+    assert np.allclose(residual(g, w), system.residual(x), atol=1e-14)   # rounding
+    assert np.allclose(jacobian(g, w), system.jacobian(x), atol=1e-13)
 
 
 def test_agrees_with_flint_and_never_overclaims(solved):

@@ -63,7 +63,8 @@ def _kernel(g: Geometry, w: np.ndarray, cond0: np.ndarray) -> np.ndarray:
     finite); returns its redo flags."""
     n = len(w)
     cond, real, redo = np.full(n, np.nan), np.zeros(n, bool), np.zeros(n, bool)
-    measure_rows(g.u, g.b, g.scale, np.ascontiguousarray(w, dtype=complex), cond, real, redo)
+    x = np.ascontiguousarray(g.to_local(w), dtype=complex)      # the kernel works locally
+    measure_rows(g.u, g.b, g.local_scale, x, cond, real, redo)
     big = ~(cond0 <= KAPPA_INVERSE)
     assert np.all(redo[cond0 > 1.01 * KAPPA_INVERSE])
     assert not np.any(redo[cond0 < 0.99 * KAPPA_INVERSE])
@@ -110,7 +111,7 @@ def test_near_singular_cases(name):
     g, w = _solved([case.data])
     cond0 = _agree(g, w)
     _kernel(g, w, cond0)
-    if name != "far1e4":
+    if name not in ("far1e4", "s1e8"):      # in the local frame a scale alone is harmless
         assert np.nanmax(cond0) > 1e5
 
 

@@ -18,8 +18,13 @@ DISTINCT_TOL = 1e-6
 
 @dataclass
 class Geometry:
-    """Per-row data of the closure system: a point of each limb plane (A_i, or a 3-PRS's slider:
-    the plane through the joint), u_i, B_i (n, 3, 3), l2_i, s_ij (n, 3), scale."""
+    """Per-row data of the closure system in each row's local frame (rrs3bench.model.conditioning:
+    w = origin + length · x, origin the base centroid, length a power of two near the scale): a
+    point of each limb plane (A_i, or a 3-PRS's slider: the plane through the joint), u_i, B_i
+    (n, 3, 3), l2_i, s_ij (n, 3), all lengths in units of `length`; `scale` (n,) is the case's
+    length scale in its own units. The circles are computed from the local data, so that a
+    mechanism far from the world origin is not rounded there. Functions of this module take
+    and return points in the case's coordinates."""
 
     a: np.ndarray
     u: np.ndarray
@@ -27,10 +32,40 @@ class Geometry:
     l2: np.ndarray
     s: np.ndarray
     scale: np.ndarray
+    origin: np.ndarray | None = None     # (n, 3); None: the identity frame
+    length: np.ndarray | None = None     # (n,)
 
     def take(self, idx: np.ndarray) -> Geometry:
         return Geometry(self.a[idx], self.u[idx], self.b[idx], self.l2[idx], self.s[idx],
-                        self.scale[idx])
+                        self.scale[idx], None if self.origin is None else self.origin[idx],
+                        None if self.length is None else self.length[idx])
+
+    @property
+    def local_scale(self) -> np.ndarray:
+        return self.scale if self.length is None else self.scale / self.length
+
+    def to_local(self, w: np.ndarray) -> np.ndarray:
+        """Points (n, 9) of the case's coordinates in the rows' local frames."""
+        if self.origin is None:
+            return w
+        w = np.asarray(w)
+        inv = 1.0 / self.length[:, None]       # powers of two: exact
+        re = (w.real - np.tile(self.origin, 3)) * inv
+        return _complex(re, w.imag * inv) if np.iscomplexobj(w) else re
+
+    def to_world(self, x: np.ndarray) -> np.ndarray:
+        if self.origin is None:
+            return x
+        x = np.asarray(x)
+        re = np.tile(self.origin, 3) + self.length[:, None] * x.real
+        return _complex(re, self.length[:, None] * x.imag) if np.iscomplexobj(x) else re
+
+
+def _complex(re: np.ndarray, im: np.ndarray) -> np.ndarray:
+    """re + i·im with the parts kept apart (a complex product would spread a NaN to both)."""
+    out = np.empty(re.shape, dtype=complex)
+    out.real, out.imag = re, im
+    return out
 
 
 class MechanismCase:
@@ -81,10 +116,19 @@ class PointArrays:
                                                    self.q)
 
     def geometry(self) -> Geometry:
-        """The closure Geometry of the circles."""
-        b, r = self.circles()
-        planes = kind_named(self.kind).batch_plane_points(self.a, b)
-        return Geometry(planes, self.u, b, r, self.s, self.scale)
+        """The closure Geometry of the circles, in each row's local frame (as
+        rrs3bench.model.conditioning.Frame makes it: base centroid, power-of-two length)."""
+        kind = kind_named(self.kind)
+        origin = np.mean(self.a, axis=1)
+        length = 2.0 ** np.round(np.log2(self.scale)) if len(self.scale) else np.ones(0)
+        inv = 1.0 / length
+        a = (self.a - origin[:, None, :]) * inv[:, None, None]
+        links = {k: (v * inv.reshape((-1,) + (1,) * (v.ndim - 1)) if k in kind.length_links
+                     else v) for k, v in self.links.items()}
+        q = self.q * inv[:, None] if kind.inputs_are_lengths else self.q
+        b, r = kind.batch_circles(a, self.u, self.e, self.f, links, q)
+        planes = kind.batch_plane_points(a, b)
+        return Geometry(planes, self.u, b, r, self.s * inv[:, None], self.scale, origin, length)
 
 
 def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
@@ -126,8 +170,9 @@ def geometry_of(datas: list[dict[str, Any]]) -> Geometry:
 
 
 def residual(g: Geometry, w: np.ndarray) -> np.ndarray:
-    """f(w) for w (n, 9) complex: (n, 9), the order of rrs3bench.model.problem.closure_equations."""
-    c = w.reshape(-1, 3, 3)
+    """f(w) for w (n, 9) complex: (n, 9), the order of rrs3bench.model.problem.closure_equations,
+    in the local frame (f_k(w) / length^deg f_k)."""
+    c = g.to_local(w).reshape(-1, 3, 3)
     out = np.empty((c.shape[0], 9), dtype=np.result_type(w.dtype, float))
     out[:, 0:3] = np.sum((c - g.a) * g.u, axis=2)
     d = c - g.b
@@ -139,8 +184,8 @@ def residual(g: Geometry, w: np.ndarray) -> np.ndarray:
 
 
 def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
-    """Jacobian (n, 9, 9) of f at w (n, 9)."""
-    c = w.reshape(-1, 3, 3)
+    """Jacobian (n, 9, 9) of the local f at w (n, 9)."""
+    c = g.to_local(w).reshape(-1, 3, 3)
     n = c.shape[0]
     jac = np.zeros((n, 9, 9), dtype=np.result_type(w.dtype, float))
     for i in range(3):
@@ -161,14 +206,14 @@ def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndar
     # numba is imported where the kernels run (Dask workers), not by the main process
     from .measure_kernel import measure_rows
 
-    res = np.max(np.abs(residual(g, w)), axis=1) / g.scale ** 2
+    res = np.max(np.abs(residual(g, w)), axis=1) / g.local_scale ** 2
     n = w.shape[0]
     cond = np.full(n, np.nan)
     real = np.zeros(n, dtype=bool)
     redo = np.zeros(n, dtype=bool)
     if n:
-        measure_rows(*(np.ascontiguousarray(x, dtype=float) for x in (g.u, g.b, g.scale)),
-                     np.ascontiguousarray(w, dtype=complex), cond, real, redo)
+        measure_rows(*(np.ascontiguousarray(x, dtype=float) for x in (g.u, g.b, g.local_scale)),
+                     np.ascontiguousarray(g.to_local(w), dtype=complex), cond, real, redo)
     if redo.any():
         k = np.flatnonzero(redo)
         cond[k] = _svd_condition(g.take(k), w[k])
@@ -192,7 +237,7 @@ def _svd_condition(g: Geometry, w: np.ndarray) -> np.ndarray:
 def measure_numpy(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """measure in numpy (batched SVD): the reference, and the path of the rows the kernel
     leaves."""
-    res = np.max(np.abs(residual(g, w)), axis=1) / g.scale ** 2
+    res = np.max(np.abs(residual(g, w)), axis=1) / g.local_scale ** 2
     cond = _svd_condition(g, w)
     cond[~np.isfinite(cond) | (cond >= 1e300)] = np.nan
     real = np.max(np.abs(w.imag), axis=1) <= REAL_TOL * g.scale

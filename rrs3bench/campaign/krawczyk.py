@@ -43,21 +43,32 @@ class Certificates:
 
 def certify(g: Geometry, w: np.ndarray) -> Certificates:
     """Certify every row w (n, 9) of the closure system with geometry rows g: refined by
-    Newton, then a real box when the refined point is near the reals, else a complex one."""
+    Newton, then a real box when the refined point is near the reals, else a complex one.
+
+    The certificate is made in each row's local frame (g's data; a world-frame bound at 4e4 m
+    drowns in rounding). Centres come back in the case's coordinates; each box's radius grows
+    by twice the spacing of the doubles at its centre, so that the rounded box still holds its
+    root (enlarged boxes that are disjoint still hold distinct roots; real and non-real are
+    decided in the local frame, which a real translation does not change)."""
     # numba is imported where the kernels run (Dask workers), not by the main process
     from .krawczyk_kernel import certify_rows
 
     n = w.shape[0]
-    w = np.ascontiguousarray(w, dtype=complex)
+    x = np.ascontiguousarray(g.to_local(np.asarray(w, dtype=complex)), dtype=complex)
     centre = np.zeros((n, 9), dtype=complex)
     radius = np.full(n, np.nan)
     real = np.zeros(n, dtype=bool)
     if n:
-        f64 = [np.ascontiguousarray(x, dtype=float) for x in (g.a, g.u, g.b, g.l2, g.s, g.scale)]
-        certify_rows(*f64, w, centre, radius, real)
+        f64 = [np.ascontiguousarray(v, dtype=float)
+               for v in (g.a, g.u, g.b, g.l2, g.s, g.local_scale)]
+        certify_rows(*f64, x, centre, radius, real)
     certified = np.isfinite(radius)
     nonreal = certified & ~real & (np.max(np.abs(centre.imag), axis=1, initial=0.0)
                                    > radius * (1 + 1e-9))
+    if g.length is not None:
+        centre = g.to_world(centre)
+        spacing = np.spacing(np.max(np.abs(centre), axis=1, initial=0.0))
+        radius = radius * g.length + 2 * spacing
     return Certificates(certified, real, nonreal, radius, centre)
 
 

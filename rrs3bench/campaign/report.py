@@ -50,7 +50,7 @@ def write_report(store: str, output: str | None) -> int:
     point_ids = pts["point"].to_pylist()
     n_real = dict(zip(point_ids, pts["n_real"].to_pylist(), strict=True))
     verified = {p for p, v in zip(point_ids, verdict, strict=True) if v == "verified"}
-    scale = data.scale()
+    scale, origin = data.scale(), data.origin()
     roots = certified_roots(data.certified)
     sols = grouped_solutions(data.solutions)
     known = set(point_ids)
@@ -98,7 +98,7 @@ def write_report(store: str, output: str | None) -> int:
         w = sols.get((p, lab, r["seed"]), empty)
         if p in verified:
             rw, _ = roots[p]
-            found, genuine = match_roots(rw, w, scale[p], DISTINCT_TOL)
+            found, genuine = match_roots(rw, w, scale[p], DISTINCT_TOL, origin=origin[p])
             miss = int(np.sum(~found))
             d["miss"] += miss
             d["roots"] += len(rw)
@@ -126,7 +126,8 @@ def write_report(store: str, output: str | None) -> int:
                      f"{np.nanmedian(t) * 1e3:.2f} ms | {np.nanpercentile(t, 90) * 1e3:.2f} ms |")
     lines += ["", "Missed and spurious count over verified points only; rates with 95% Wilson "
                   "score intervals. A solution matches a certified root within "
-                  f"{DISTINCT_TOL:g}·max(scale, |root|) (max-norm) when the next root is at "
+                  f"{DISTINCT_TOL:g}·max(scale, |root − base centroid|) (max-norm) when the next "
+                  "root is at "
                   "least 3 times farther (rrs3bench.check.verdict's rule).", ""]
     # ---------------------------------------------------------------- seeds
     if len(man.get("seeds", [])) > 1:

@@ -49,6 +49,19 @@ class StoreData:
             out[pt] = float(max(*links, *sides))
         return out
 
+    def origin(self) -> dict[int, np.ndarray]:
+        """The base centroid of each valid point, tiled over C1..C3 (9,): sizes of solutions
+        are measured from it (rrs3bench.model.conditioning.Frame.origin)."""
+        p = self.points
+        cols = {c: p[c].to_numpy(zero_copy_only=False) for c in self.explicit_columns}
+        out = {}
+        for k, pt in enumerate(p["point"].to_pylist()):
+            if p["status"][k].as_py() != "valid":
+                continue
+            a = np.array([[cols[f"base_points_{i}_{x}"][k] for x in "xyz"] for i in (1, 2, 3)])
+            out[pt] = np.tile(a.mean(axis=0), 3)
+        return out
+
 
 def load_store(path: str | Path) -> StoreData:
     st = Store(path)
@@ -96,10 +109,11 @@ def match(a: np.ndarray, b: np.ndarray, tol: float) -> tuple[np.ndarray, np.ndar
 
 
 def match_roots(roots: np.ndarray, w: np.ndarray, scale: float, tol: float = 1e-6,
-                ambiguity: float = 3.0) -> tuple[np.ndarray, np.ndarray]:
+                ambiguity: float = 3.0, origin: np.ndarray | float = 0.0
+                ) -> tuple[np.ndarray, np.ndarray]:
     """(root found by some solution, solution matches a root), with rrs3bench.check.verdict's rule:
-    within tol · max(scale, |root|) of the root, and the next root at least `ambiguity` times
-    farther (the midpoint of a close pair matches neither)."""
+    within tol · max(scale, |root − origin|) of the root, and the next root at least `ambiguity`
+    times farther (the midpoint of a close pair matches neither)."""
     if len(roots) == 0 or len(w) == 0:
         return np.zeros(len(roots), bool), np.zeros(len(w), bool)
     d = np.max(np.abs(w[:, None, :] - roots[None, :, :]), axis=2)       # (solutions, roots)
@@ -107,7 +121,7 @@ def match_roots(roots: np.ndarray, w: np.ndarray, scale: float, tol: float = 1e-
     k = np.arange(len(w))
     d1 = d[k, order[:, 0]]
     d2 = d[k, order[:, 1]] if roots.shape[0] > 1 else np.full(len(w), np.inf)
-    size = np.maximum(scale, np.max(np.abs(roots), axis=1))[order[:, 0]]
+    size = np.maximum(scale, np.max(np.abs(roots - origin), axis=1))[order[:, 0]]
     ok = (d1 <= tol * size) & (d2 >= ambiguity * d1)
     found = np.zeros(len(roots), bool)
     found[order[ok, 0]] = True
