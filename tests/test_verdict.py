@@ -19,7 +19,7 @@ from rrs3bench.store.result import ResultFile, Run, case_block
 
 STRESS = sorted(p.stem for p in (CASES_DIR / "stress").glob("*.toml"))
 #: cases whose bound is not reached: degenerate, or finite solutions fewer than 16
-NOT_VERIFIABLE = {"parallel", "qhalfpi"}
+NOT_VERIFIABLE = {"parallel", "qhalfpi", "INF-G1-par"}
 
 
 @pytest.fixture(scope="module")
