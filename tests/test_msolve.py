@@ -114,6 +114,31 @@ def test_mechanism_says_how_its_coefficients_were_made_rational(runs):
     assert run.info["digits"] == 0 and run.info["far_removed"] == 0
 
 
+DEMO = {  # PHCpack demo file: (status, dimension, degree, distinct) against its published counts
+    "chemequ": ("ok", 0, 16, 16), "eco7": ("ok", 0, 32, 32),
+    "solotarev": ("ok", 0, 6, 4),        # 6 solutions counted with multiplicity, 4 distinct
+    "lumped": ("not_applicable", None, None, None),   # complex coefficients
+}
+
+
+def test_phcpack_demo_systems():
+    """Degrees against PHCpack's published root counts; fourbar, which the file notes has
+    non-isolated solutions, is positive-dimensional (msolve: dimension 1 for the file's
+    decimals, whose 2-dimensional sets hold only to ~1e-12)."""
+    names = [*DEMO, "fourbar"]
+    cases = [load_case(f"cases/phcpack-demo/{n}.toml") for n in names]
+    res = solve_cases(cases, [MSOLVE], seed=1, timeout=120)
+    got = {c.name: r.runs[0] for c, r in zip(cases, res, strict=True)}
+    for name, (status, dim, degree, distinct) in DEMO.items():
+        run = got[name]
+        assert run.status == status, (name, run.message)
+        if status == "ok":
+            assert (run.info["dimension"], run.info["degree"]) == (dim, degree), name
+            assert run.info["distinct_solutions"] == len(run.solutions) == distinct, name
+    four = got["fourbar"]
+    assert four.status == "ok" and four.info["dimension"] >= 1 and four.solutions == []
+
+
 # ----------------------------------------------------------------------------- exact input
 
 def test_denominator_trap_is_written_as_integers(runs):
