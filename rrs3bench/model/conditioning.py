@@ -99,4 +99,4 @@ class Frame:
 
         if not self.case.is_mechanism:
             return from_polynomial_system(build_system(self.case, exact=True))
-        return mechanism_exact(self.case, self.centre, self.length)
+        return mechanism_exact(self.case.mechanism, self.centre, self.length, self.case.name)

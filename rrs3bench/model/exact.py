@@ -152,10 +152,13 @@ def _ball_trig(x: float) -> tuple:
     return a.cos(), a.sin()
 
 
-def mechanism_exact(case, centre: np.ndarray, length: float) -> ExactSystem:
-    """The nine closure equations of a mechanism case in local coordinates x, w = centre +
+VARIABLES = tuple(f"w{k}" for k in range(1, 10))
+
+
+def mechanism_exact(mech, centre: np.ndarray, length: float, name: str = "mechanism"
+                    ) -> ExactSystem:
+    """The nine closure equations of a mechanism in local coordinates x, w = centre +
     length · x (centre: three floats taken exactly; length: a power of two)."""
-    mech = case.mechanism
     kind = mech.kind_object
     n = 9
 
@@ -205,7 +208,7 @@ def mechanism_exact(case, centre: np.ndarray, length: float) -> ExactSystem:
             rows.append([acb(1), acb(1), acb(-2)] * 3 + [acb(-(s * s))])
         return rows
 
-    return ExactSystem(case.name, tuple(case.variables), tuple(exps), build, True, None,
+    return ExactSystem(name, VARIABLES, tuple(exps), build, True, None,
                        "the case's closure equations: its floats as exact rationals, cos q_i, "
                        "sin q_i and the limb frames' normalisation in ball arithmetic, in the "
                        "local frame by an exact change of variables")

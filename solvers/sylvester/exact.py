@@ -6,6 +6,7 @@ certified real solutions match the Sturm count. Returns a SolveOutput."""
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Any
 
@@ -126,10 +127,14 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
              "below_real_tol": 0, "closure_failed": 0}
     every = [s.w for o in outcomes for s in o.solutions]
     fails = iter(closure_failures(mech, np.array(every), scale, centre) if every else [])
+    judge = _CaseSystem(mech, centre, scale)
     for o in outcomes:
         sols = list(o.solutions)
         ts = [np.array([complex(x.mid()) for x in s.t]) for s in sols]
         why = [next(fails) for _ in sols]
+        for k, y in enumerate(why):
+            if y == AT_INFINITY and judge.vouch(sols[k]):
+                why[k] = None
         keep = [k for k, y in enumerate(why) if y is None]
         for k, y in enumerate(why):
             if y == AT_INFINITY:
@@ -170,6 +175,42 @@ def account(mech, circ: Circles, alpha: np.ndarray, outcomes: list[RootOutcome],
                             "multiplicity": o.multiplicity, "found": len(keep),
                             "at_infinity": o.at_infinity, "reason": o.reason})
     return raw, removed, tally
+
+
+class _CaseSystem:
+    """The case's exact system (rrs3bench.model.exact), built on first need. A point too large
+    for double precision to judge (it satisfies the closure equations only relative to its size)
+    is a solution when Newton and Krawczyk on the case's own system certify a root from it — a
+    genuine large solution (nearpar6: |w| up to 1e6·scale) — and at infinity otherwise (equal
+    axes: the rounding of the limb frames in the rational data brings the case's points at
+    infinity in to |w| ~ 1e8·scale)."""
+
+    def __init__(self, mech, centre: np.ndarray, scale: float) -> None:
+        self.mech, self.centre = mech, np.asarray(centre, dtype=float)
+        self.length = 2.0 ** round(math.log2(scale))
+        self._isys = None
+
+    def vouch(self, s) -> bool:
+        """Whether a certified root of the case lies at the lifted solution s; if so s.w becomes
+        that root (and s.real its certified realness)."""
+        from rrs3bench.check.certify import IntervalSystem, certify_start
+        from rrs3bench.model.exact import mechanism_exact
+
+        if self._isys is None:
+            self._isys = IntervalSystem(mechanism_exact(self.mech, self.centre, self.length))
+        off = np.tile(self.centre, 3)
+        root = certify_start(self._isys, (np.asarray(s.w) - off) / self.length)
+        if root is None:
+            return False
+        w = off + self.length * root.x
+        size = float(np.max(np.abs(np.asarray(s.w) - off)))
+        # the rational data's root moves with the rounding of the frames (nearpar6: 2e-5·|w|
+        # at |w| = 1.4e6·scale); a root farther than that is another point's
+        if float(np.max(np.abs(w - np.asarray(s.w)))) > 1e-3 * size:
+            return False
+        s.w = w.real.astype(complex) if root.real else w
+        s.real = bool(root.real)
+        return True
 
 
 def tally_notes(tally: dict, deg: int, sturm: int) -> list[str]:
