@@ -3,14 +3,25 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 CASE   ?= default
 
-.PHONY: setup test report golden bench bench-campaign lint clean
+.PHONY: setup test test-slow test-full report golden bench bench-campaign lint clean
 
 setup:
 	@VENV=$(VENV) bash tools/setup.sh
 
-# Two workers (the machines have 2 cores); tests sharing the 200 phcpy solves stay in one.
+# Two workers (the machines have 2 cores); each module's tests stay in one (tests/conftest.py).
+# test: every module's fast tests (at most 5 minutes); test-slow: only the long sweeps (tests
+# marked slow: the 200 phcpy random geometries, stress seeds, the demo corpus); test-full: both
+# in one run. CI runs test, then test-slow.
+PYTEST := $(PY) -m pytest -q -n 2 --dist loadgroup
+
 test: setup
-	$(PY) -m pytest -q -n 2 --dist loadgroup
+	$(PYTEST) -m "not slow"
+
+test-slow: setup
+	$(PYTEST) -m slow
+
+test-full: setup
+	$(PYTEST)
 
 report: setup
 	$(PY) -m rrs3bench report $(CASE) -o reports/$(CASE).md

@@ -1,5 +1,11 @@
 """Shared fixtures. Expensive solver runs are session-scoped and batched through one worker per
-solver, so that every test file that needs them pays once."""
+solver, so that every test file that needs them pays once.
+
+Two tiers: `make test` runs the tests not marked `slow` (every module's fast tests, at most
+5 minutes on 2 cores); `make test-slow` runs the long sweeps (`-m slow`: the 200 phcpy random
+geometries, the stress seeds, the demo corpus, ...) and `make test-full` runs both. A test that
+asks for the 200 phcpy solves (`phcpy_random`, or sylvester's `random_runs` on the same
+geometries) is marked slow here, whether or not its module says so."""
 
 from __future__ import annotations
 
@@ -39,6 +45,11 @@ def phcpy_random(random_cases_200) -> list[ResultFile]:
     return solve_cases(random_cases_200, [SolverSpec("phcpy", "phcpy")], seed=1)
 
 
+#: fixtures computed only in the slow tier: a test that uses one is marked slow
+SLOW_FIXTURES = ("phcpy_random", "random_runs")
+
+
+@pytest.hookimpl(tryfirst=True)       # before -m deselects by marker
 def pytest_collection_modifyitems(config, items) -> None:
     """Under pytest-xdist (`--dist loadgroup`) a module-scoped fixture is computed once in each
     worker that runs one of its module's tests, so the tests of a module run in one worker
@@ -50,7 +61,8 @@ def pytest_collection_modifyitems(config, items) -> None:
     first = []
     for item in items:
         names = getattr(item, "fixturenames", ())
-        if "phcpy_random" in names or "random_runs" in names:
+        if any(f in names for f in SLOW_FIXTURES):
+            item.add_marker(pytest.mark.slow)
             group = "phcpy_random"
         else:
             group = item.nodeid.split("::", 1)[0]
