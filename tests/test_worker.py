@@ -1,6 +1,7 @@
 """Workers: the one-time warm-up is not a solve's time, a worker that cannot start becomes failed
-runs, and Ctrl-C ends a command within 2 s leaving no worker and no half-written file (and the
-reports of the cases already done)."""
+runs, and Ctrl-C ends a command without waiting for its solves, leaving no worker and no
+half-written file (and the reports of the cases already done). No test here asserts a speed:
+the time limits are margins that hold on a machine four times slower than this one."""
 
 from __future__ import annotations
 
@@ -28,8 +29,61 @@ def test_warm_up_goes_to_setup_not_to_the_first_solve():
     first, later = runs[0], runs[1:]
     assert first.info["warm_up_s"] > 0 and first.info["setup_s"] >= first.info["warm_up_s"]
     assert all("warm_up_s" not in r.info for r in later)
-    # the same case three times: the first solve is no slower than the others, give or take
-    assert first.time_s <= 3 * max(r.time_s for r in later) + 0.2, [r.time_s for r in runs]
+
+
+def test_warm_up_time_is_counted_in_setup_and_never_in_time_s(monkeypatch):
+    """The worker's own loop (worker.main, in a thread here) on the real homotopy, with a clock
+    that moves only when the solver says so: warm-up 1000 s, each solve 1 s. The warm-up runs
+    once, before the first job, and lands in that job's setup_s; every time_s is the solve's."""
+    import socket
+    import threading
+    import types
+    from dataclasses import asdict
+    from multiprocessing.connection import Connection
+
+    from rrs3bench.solve import registry, worker
+    from solvers.homotopy import HomotopySolver
+
+    clock = [0.0]
+    calls: list[str] = []
+
+    class Clocked(HomotopySolver):
+        def warm_up(self) -> None:
+            super().warm_up()
+            calls.append("warm_up")
+            clock[0] += 1000.0
+
+        def solve(self, system, case, options, seed):
+            out = super().solve(system, case, options, seed)
+            calls.append("solve")
+            clock[0] += 1.0
+            return out
+
+    monkeypatch.setattr(worker, "time", types.SimpleNamespace(perf_counter=lambda: clock[0]))
+    monkeypatch.setattr(registry, "get", lambda name: registry.Entry(name, Clocked, None))
+    mine, theirs = socket.socketpair()
+    thread = threading.Thread(target=worker.main, args=("clocked", theirs.detach()), daemon=True)
+    thread.start()
+    conn = Connection(mine.detach())
+    try:
+        assert conn.poll(120) and conn.recv()[0] == "ready"
+        case = load_case("default")
+        runs = []
+        for label in ("a", "b", "c"):
+            conn.send(asdict(Job.of(case, label, {}, 1)))
+            assert conn.poll(300), "the worker's loop gave no answer"
+            kind, payload = conn.recv()
+            assert kind == "done"
+            runs.append(payload)
+        conn.send(None)
+        thread.join(60)
+    finally:
+        conn.close()
+    assert calls == ["warm_up", "solve", "solve", "solve"]
+    assert all(r["status"] == "ok" and len(r["solutions"]) == 16 for r in runs), runs[0]
+    assert [r["time_s"] for r in runs] == [1.0, 1.0, 1.0]
+    assert runs[0]["info"]["warm_up_s"] == 1000.0 and runs[0]["info"]["setup_s"] == 1000.0
+    assert all("warm_up_s" not in r["info"] and r["info"]["setup_s"] == 0.0 for r in runs[1:])
 
 
 def test_a_worker_that_cannot_start_gives_failed_runs(monkeypatch):
@@ -68,8 +122,15 @@ def _start(args: list[str], cwd: Path) -> subprocess.Popen:
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
 
 
-def _interrupt(proc: subprocess.Popen, ready, limit: float = 120) -> tuple[float, list[int]]:
-    """Wait until ready() and a worker is running, send SIGINT; (seconds to exit, workers)."""
+#: how long an interrupted command may take to exit: far below the hanging solve's timeout
+#: (300 s by default), so a command that waited for its solve would fail; Ctrl-C takes well
+#: under a second here
+EXIT_LIMIT = 60.0
+
+
+def _interrupt(proc: subprocess.Popen, ready, limit: float = 120) -> list[int]:
+    """Wait until ready() and a worker is running, send SIGINT and wait for the command's exit
+    (at most EXIT_LIMIT seconds); the workers it had."""
     t_end = time.monotonic() + limit
     workers: list[int] = []
     while time.monotonic() < t_end:
@@ -81,19 +142,21 @@ def _interrupt(proc: subprocess.Popen, ready, limit: float = 120) -> tuple[float
         proc.kill()
         pytest.fail("the command never got to the point of the test")
     time.sleep(0.5)
-    t0 = time.monotonic()
     proc.send_signal(signal.SIGINT)
-    proc.wait(10)
-    return time.monotonic() - t0, workers
+    try:
+        proc.wait(EXIT_LIMIT)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        pytest.fail(f"Ctrl-C did not end the command within {EXIT_LIMIT:g} s")
+    return workers
 
 
 def test_ctrl_c_exits_fast_and_leaves_nothing(tmp_path):
     proc = _start(["solve", "t3", "--solver", "test-hang", "--json", "out.json", "--csv",
                    "out.csv"], tmp_path)
-    took, workers = _interrupt(proc, lambda: True)
+    workers = _interrupt(proc, lambda: True)      # test-hang: a solve that never ends
     err = proc.stderr.read()
     assert proc.returncode == 130, err
-    assert took < 2.0, took
     assert "interrupted" in err and "Traceback" not in err
     assert not any(_alive(w) for w in workers)
     assert list(tmp_path.iterdir()) == []
@@ -103,10 +166,9 @@ def test_report_writes_each_case_when_done_and_ctrl_c_keeps_them(tmp_path):
     proc = _start(["report", "default", "t2", "--solver", "sylvester", "--solver",
                    "test-hang", "--timeout", "2", "-o", "out"], tmp_path)
     out = tmp_path / "out"
-    took, _ = _interrupt(proc, lambda: (out / "default.md").exists(), limit=300)
+    _interrupt(proc, lambda: (out / "default.md").exists(), limit=300)
     err = proc.stderr.read()
-    assert proc.returncode == 130, err
-    assert took < 2.0, took
+    assert proc.returncode == 130, err      # interrupted during t2, not finished
     assert "report: [1/4] default: sylvester: 16 solutions (6 real)" in err
     assert "default: test-hang: timeout" in err
     assert sorted(p.name for p in out.iterdir()) == [
