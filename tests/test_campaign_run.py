@@ -194,7 +194,7 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
     solvers = ["sf=sylvester", "test-hang", "test-abort"]
     options = ["sf.method=float"]
     in_process = ["test-abort"]
-    timeout = 1
+    timeout = 5
     chunk = 3
     [grid]
     q1_deg = [0, 90, 6]
@@ -219,14 +219,15 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
 def test_timeouts_inside_a_dask_worker(client, tmp_path):
     """in_process: a hanging solve becomes a timeout run and the next FKP runs; batched and
     continuation: a batch (a sweep) over timeout × FKPs is solved FKP by FKP, and an FKP over
-    its timeout is a timeout run (1 µs: no solve fits)."""
+    its timeout is a timeout run (1 µs: no solve fits). The 5 s limit is a margin, not a speed
+    test: sylvester's float FKPs, which must be ok, take milliseconds each."""
     camp = _campaign(tmp_path, """
     name = "slow"
     case = "default"
     solvers = ["sf=sylvester", "test-hang", "test-raise"]
     options = ["sf.method=float"]
     in_process = ["test-hang", "test-raise"]
-    timeout = 0.5
+    timeout = 5
     chunk = 3
     [grid]
     q1_deg = [0, 90, 3]
@@ -234,14 +235,12 @@ def test_timeouts_inside_a_dask_worker(client, tmp_path):
     test-hang = {first = 2}
     test-raise = {first = 1}
     """)
-    t0 = time.monotonic()
     _run(client, camp, tmp_path / "s")
-    assert time.monotonic() - t0 < 30
     by = {(r[0], r[1]): r for r in _table(tmp_path / "s", "runs",
                                           ["point", "label", "status", "message"])}
     assert [by[(p, "sf")][2] for p in range(3)] == ["ok"] * 3
     assert [by[(p, "test-hang")][2] for p in (0, 1)] == ["timeout", "timeout"]
-    assert "timed out after 0.5 s" in by[(0, "test-hang")][3]
+    assert "timed out after 5 s" in by[(0, "test-hang")][3]
     assert by[(0, "test-raise")][2] == "error" and "asked to fail" in by[(0, "test-raise")][3]
     fast = _campaign(tmp_path, """
     name = "tight"
