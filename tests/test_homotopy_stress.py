@@ -72,6 +72,7 @@ def _problems(case, run) -> list[str]:
     return bad
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", NAMES)
 def test_stress_truth_seeds_1_to_10(cases, runs, name):
     failures = [f"seed {seed}: {why}" for seed in SEEDS
@@ -79,6 +80,7 @@ def test_stress_truth_seeds_1_to_10(cases, runs, name):
     assert not failures, "\n".join(failures)
 
 
+@pytest.mark.slow
 def test_at_infinity_reasons(runs):
     """The half-angle roots t = ±i (qhalfpi) and the parallel planes' points at infinity are
     reported as such, with the reason."""
@@ -86,6 +88,41 @@ def test_at_infinity_reasons(runs):
         recs = [p for p in runs[1][name].info["paths"] if p["code"] == "at_infinity"]
         assert len(recs) == n, name
         assert all("t = ±i" in p["reason"] for p in recs), recs
+
+
+def _own_system(case):
+    """The case's closure equations in SymPy with symbolic coefficients: its floats as
+    rationals, cos q_i, sin q_i and the frames' square roots left symbolic (mpmath evaluates
+    them at the working precision) — the system a certificate is about, built here without the
+    toolkit's own exact-system code."""
+    m = case.mechanism
+    w = sp.symbols("w1:10")
+    eqs = []
+    frames = []
+    for i in range(3):
+        u = sp.Matrix([sp.Rational(float(x)) for x in m.joint_axes[i]])
+        u = u / sp.sqrt(u.dot(u))
+        e = u.cross(sp.Matrix([0, 0, 1]))
+        e = e / sp.sqrt(e.dot(e))
+        frames.append((u, e, e.cross(u)))
+    for i in range(3):
+        a = sp.Matrix([sp.Rational(float(x)) for x in m.base_points[i]])
+        eqs.append((sp.Matrix(w[3 * i:3 * i + 3]) - a).dot(
+            sp.Matrix([sp.Rational(float(x)) for x in m.joint_axes[i]])))
+    for i in range(3):
+        u, e, f = frames[i]
+        a = sp.Matrix([sp.Rational(float(x)) for x in m.base_points[i]])
+        q = sp.Rational(float(m.inputs[i]))
+        b = a + sp.Rational(float(m.lower_links[i])) * (sp.cos(q) * e + sp.sin(q) * f)
+        d = sp.Matrix(w[3 * i:3 * i + 3]) - b
+        eqs.append(d.dot(d) - sp.Rational(float(m.upper_links[i])) ** 2)
+    for k, (i, j) in enumerate(((0, 1), (1, 2), (2, 0))):
+        d = sp.Matrix(w[3 * i:3 * i + 3]) - sp.Matrix(w[3 * j:3 * j + 3])
+        eqs.append(d.dot(d) - sp.Rational(float(m.platform_sides[k])) ** 2)
+
+    class System:
+        symbols, equations = w, eqs
+    return System
 
 
 def _mp_root(system, w: np.ndarray) -> np.ndarray:
@@ -106,7 +143,7 @@ def test_fold_pairs_accurate_to_double():
 
     for name in FOLDS:
         case = load_case(str(STRESS / f"{name}.toml"))
-        system = build_system(case, exact=True)
+        system = _own_system(case)
         out = HomotopySolver().solve(build_system(case), case, {}, 1)
         w = np.array([s.w for s in out.solutions])
         d = np.abs(w[:, None] - w[None]).max(-1)

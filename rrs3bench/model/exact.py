@@ -155,6 +155,17 @@ def _ball_trig(x: float) -> tuple:
 VARIABLES = tuple(f"w{k}" for k in range(1, 10))
 
 
+def ball_centres(mech) -> list[list]:
+    """B_1..B_3, the centres of the case's circles, as arb triples at the current precision
+    (python-flint's ctx.prec): the data taken exactly, cos q_i, sin q_i and the frames in balls."""
+    from flint import arb
+
+    e, f = ball_frames(mech.joint_axes)
+    kind = mech.kind_object
+    return [list(kind.exact_centre(mech, i, lambda x: arb(fmpq_of(x)), e[i], f[i], _ball_trig))
+            for i in range(3)]
+
+
 def mechanism_exact(mech, centre: np.ndarray, length: float, name: str = "mechanism"
                     ) -> ExactSystem:
     """The nine closure equations of a mechanism in local coordinates x, w = centre +
@@ -189,7 +200,7 @@ def mechanism_exact(mech, centre: np.ndarray, length: float, name: str = "mechan
     def build(prec: int) -> list[list[Any]]:
         from flint import acb, arb
 
-        e, f = ball_frames(mech.joint_axes)
+        centres = ball_centres(mech)
         rows: list[list[Any]] = []
         planes = [kind.plane_point(mech, i, fmpq_of) for i in range(3)]
         for i in range(3):
@@ -198,8 +209,7 @@ def mechanism_exact(mech, centre: np.ndarray, length: float, name: str = "mechan
             const = -(u[0] * p[0] + u[1] * p[1] + u[2] * p[2])
             rows.append([acb(x) for x in u] + [acb(const)])
         for i in range(3):
-            b = kind.exact_centre(mech, i, lambda x: arb(fmpq_of(x)), e[i], f[i], _ball_trig)
-            bl = [(b[k] - arb(c0[k])) * arb(inv) for k in range(3)]
+            bl = [(centres[i][k] - arb(c0[k])) * arb(inv) for k in range(3)]
             r = kind.exact_radius(mech, i, fmpq_of) * inv
             const = bl[0] * bl[0] + bl[1] * bl[1] + bl[2] * bl[2] - arb(r * r)
             rows.append([acb(1)] * 3 + [acb(-2 * x) for x in bl] + [acb(const)])

@@ -10,7 +10,7 @@ a root of the case's own system.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -33,6 +33,7 @@ class Closure:
     s: np.ndarray
     scale: float
     raw: tuple[np.ndarray, ...]     # (A, B, l2, s) unscaled: the exact data for high precision
+    mech: Mechanism | None = field(default=None, repr=False)
 
     @classmethod
     def of(cls, mech: Mechanism) -> Closure:
@@ -41,7 +42,7 @@ class Closure:
                np.asarray(mech.kind_object.radii(mech), float),
                np.asarray(mech.platform_sides, float))
         return cls(raw[0] / sc, np.asarray(mech.joint_axes, float), raw[1] / sc, raw[2] / sc,
-                   raw[3] / sc, sc, raw)
+                   raw[3] / sc, sc, raw, mech)
 
     # ------------------------------------------------------------------ double, batched
     def values(self, x: np.ndarray) -> np.ndarray:
@@ -145,15 +146,21 @@ class Closure:
     def _flint_data(self) -> tuple:
         """The case's floats taken exactly and divided by scale at the working precision (a
         division in double would perturb the system by an ulp, and a close pair's roots by
-        an ulp over the gap)."""
+        an ulp over the gap); the circles' centres B_i as the case's own system has them
+        (rrs3bench.model.exact.ball_centres: cos q_i, sin q_i and the frames at this precision,
+        not rounded to doubles)."""
         from flint import acb
+
+        from rrs3bench.model.exact import ball_centres
 
         sc = acb(self.scale)
         a, b, l2, s = self.raw
 
         def conv(arr, div=True):
             return [[acb(float(v)) / sc if div else acb(float(v)) for v in row] for row in arr]
-        return (conv(a), conv(self.u, False), conv(b),
+        bb = ([[acb(v) / sc for v in row] for row in ball_centres(self.mech)]
+              if self.mech is not None else conv(b))
+        return (conv(a), conv(self.u, False), bb,
                 [(acb(float(v)) / sc) ** 2 for v in l2], [(acb(float(v)) / sc) ** 2 for v in s])
 
     def quadratic_part(self, v: np.ndarray) -> np.ndarray:
