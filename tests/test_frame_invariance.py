@@ -10,19 +10,20 @@ cases' [expected] counts, which come from exact resultants (see each file's `sou
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 
 from frames import rescaled, snapped, to_original, translated
 from rrs3bench.check.compare import cross_validate
 from rrs3bench.check.verdict import verdict_of
-from rrs3bench.model.case import CASES_DIR, load_case
+from rrs3bench.model.case import CASES_DIR, case_from_data, load_case
 from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 SHIFTS = (1e2, 1e4, 1e6)
 SCALES = (5, -7)
-FAST = ("default", "stress/fold-p9", "stress/verdict-far-fold-T0",
-        "stress/verdict-prs-rail-perp8e-10", "3rps-explicit")
+FAST = ("default", "stress/verdict-far-fold-T0", "stress/verdict-prs-rail-perp8e-10")
 ALL = tuple(sorted({*FAST, *(f"stress/{p.stem}" for p in (CASES_DIR / "stress").glob("*.toml")),
                     "t2", "t3", "3prs-16-real", "3prs-tilted", "3rps-16-real"}))
 SPECS = [SolverSpec("homotopy", "homotopy"), SolverSpec("sylvester", "sylvester")]
@@ -95,3 +96,33 @@ def test_far_and_rail_cases_verified_with_the_resultant_truth(name):
         alone = verdict_of(case, [run])
         if alone.verified:
             assert (alone.solutions, alone.real) == (exp["solutions"], exp["real"]), run.label
+
+
+@pytest.mark.parametrize("tilt", [1e-10, 4e-10, 9e-10])
+def test_rail_off_perpendicular_and_its_twin_are_one_mechanism(tilt):
+    """A 3-PRS whose rail 1 is `tilt` off perpendicular to its joint axis, and its twin: rail 1
+    starting at the slider P_1 with h_1 = 0 (the same joint, the same limb plane through it).
+    Their certified roots coincide to rounding; a limb plane through A_1 would move them by
+    about tilt · h_1."""
+    base = load_case("3prs-tilted")
+    data = copy.deepcopy(base.data)
+    g = data["geometry"]
+    u = np.array(g["joint_axes"][0])
+    r = np.array(g["rail_directions"][0]) + tilt * u
+    r /= np.linalg.norm(r)
+    g["rail_directions"][0] = r.tolist()
+    tilted = case_from_data(data, "tilted.toml")
+    assert abs(float(tilted.mechanism.joint_axes[0] @ tilted.mechanism.links[
+        "rail_directions"][0]) - tilt) < 1e-11
+    twin_data = copy.deepcopy(tilted.data)
+    p1 = tilted.mechanism.kind_object.centres(tilted.mechanism)[0]
+    twin_data["geometry"]["base_points"][0] = p1.tolist()
+    twin_data["inputs"]["h"][0] = 0.0
+    twin = case_from_data(twin_data, "twin.toml")
+    res = solve_cases([tilted, twin], SPECS, seed=1)
+    va, vb = (verdict_of(c, r.runs) for c, r in zip((tilted, twin), res, strict=True))
+    assert va.verified and vb.verified, (va.reason, vb.reason)
+    assert (va.solutions, va.real) == (vb.solutions, vb.real)
+    a, b = np.array(va.points), np.array(vb.points)
+    d = np.max(np.abs(a[:, None, :] - b[None, :, :]), axis=2)
+    assert float(np.max(np.min(d, axis=1))) < 1e-13 * tilted.scale
