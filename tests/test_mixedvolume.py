@@ -259,3 +259,49 @@ def test_core_does_not_import_solvers() -> None:
     text = src.read_text()
     assert "solvers" not in "".join(line for line in text.splitlines()
                                     if line.startswith(("import", "from")))
+
+
+# ----------------------------------------------------------------------------- binomial starts
+
+def test_hermite_form_and_binomial_solutions() -> None:
+    from solvers.homotopy.polyhedral import binomial_residuals, hermite_lower, solve_binomial
+
+    rng = np.random.default_rng(7)
+    checked = 0
+    while checked < 60:
+        n = int(rng.integers(1, 6))
+        v = rng.integers(-4, 5, size=(n, n))
+        det = round(np.linalg.det(v))
+        if det == 0:
+            continue
+        checked += 1
+        h, w = hermite_lower(v)
+        assert (np.array(v, dtype=object).dot(w) == h).all()
+        assert all(h[i][j] == 0 for i in range(n) for j in range(i + 1, n))
+        assert abs(round(np.linalg.det(w.astype(float)))) == 1
+        beta = rng.normal(size=n) + 1j * rng.normal(size=n)
+        y = solve_binomial(v, beta)
+        assert len(y) == abs(det)
+        assert binomial_residuals(v, beta, y).max() < 1e-10
+        gaps = np.abs(y[:, None, :] - y[None, :, :]).max(axis=2) + 9 * np.eye(len(y))
+        assert gaps.min() > 1e-8                      # |det| distinct roots
+
+
+def test_cell_start_solutions_solve_the_binomial_systems() -> None:
+    """cyclic-5's cells: each cell's start points satisfy c_a y^a + c_b y^b = 0 for its two
+    points of every support, and there are MV of them in all."""
+    from solvers.homotopy.polyhedral import cell_start_solutions
+
+    sub = mixed_subdivision(supports_of(build_system(load_case("cyclic-5"))), seed=1)
+    rng = np.random.default_rng(5)
+    coef = [rng.normal(size=len(s)) + 1j * rng.normal(size=len(s)) for s in sub.supports]
+    total = 0
+    for cell in sub.cells:
+        y = cell_start_solutions(cell, sub.supports, coef)
+        assert len(y) == cell.volume
+        total += len(y)
+        for i, (a, b) in enumerate(cell.edges):
+            ta = coef[i][a] * np.prod(y ** sub.supports[i][a], axis=1)
+            tb = coef[i][b] * np.prod(y ** sub.supports[i][b], axis=1)
+            assert (np.abs(ta + tb) <= 1e-10 * np.abs(ta)).all()
+    assert total == 70
