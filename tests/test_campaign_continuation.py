@@ -18,9 +18,9 @@ from rrs3bench.campaign.export import export_point
 from rrs3bench.campaign.kernel import mode_of
 from rrs3bench.campaign.points import chunk_points
 from rrs3bench.campaign.spec import load_campaign
-from rrs3bench.campaign.store import Store
 from rrs3bench.model.case import load_case
 from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.store.parquet import Store
 from solvers.homotopy.generic import _generic_coefficients, _shipped, solve_generic
 from solvers.homotopy.sweep import Geometries, Sweep
 

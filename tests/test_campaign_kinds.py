@@ -14,17 +14,17 @@ import pyarrow.dataset as ds
 import pytest
 
 from helpers import cli
-from rrs3bench.campaign.closure import point_arrays
-from rrs3bench.campaign.diff import diff_stores
 from rrs3bench.campaign.execute import run_campaign, start_client
 from rrs3bench.campaign.export import export_point
 from rrs3bench.campaign.fields import explicit_columns
 from rrs3bench.campaign.points import build_point, chunk_points, n_chunks
 from rrs3bench.campaign.spec import load_campaign
-from rrs3bench.campaign.store import Store
+from rrs3bench.check.store_diff import diff_stores
 from rrs3bench.errors import InputError
+from rrs3bench.model.batched import point_arrays
 from rrs3bench.model.case import case_from_data, load_case
 from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.store.parquet import Store
 
 RPS = """
 name = "rps-grid"

@@ -9,10 +9,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rrs3bench.campaign.closure import geometry_of, jacobian, residual
-from rrs3bench.campaign.krawczyk import certify, disjoint
-from rrs3bench.campaign.verdict import point_verdict
+from rrs3bench.check.batch_certify import certify, disjoint
+from rrs3bench.check.point_verdict import point_verdict
 from rrs3bench.check.verdict import verdict_of
+from rrs3bench.model.batched import geometry_of, jacobian, residual
 from rrs3bench.model.case import load_case
 from rrs3bench.model.conditioning import Frame
 from rrs3bench.model.problem import build_system
@@ -83,7 +83,7 @@ def test_point_verdicts_match_point_verdict_on_overlapping_boxes():
     """The chunk-wide verdict (sweep for overlapping pairs, greedy merge by rank over all
     points) against point_verdict point by point, on random clusters of overlapping boxes:
     the same statuses, counts and kept boxes in the same order."""
-    from rrs3bench.campaign.verdict import point_verdicts
+    from rrs3bench.check.point_verdict import point_verdicts
 
     rng = np.random.default_rng(5)
     for _ in range(60):
@@ -121,7 +121,7 @@ def test_point_verdicts_match_point_verdict_on_overlapping_boxes():
 def test_reduce_rows_is_numpys_reduce_along_the_rows():
     """verdict._reduce_rows (blocks of rows side by side) against op.reduce(x, axis=0), bit for
     bit, NaN included, for heights around the block size."""
-    from rrs3bench.campaign.verdict import _reduce_rows
+    from rrs3bench.check.point_verdict import _reduce_rows
 
     rng = np.random.default_rng(3)
     for n in (1, 2, 15, 16, 17, 33, 200):

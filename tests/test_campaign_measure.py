@@ -1,5 +1,5 @@
-"""The campaign's per-solution measures (rrs3bench.campaign.closure.measure, κ₂ from numba's
-kernel measure_kernel.py) against numpy's batched SVD (closure.measure_numpy): on the
+"""The campaign's per-solution measures (rrs3bench.model.batched.measure, κ₂ from numba's
+kernel measure_kernel.py) against numpy's batched SVD (batched.measure_numpy): on the
 solutions of grid points of the default case (sylvester's float path and the homotopy sweep),
 on near-fold and badly scaled stress cases (κ up to 1e11: the kernel's J⁻¹ route and the rows
 it leaves to the SVD), and on rows that are not finite or whose Jacobian is singular."""
@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 
 from rrs3bench.campaign.bench import campaign_text
-from rrs3bench.campaign.closure import Geometry, measure, measure_numpy, point_arrays
-from rrs3bench.campaign.measure_kernel import KAPPA_INVERSE, KAPPA_MAX, measure_rows
 from rrs3bench.campaign.points import chunk_points
 from rrs3bench.campaign.spec import load_campaign
+from rrs3bench.model.batched import Geometry, measure, measure_numpy, point_arrays
 from rrs3bench.model.case import load_case
+from rrs3bench.model.measure_kernel import KAPPA_INVERSE, KAPPA_MAX, measure_rows
 
 STRESS = ["fold-p3e11", "fold-m3e11", "default-fold-q2m1e11", "nearpar3", "far1e4", "s1e8"]
 
@@ -22,7 +22,7 @@ STRESS = ["fold-p3e11", "fold-m3e11", "default-fold-q2m1e11", "nearpar3", "far1e
 def _solved(datas: list[dict]) -> tuple[Geometry, np.ndarray]:
     """All solutions of the points with their geometry rows: sylvester's float path, and its
     exact path where the float path declines (next to a fold)."""
-    from rrs3bench.campaign.closure import MechanismCase
+    from rrs3bench.model.batched import MechanismCase
     from solvers.sylvester.batched import solve_fast_batch
     from solvers.sylvester.exact import solve_exact
 

@@ -20,9 +20,9 @@ from helpers import ROOT, cli
 from rrs3bench.campaign.execute import run_campaign, start_client
 from rrs3bench.campaign.export import export_point
 from rrs3bench.campaign.spec import load_campaign
-from rrs3bench.campaign.store import Store
 from rrs3bench.model.case import load_case
 from rrs3bench.solve.runner import SolverSpec, solve_cases
+from rrs3bench.store.parquet import Store
 
 GRID = """
 name = "small"

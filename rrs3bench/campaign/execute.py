@@ -23,14 +23,11 @@ from typing import Any
 import numpy as np
 import pyarrow as pa
 
+from ..check.batch_certify import certify
+from ..check.point_verdict import point_verdicts
 from ..solve.registry import get
-from ..solve.solver import resolved_options
-from .fields import explicit_columns
-from .kernel import PATH_KEYS, mode_of, run_chunk_pickled
-from .krawczyk import certify
-from .points import ChunkPoints, chunk_table, n_chunks
-from .spec import Campaign
-from .store import (
+from ..solve.solver import PATH_KEYS, resolved_options
+from ..store.parquet import (
     CERTIFIED_SCHEMA,
     SOLUTIONS_SCHEMA,
     Store,
@@ -39,7 +36,10 @@ from .store import (
     w_columns,
     w_of,
 )
-from .verdict import point_verdicts
+from .fields import explicit_columns
+from .kernel import mode_of, run_chunk_pickled
+from .points import ChunkPoints, chunk_table, n_chunks
+from .spec import Campaign
 
 WATCHDOG_S = 30.0
 
@@ -129,7 +129,7 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     have_points = set(store.parts("points"))
     field_cols = camp.field_columns
     rschema = runs_schema(field_cols)
-    pschema = points_schema(field_cols, camp.kind)
+    pschema = points_schema(field_cols, explicit_columns(camp.kind))
     chunks: dict[int, _Chunk] = {}
     heads = _task_heads(camp)
     summary = Summary()
@@ -326,7 +326,7 @@ def _run_key(camp: Campaign, label: str, seed: int) -> tuple[int, int]:
 def _reload(store: Store, camp: Campaign, ch: _Chunk) -> None:
     """Certified boxes of runs an earlier campaign run stored for this chunk (recomputed from
     the stored solutions: a resumed chunk's verdict covers every run)."""
-    from .closure import geometry_of
+    from ..model.batched import geometry_of
 
     lo, hi = ch.points.lo, ch.points.lo + len(ch.points) - 1
     t = store.read("solutions", None, [("point", ">=", lo), ("point", "<=", hi)])

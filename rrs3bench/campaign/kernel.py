@@ -21,11 +21,17 @@ from typing import Any
 
 import numpy as np
 
-from .closure import DISTINCT_TOL, Geometry, MechanismCase, PointArrays, measure, point_arrays
-from .krawczyk import certify
+from ..check.batch_certify import certify
+from ..model.batched import (
+    DISTINCT_TOL,
+    Geometry,
+    MechanismCase,
+    PointArrays,
+    measure,
+    point_arrays,
+)
+from ..solve.solver import PATH_KEYS
 from .watchdog import call_with_timeout
-
-PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
 
 
 def mode_of(solver: str, options: dict[str, Any], in_process: bool) -> str:

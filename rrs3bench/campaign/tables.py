@@ -11,8 +11,8 @@ import pyarrow as pa
 
 from ..errors import InputError
 from ..mechanisms import DEFAULT_KIND
+from ..store.parquet import Store, w_of
 from .fields import explicit_columns, rules_of
-from .store import Store, w_of
 
 
 @dataclass

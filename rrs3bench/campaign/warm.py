@@ -14,9 +14,9 @@ from __future__ import annotations
 def warm() -> None:
     import numpy as np
 
+    from ..check.batch_certify import certify
+    from ..model.batched import Geometry, measure
     from . import kernel  # noqa: F401
-    from .closure import Geometry, measure
-    from .krawczyk import certify
 
     z = np.zeros((1, 3, 3))
     g = Geometry(z, z, z, np.ones((1, 3)), np.ones((1, 3)), np.ones(1))

@@ -53,7 +53,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         start_early()
     from ..campaign.execute import run_campaign, start_client
     from ..campaign.spec import load_campaign
-    from ..campaign.store import Store
+    from ..store.parquet import Store
 
     if args.scheduler and args.workers is not None:
         raise InputError("command line", "--workers", "not with --scheduler (the cluster's "
@@ -114,7 +114,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_diff(args: argparse.Namespace) -> int:
-    from ..campaign.diff import diff_stores
+    from ..check.store_diff import diff_stores
 
     if not args.tol > 0:
         raise InputError("command line", "--tol", "must be positive")

@@ -26,6 +26,11 @@ class RawSolution:
     extra: dict[str, Any] = field(default_factory=dict)   # solver's own numbers (rco, err, ...)
 
 
+#: The path counts of a continuation run, in order (PathStats' fields; the campaign store's
+#: paths_* columns).
+PATH_KEYS = ("tracked", "success", "at_infinity", "singular", "failed")
+
+
 @dataclass
 class PathStats:
     """Path counts of a continuation run (None for a count the tool does not give)."""
@@ -37,8 +42,7 @@ class PathStats:
     failed: int | None = None
 
     def to_json(self) -> dict[str, int | None]:
-        return {"tracked": self.tracked, "success": self.success,
-                "at_infinity": self.at_infinity, "singular": self.singular, "failed": self.failed}
+        return {k: getattr(self, k) for k in PATH_KEYS}
 
 
 @dataclass

@@ -52,7 +52,7 @@ def _cross(x: np.ndarray, y: np.ndarray) -> np.ndarray:
 def mechanism_arrays(mechs) -> tuple[np.ndarray, ...]:
     """(A, u, l1, l2, s, q) stacked over N 3-RRS mechanisms: from a list of rrs3bench
     Mechanisms, or from an object that already holds them as arrays a, u, l1, l2, s, q (leading
-    axis N; rrs3bench.campaign.closure.PointArrays)."""
+    axis N; rrs3bench.model.batched.PointArrays)."""
     if hasattr(mechs, "q"):
         return mechs.a, mechs.u, mechs.l1, mechs.l2, mechs.s, mechs.q
     return tuple(np.array([getattr(m, k) for m in mechs], dtype=float).reshape((len(mechs),) + sh)

@@ -1,4 +1,4 @@
-"""numba kernel of the per-solution measures of a campaign chunk (closure.measure): condition
+"""numba kernel of the per-solution measures of a campaign chunk (batched.measure): condition
 κ₂ of the 9×9 Jacobian and real flag, one row at a time inside one compiled loop (the residual
 stays numpy's: it is a cancellation, and numpy's complex products round differently).
 
@@ -12,7 +12,7 @@ a relative error of about eps·κ² in κ (measured: ≤ 1.7 eps·κ² on the de
 KAPPA_MAX (there ≤ 4e-10) σmin is 1 / ‖J⁻¹‖₂ instead: the same Gram route on X = J⁻¹ from
 Gaussian elimination, whose normwise error ~eps·κ is an SVD's (measured ≤ 1e-10 against
 numpy up to κ 5e6). Rows estimated above KAPPA_INVERSE, or whose iteration does not settle,
-are flagged for numpy's SVD (closure.measure redoes them). Compiled once and cached on disk
+are flagged for numpy's SVD (batched.measure redoes them). Compiled once and cached on disk
 (numba's cache=True in __pycache__); warm.py compiles it at `make setup`.
 """
 
@@ -36,7 +36,7 @@ _PAIRS = np.array([[0, 1], [1, 2], [2, 0]], dtype=np.int64)
 
 @njit(cache=True)
 def _jacobian_rows(u, b, c, rows) -> bool:
-    """The nonzero entries of J (closure.jacobian) into rows (9, 6): rows 0-5 hold their
+    """The nonzero entries of J (batched.jacobian) into rows (9, 6): rows 0-5 hold their
     3 entries (columns 3i..3i+2 of block i), rows 6-8 (pair i, j) the 3 entries e of block i
     (block j holds -e). False if an entry is not finite."""
     for i in range(3):

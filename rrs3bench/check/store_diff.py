@@ -13,8 +13,8 @@ import sys
 
 import numpy as np
 
+from ..campaign.tables import grouped_solutions, load_store, match
 from ..errors import InputError
-from .tables import grouped_solutions, load_store, match
 
 MOVE_FACTOR = 1000.0
 

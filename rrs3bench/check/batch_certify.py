@@ -13,7 +13,7 @@ nextafter. Bound < r in every coordinate proves that X holds exactly one root (K
 A box around a real centre is conjugation-symmetric, so its unique root is real (the system has
 real coefficients); a box whose imaginary interval excludes 0 in some coordinate holds a
 non-real root. This is the float twin of rrs3bench.check.certify (python-flint, ~tens of ms a
-solution); the compiled kernels (krawczyk_kernel.py) do a chunk of thousands of solutions in
+solution); the compiled kernels (batch_certify_kernel.py) do a chunk of thousands of solutions in
 milliseconds.
 """
 
@@ -23,7 +23,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .closure import Geometry
+from ..model.batched import Geometry
 
 
 @dataclass
@@ -51,7 +51,7 @@ def certify(g: Geometry, w: np.ndarray) -> Certificates:
     root (enlarged boxes that are disjoint still hold distinct roots; real and non-real are
     decided in the local frame, which a real translation does not change)."""
     # numba is imported where the kernels run (Dask workers), not by the main process
-    from .krawczyk_kernel import certify_rows
+    from .batch_certify_kernel import certify_rows
 
     n = w.shape[0]
     x = np.ascontiguousarray(g.to_local(np.asarray(w, dtype=complex)), dtype=complex)

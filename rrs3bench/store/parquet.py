@@ -1,4 +1,4 @@
-"""The campaign store: a Parquet dataset in long form, written part by part.
+"""The Parquet campaign store: a dataset in long form, written part by part.
 
     STORE/manifest.json                 campaign file and its SHA-256, versions, seeds, created
     STORE/points/part-NNNNN.parquet     one row per point (NNNNN = chunk), with its verdict
@@ -22,18 +22,18 @@ import sys
 import threading
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import InputError
-from ..mechanisms import DEFAULT_KIND
-from ..store.atomic import write_atomic
-from .fields import explicit_columns
-from .kernel import PATH_KEYS
-from .spec import Campaign
+from ..solve.solver import PATH_KEYS
+from .atomic import write_atomic
+
+if TYPE_CHECKING:
+    from ..campaign.spec import Campaign
 
 KINDS = ("points", "runs", "solutions", "certified")
 TMP = ".tmp"        # suffix of a part being written (rrs3bench.store.atomic), removed on resume
@@ -62,8 +62,10 @@ CERTIFIED_SCHEMA = pa.schema(
     + [("real", pa.bool_()), ("box_radius", pa.float64())])
 
 
-def points_schema(field_cols: list[str], kind: str = DEFAULT_KIND) -> pa.Schema:
-    extra = [c for c in explicit_columns(kind) if c not in field_cols]
+def points_schema(field_cols: list[str], explicit_cols: tuple[str, ...]) -> pa.Schema:
+    """The points table: the campaign's field columns, then the kind's explicit geometry and
+    input columns (rrs3bench.campaign.fields.explicit_columns) it does not already hold."""
+    extra = [c for c in explicit_cols if c not in field_cols]
     return pa.schema([("point", pa.int64())] + [(c, pa.float64()) for c in field_cols]
                      + [(c, pa.float64()) for c in extra]
                      + [("status", pa.string()), ("reason", pa.string()),

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .krawczyk import disjoint
+from .batch_certify import disjoint
 
 N_SOLUTIONS = 16
 

@@ -1,5 +1,7 @@
-"""The nine closure equations (design.md § Conventions) in numpy, vectorised over many
-solutions of many FKPs at once: no SymPy per case. Row k of a `Geometry` belongs to solution k.
+"""The batched problem: the mechanisms of many FKPs as arrays (PointArrays: inputs, circles,
+sides; a single case is a batch of one), and the nine closure equations (design.md §
+Conventions) in numpy, vectorised over many solutions of many FKPs at once: no SymPy per case.
+Row k of a `Geometry` belongs to solution k.
 """
 
 from __future__ import annotations
