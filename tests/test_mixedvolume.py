@@ -200,8 +200,8 @@ def test_seeded_and_repeatable() -> None:
     assert other.seed == 12
     assert (other.mixed_volume, other.stable_mixed_volume) == (one.mixed_volume,
                                                                 one.stable_mixed_volume)
-    rc = root_counts(build_system(load_case("eco-5")), seed=11)
-    assert rc.as_dict()["seed"] == 11
+    rc = root_counts(build_system(load_case("eco-5")), seed=11, check=True)
+    assert rc.as_dict()["seed"] == 11 and rc.checked
 
 
 # ----------------------------------------------------------------------------- against phcpy

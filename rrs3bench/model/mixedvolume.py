@@ -20,16 +20,26 @@ A_i (for every i), and the edge vectors b_i - a_i are linearly independent. Then
     MV = sum over the mixed cells of |det(b_1 - a_1, ..., b_n - a_n)|.
 
 The cells are found by a depth-first search over one support at a time (the approach of
-Gao-Li's MixedVol and of DEMiCs, written here from the papers): the candidate edges of a
-support are its *lower edges* (an LP each), a pair of edges of two supports is kept only when
-both fit one inner normal (the relation table, an LP each), and a partial choice of edges is
-extended only while the linear program "an inner normal alpha fits every chosen edge" is
-feasible (scipy.optimize.linprog, HiGHS). The inner normal lives in an affine subspace of
-dimension n - k after k edges; at dimension one the last support's cells are read off the
-lower envelope of its lines directly, without an LP. The next support is the one with the
-fewest edges still compatible with the chosen ones. Every cell found is checked again from
-scratch: alpha solved from its n equations, every support's slack non-negative, no slack
-ambiguously close to zero (a non-generic lifting is redrawn from the next seed).
+Gao-Li's MixedVol and of DEMiCs, written here from the papers):
+
+- the candidate edges of a support are its *lower edges*: pairs of points on a common lower
+  facet of the lifted support (scipy's qhull; an LP per pair where qhull cannot be used), and
+  only the points on a lower facet through an edge bound its normal cone (fewer LP rows);
+- a *relation table* says which pairs of edges of two supports fit one inner normal: the lower
+  facets of the lifted Minkowski sum of the two (qhull), built where that is cheap (small sums
+  or low dimension), otherwise left out;
+- a partial choice of k edges puts alpha in an affine subspace of dimension n - k; it is
+  extended only while "an inner normal fits every chosen edge" is feasible: the next support's
+  candidates are first screened by the lower hull of its points projected to the subspace
+  (qhull: an edge must be a lower edge there; it surely fits when a lower facet through it has
+  its normal inside the region), then tested by a linear program (scipy.optimize.linprog,
+  HiGHS); in two dimensions and on the last line the tests are vectorised intervals, no LP;
+- the next support is the one with the fewest edges still compatible with the chosen ones.
+
+Every cell found is checked again from scratch: alpha solved from its n equations, every
+support's slack non-negative, no slack ambiguously close to zero (a non-generic lifting is
+redrawn from the next seed, and the seed used is in the result). `root_counts(check=True)`
+recomputes with a second lifting: a cell missed by the search would lower the count.
 
 The stable mixed volume
 -----------------------
@@ -43,8 +53,8 @@ inner normal of the coarse cell of Huber-Sturmfels' 0/1 lifting that contains th
 the cell is stable iff gamma >= 0 (no component of the normal runs to -infinity as M grows;
 PHCpack's Is_Stable/Zero_Type test the same by relifting the origins higher). The coordinates
 j with gamma_j > 0 are zero on the solutions the cell counts (`MixedCell.zeros`). SMV = MV +
-the volumes of the stable cells with an artificial origin. gamma is computed exactly (integer
-adjugate). "M large enough" is checked, not assumed: every cell must stay a cell for all
+the volumes of the stable cells with an artificial origin. gamma is computed exactly (rational
+elimination). "M large enough" is checked, not assumed: every cell must stay a cell for all
 larger M (the M-part of every slack, <c - a_i, gamma> + z(c) - z(a_i), exactly >= 0); since the
 volumes of the cells at any M sum to the same MV(A_i u {0}), that makes the subdivision the
 limiting one. If the check fails M is raised and the cells are recomputed.
@@ -89,8 +99,9 @@ class MixedCell:
     artificial: the cell uses an artificial origin (stable subdivisions only).
     stable:  the cell counts for the stable mixed volume (original cells: True; artificial
              cells: gamma >= 0, see the module docstring; unstable cells are kept, with False).
-    gamma:   (stable subdivisions only) det * gamma as integers and det > 0, i.e. the coarse inner
-             normal gamma = gamma_num / gamma_den exactly; () for a plain subdivision.
+    gamma_num, gamma_den: (stable subdivisions only) the coarse inner normal gamma =
+             gamma_num / gamma_den exactly (integers, gamma_den > 0); () and 1 for a plain
+             subdivision.
     zeros:   coordinates (0-based) that vanish on the solutions this cell counts (gamma_j > 0).
     """
 
@@ -163,12 +174,14 @@ class RootCounts:
     stable_mixed_volume: int
     seed: int
     subdivision: MixedSubdivision = field(repr=False)
+    checked: bool = False      # recomputed with a second lifting and the plain subdivision
 
     def as_dict(self) -> dict[str, Any]:
         s = self.subdivision
         return {"mixed_volume": self.mixed_volume,
                 "stable_mixed_volume": self.stable_mixed_volume, "seed": self.seed,
-                "cells": len(s.cells), "lps": s.lps, "seconds": round(s.seconds, 3)}
+                "checked": self.checked, "cells": len(s.cells), "lps": s.lps,
+                "seconds": round(s.seconds, 3)}
 
 
 # ----------------------------------------------------------------------------- supports
@@ -218,10 +231,27 @@ def mixed_volume(system: Any, seed: int = DEFAULT_SEED) -> int:
     return mixed_subdivision(supports_of(system), seed=seed).mixed_volume
 
 
-def root_counts(system: Any, seed: int = DEFAULT_SEED) -> RootCounts:
-    """Mixed volume and stable mixed volume, from one stable subdivision (`stable_subdivision`)."""
-    sub = stable_subdivision(supports_of(system), seed=seed)
-    return RootCounts(sub.mixed_volume, sub.stable_mixed_volume, sub.seed, sub)
+def root_counts(system: Any, seed: int = DEFAULT_SEED, check: bool = False) -> RootCounts:
+    """Mixed volume and stable mixed volume, from one stable subdivision (`stable_subdivision`).
+
+    check=True also computes the plain subdivision (seed) and a second stable one (seed + 1, a
+    different lifting) and raises RuntimeError unless all three give the same numbers: the
+    cells are verified one by one, but a cell missed by the search would lower the count, and
+    two liftings missing cells of the same total volume is not a coincidence to expect."""
+    sups = supports_of(system)
+    sub = stable_subdivision(sups, seed=seed)
+    if check:
+        plain = mixed_subdivision(sups, seed=seed).mixed_volume
+        other = stable_subdivision(sups, seed=seed + 1)
+        got = {(sub.mixed_volume, sub.stable_mixed_volume),
+               (other.mixed_volume, other.stable_mixed_volume),
+               (plain, sub.stable_mixed_volume)}
+        if len(got) != 1:
+            raise RuntimeError(f"mixed volumes disagree between liftings: plain {plain}, "
+                               f"stable seeds {sub.seed} and {other.seed}: "
+                               f"{(sub.mixed_volume, sub.stable_mixed_volume)}, "
+                               f"{(other.mixed_volume, other.stable_mixed_volume)}")
+    return RootCounts(sub.mixed_volume, sub.stable_mixed_volume, sub.seed, sub, check)
 
 
 def stable_mixed_volume(system: Any, seed: int = DEFAULT_SEED) -> int:
