@@ -56,6 +56,7 @@ def test_assignment_recovers_a_permutation(phcpy_shipped):
     assert all(perm[j] == i and d == 0 for i, j, d in pairs)
 
 
+@pytest.mark.slow
 def test_independent_runs_agree(default3):
     cv = cross_validate(default3)
     assert [r.label for r in default3.runs] == ["phcpy", "phcpy-s7", "phcpy-dd"]
@@ -71,6 +72,7 @@ def test_independent_runs_agree(default3):
         assert d.pose is not None and len(d.pose["centre"]) == 3
 
 
+@pytest.mark.slow
 def test_missing_solution_is_reported_missed(default3):
     res = copy.deepcopy(default3)
     short = relabelled(res.runs[0], "phcpy-short")
@@ -85,6 +87,7 @@ def test_missing_solution_is_reported_missed(default3):
     assert all(not cv.runs[lab].missed for lab in ("phcpy", "phcpy-s7", "phcpy-dd"))
 
 
+@pytest.mark.slow
 def test_spurious_solution(default3):
     """A run whose solution is moved by 1e-3·scale: it fails the equations (residual measured
     honestly) and the certificate, so it is spurious, and the true one is missed by that run."""
@@ -106,6 +109,7 @@ def test_spurious_solution(default3):
     assert all(not cv.runs[lab].spurious for lab in ("phcpy", "phcpy-s7", "phcpy-dd"))
 
 
+@pytest.mark.slow
 def test_duplicates_counted_from_the_run(default3):
     res = copy.deepcopy(default3)
     res.runs[1].duplicates = 2
@@ -115,6 +119,7 @@ def test_duplicates_counted_from_the_run(default3):
         cross_validate(res)
 
 
+@pytest.mark.slow
 def test_generic_system_runs_agree(phcpy_shipped):
     cv = cross_validate(independent_runs()["noon-3"])
     assert len(cv.distinct) == 21                                # noon-3: 21 solutions
@@ -129,6 +134,7 @@ def _write(tmp: Path, name: str, data: dict) -> str:
     return str(p)
 
 
+@pytest.mark.slow
 def test_compare_exit_codes(default3, phcpy_shipped, tmp_path, capsys):
     base = default3.to_json()
     old = _write(tmp_path, "old.json", base)
@@ -165,6 +171,7 @@ def test_compare_exit_codes(default3, phcpy_shipped, tmp_path, capsys):
     assert main(["compare", old, old, "--tol", "0"]) == 2
 
 
+@pytest.mark.slow
 def test_diff_results_moved_vs_lost(default3):
     new = copy.deepcopy(default3)
     s = new.runs[0].solutions
@@ -178,6 +185,7 @@ def test_diff_results_moved_vs_lost(default3):
 
 # ----------------------------------------------------------------------------- golden results
 
+@pytest.mark.slow
 def test_golden_refuses_one_solver(default3):
     with pytest.raises(GoldenRefused, match="distinct solver"):
         make_golden(default3)
@@ -193,17 +201,23 @@ def test_golden_command_refuses_without_two_solvers(capsys, tmp_path):
 
 
 def test_golden_refuses_an_unverified_case():
-    """noon-3: phcpy and homotopy agree on 21 certified solutions, but the bound is 27 (total
-    degree; no partition does better): agreement is no proof, so no golden file."""
+    """noon-3 with the same real solution dropped from both runs: phcpy and homotopy agree on
+    20 certified solutions, below the bound 21 (the stable mixed volume): agreement is no
+    proof, so no golden file."""
     from rrs3bench.solve.runner import SolverSpec, solve_cases
 
     (res,) = solve_cases([load_case("noon-3")], [SolverSpec("phcpy", "phcpy"),
                                                  SolverSpec("homotopy", "homotopy")])
+    first = next(s for s in res.runs[0].solutions if s.real)
+    for run in res.runs:
+        k = int(np.argmin([np.max(np.abs(s.w - first.w)) for s in run.solutions]))
+        del run.solutions[k]
     with pytest.raises(GoldenRefused, match="unverified"):
         make_golden(res)
 
 
-@pytest.mark.parametrize("name", ["default", "t2", "t3", "katsura-5"])
+@pytest.mark.parametrize("name", ["default", "t2", "t3",
+                                  pytest.param("katsura-5", marks=pytest.mark.slow)])
 def test_fresh_phcpy_matches_golden(name, phcpy_shipped):
     path = GOLDEN / f"{name}.json"
     if not path.is_file():

@@ -7,11 +7,11 @@ merged pair), and keeps the roots whose boxes are pairwise disjoint.
 
 `verified` means a proof: as many pairwise-disjoint certified roots as a proven bound on the
 number of isolated solutions, each certified real or certified non-real (real coefficients), so
-that no isolated solution is missing and the real count is exact. The bound: 16 for a 3-RRS
-mechanism (the multihomogeneous Bézout number of its half-angle formulation, three biquadratics
-in (P¹)³); for a generic system the smallest m-homogeneous Bézout number over the partitions of
-its variables (rrs3bench.model.bezout), which is at most the total degree. Anything less is
-`unverified`, with the reason.
+that no isolated solution is missing and the real count is exact. The bound is the smallest of
+rrs3bench.check.bounds: 16 for a mechanism; for a generic system the total degree, the best
+m-homogeneous Bézout number, the stable mixed volume and msolve's degree (probabilistic, said in
+the reason). Anything less is `unverified`, with the reason; so is a system that msolve finds
+positive-dimensional, with the dimension.
 
 A run's point matches a certified root when it lies within `tol` · max(scale, |root − o|) of it
 (o: the mechanism's local origin, so that the rule does not depend on the case's frame) and
@@ -31,9 +31,8 @@ from ..model.case import Case
 from ..model.conditioning import Frame
 from ..store.result import Run
 from ..tolerance import AMBIGUITY, CLUSTER_TOL, MATCH_TOL
+from .bounds import Bounds, bounds_of
 from .certify import IntervalSystem, Root, certify_start, conjugate, pair_starts, same_root
-
-MECHANISM_BOUND = 16
 
 
 @dataclass
@@ -47,6 +46,7 @@ class Verdict:
     uncertified: int                     # distinct points reported by runs, matching no root
     reason: str
     bound_source: str = ""
+    bounds: dict = field(default_factory=dict)     # every bound computed, by name
     roots: list[Root] = field(default_factory=list, repr=False)   # local coordinates
     points: list[np.ndarray] = field(default_factory=list, repr=False)   # world coordinates
     #: per run label: for each of its solutions, the index of the matched root or None
@@ -59,7 +59,7 @@ class Verdict:
     def to_json(self) -> dict:
         return {"status": self.status, "solutions": self.solutions, "real": self.real,
                 "bound": self.bound, "uncertified": self.uncertified, "reason": self.reason,
-                "bound_source": self.bound_source}
+                "bound_source": self.bound_source, "bounds": self.bounds}
 
     def missed_by(self, label: str) -> list[int]:
         """Certified roots that the run labelled `label` did not report."""
@@ -69,26 +69,6 @@ class Verdict:
     def unmatched_of(self, label: str) -> list[int]:
         """Indices of the run's solutions that match no certified root."""
         return [i for i, m in enumerate(self.matches.get(label, [])) if m is None]
-
-
-def bound_of(case: Case, isys: IntervalSystem) -> tuple[int, str]:
-    """A proven bound on the number of isolated solutions in C^n, and where it comes from."""
-    if case.is_mechanism:
-        return MECHANISM_BOUND, ("the multihomogeneous Bézout number of the half-angle "
-                                 "formulation: three biquadratics in (P¹)³")
-    total = int(math.prod(isys.degrees))
-    from ..model.bezout import best_partition
-
-    polys = isys.system.polys
-    try:
-        mh, part = best_partition(polys, isys.n)
-    except Exception:          # a bound we cannot compute is no reason to fail the verdict
-        mh, part = total, []
-    if 0 < mh < total:
-        names = isys.system.variables
-        groups = " | ".join(", ".join(names[k] for k in g) for g in part)
-        return mh, f"the {len(part)}-homogeneous Bézout number for the partition {{{groups}}}"
-    return total, "the total degree (Bézout)"
 
 
 def _size(x: np.ndarray, scale: float, origin: np.ndarray | float = 0.0) -> float:
@@ -194,15 +174,16 @@ def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdi
     unmatched = [s.w for r in ok for s, m in zip(r.solutions, matches[r.label], strict=True)
                  if m is None]
     uncertified = _count_clusters(unmatched, case.scale, tol, origin)
-    bound, source = bound_of(case, cert.isys)
     n = len(cert.roots)
+    bounds = bounds_of(case, cert.isys, ok, found=n)
+    bound, source = bounds.best.count, bounds.best.source
     real_coef = cert.isys.real_coefficients
     n_real = sum(r.real for r in cert.roots) if real_coef else None
     undecided = sum(not (r.real or r.nonreal) for r in cert.roots) if real_coef else 0
-    status, reason = _judge(n, n_real, undecided, bound, source, uncertified, cert.clashes,
+    status, reason = _judge(n, n_real, undecided, bounds, uncertified, cert.clashes,
                             bool(ok), real_coef)
-    return Verdict(status, n, n_real, bound, uncertified, reason, source, cert.roots, roots_w,
-                   matches)
+    return Verdict(status, n, n_real, bound, uncertified, reason, source, bounds.counts,
+                   cert.roots, roots_w, matches)
 
 
 def _root_order(r: Root) -> tuple:
@@ -218,16 +199,23 @@ def _count_clusters(points: list[np.ndarray], scale: float, tol: float,
     return len(reps)
 
 
-def _judge(n: int, n_real: int | None, undecided: int, bound: int, source: str,
+def _judge(n: int, n_real: int | None, undecided: int, bounds: Bounds,
            uncertified: int, clashes: int, any_ok: bool, real_coef: bool) -> tuple[str, str]:
     bits = ("Krawczyk test in ball arithmetic on the case's own system: exact rational "
             "coefficients, transcendental ones enclosed in balls")
+    bound, source = bounds.best.count, bounds.best.source
     extra = ""
+    if bounds.notes:
+        extra += " " + "; ".join(bounds.notes) + "."
     if uncertified:
         extra = (f" {uncertified} point(s) reported by runs match no certified solution "
                  "(not solutions, or the uncertified midpoint of a close pair).")
     if not any_ok:
         return "unverified", "no run ended ok: nothing to certify."
+    if bounds.dimension is not None and bounds.dimension > 0:
+        return "unverified", (f"msolve finds a positive-dimensional component (dimension "
+                              f"{bounds.dimension}) beside the {n} certified isolated "
+                              f"solutions: no finite count is complete.{extra}")
     if clashes:
         return "unverified", (f"{clashes} pair(s) of certified boxes overlap without a single box "
                               f"certifying one root: distinctness not proven.{extra}")
@@ -235,9 +223,11 @@ def _judge(n: int, n_real: int | None, undecided: int, bound: int, source: str,
         return "unverified", (f"{n} certified solutions exceed the bound {bound} ({source}): "
                               f"a contradiction; please report it.{extra}")
     if n < bound:
+        why = ("missing or multiple roots (msolve's degree counts multiplicity)"
+               if bounds.best.kind == "msolve_degree" else
+               "missing, singular, at infinity or on a positive-dimensional component")
         return "unverified", (f"{n} certified distinct solutions, fewer than the bound {bound} "
-                              f"({source}): {bound - n} may be missing, singular, at infinity "
-                              f"or on a positive-dimensional component.{extra}")
+                              f"({source}): {bound - n} may be {why}.{extra}")
     if undecided:
         return "unverified", (f"{n} certified distinct solutions (= the bound {bound}, {source}), "
                               f"but {undecided} neither certified real nor non-real: the real "
