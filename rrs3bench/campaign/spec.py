@@ -248,12 +248,27 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
 
 # ----------------------------------------------------------------------------- helpers
 
+#: Options of `campaign run` that a campaign file might name as keys by mistake.
+RUN_OPTIONS = ("workers", "scheduler", "store")
+
+
 def _known(d: dict, allowed: tuple[str, ...], prefix: str, fail) -> None:
+    """Every key of `d` in `allowed`, else one line: did you mean (when one is close), the
+    command-line option it is (workers, scheduler, store) and the valid keys."""
     for key in d:
         if key not in allowed:
             near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-            hint = f" (did you mean '{near[0]}'?)" if near else ""
-            raise fail(f"{prefix}.{key}" if prefix else key, f"unknown key{hint}")
+            option = [] if prefix else difflib.get_close_matches(key, RUN_OPTIONS, n=1,
+                                                                 cutoff=0.6)
+            if near:
+                hint = f" (did you mean '{near[0]}'?)"
+            elif option:
+                hint = (f" ({option[0]!r} is not a key of the file but an option of "
+                        f"`rrs3bench campaign run --{option[0]} ...`)")
+            else:
+                hint = ""
+            raise fail(f"{prefix}.{key}" if prefix else key,
+                       f"unknown key{hint}; valid keys: {', '.join(allowed)}")
 
 
 def _string(d: dict, key: str, fail, required: bool = False) -> str | None:

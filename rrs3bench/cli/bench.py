@@ -27,7 +27,8 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     add_solver_options(b, "every available default one")
     b.add_argument("--random", type=int, default=50, metavar="N",
                    help="number of seeded random geometries (default 50)")
-    b.add_argument("--random-seed", type=int, default=2026)
+    b.add_argument("--random-seed", type=int, default=2026, metavar="N",
+                   help="seed of the random geometries (default 2026)")
     b.add_argument("--limit", action="append", default=[], metavar="LABEL=N",
                    help="solve only the first N cases with this solver (default bertini=10)")
     b.add_argument("--sweep", type=int, default=10, metavar="K",

@@ -5,9 +5,10 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+import warnings
 from pathlib import Path
 
-from ..errors import InputError
+from ..errors import InputError, InputWarning
 
 
 def add_command(sub) -> None:
@@ -27,22 +28,23 @@ def add_command(sub) -> None:
     r.set_defaults(func=cmd_run)
 
     p = cs.add_parser("report", help="Markdown report (and PNG figures) of a store")
-    p.add_argument("store")
+    p.add_argument("store", help="a campaign store (the --store of campaign run)")
     p.add_argument("-o", "--output", metavar="FILE.md", help="default: stdout, no figures")
     p.set_defaults(func=cmd_report)
 
     d = cs.add_parser("diff", help="compare two stores point by point (exit 1 on changes)")
-    d.add_argument("store_a")
-    d.add_argument("store_b")
+    d.add_argument("store_a", help="a campaign store")
+    d.add_argument("store_b", help="another store of the same campaign's points")
     d.add_argument("--tol", type=float, default=1e-6,
                    help="distance (max-norm, relative to the length scale) within which two "
                         "solutions are the same (default 1e-6)")
     d.set_defaults(func=cmd_diff)
 
     e = cs.add_parser("export", help="one point of a store as a case file")
-    e.add_argument("store")
-    e.add_argument("point", type=int)
-    e.add_argument("-o", "--output", required=True, metavar="CASE.toml")
+    e.add_argument("store", help="a campaign store")
+    e.add_argument("point", type=int, help="the point's number (the `point` column)")
+    e.add_argument("-o", "--output", required=True, metavar="CASE.toml",
+                   help="the case file to write")
     e.set_defaults(func=cmd_export)
 
 
@@ -60,14 +62,22 @@ def cmd_run(args: argparse.Namespace) -> int:
                                                       "workers are used)")
     if args.workers is not None and args.workers < 1:
         raise InputError("command line", "--workers", "must be at least 1")
-    camp = load_campaign(args.file)
-    store = Store(args.store or Path("stores") / camp.name)
+    from ..store.outpath import output_tree
+
+    camp = load_campaign(args.file)         # the base case's warnings show here, once
+    store_path = args.store or str(Path("stores") / camp.name)
+    output_tree(store_path, "--store")
+    store = Store(store_path)
     store.open_for(camp, _versions(camp))
     t0 = time.perf_counter()
     client, cluster = start_client(args.scheduler, args.workers)
     try:
-        summary = run_campaign(camp, store, client, progress=not args.no_progress,
-                               cluster=cluster)
+        with warnings.catch_warnings():
+            # every point is a case validated on its own: one warning of the base case
+            # (above) is enough, not one per point
+            warnings.simplefilter("ignore", InputWarning)
+            summary = run_campaign(camp, store, client, progress=not args.no_progress,
+                                   cluster=cluster)
     finally:
         client.close()
         if cluster is not None:
@@ -76,9 +86,29 @@ def cmd_run(args: argparse.Namespace) -> int:
     counts = _status_counts(store)
     print(f"campaign {camp.name}: {camp.n_points} points, {summary.runs_done} runs made now "
           f"in {summary.tasks} tasks ({wall:.1f} s), store {store.path}", file=sys.stderr)
-    print("runs in the store: " + ", ".join(f"{k} {v}" for k, v in sorted(counts.items())),
-          file=sys.stderr)
+    line = "runs in the store: " + (", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+                                    or "none")
+    skipped = _invalid_points(store)
+    if skipped:
+        line += f"; {skipped}"
+    print(line, file=sys.stderr)
     return 1 if counts.get("error", 0) or counts.get("timeout", 0) else 0
+
+
+def _invalid_points(store) -> str | None:
+    """`15 invalid points skipped (first: point 3: FIELD: why; ...)`, or None: the points
+    whose case failed validation have no runs, and the summary must not hide them."""
+    t = store.read("points", ["point", "status", "reason"])
+    if t.num_rows == 0:
+        return None
+    bad = [(p, r) for p, s, r in zip(t["point"].to_pylist(), t["status"].to_pylist(),
+                                     t["reason"].to_pylist(), strict=True) if s == "invalid"]
+    if not bad:
+        return None
+    p, why = min(bad, key=lambda x: x[0])
+    n = len(bad)
+    return (f"{n} invalid point{'s' if n != 1 else ''} skipped (first: point {p}: {why}; "
+            "`campaign report` lists them)")
 
 
 def _status_counts(store) -> dict[str, int]:
@@ -109,7 +139,10 @@ def _versions(camp) -> dict[str, str | None]:
 
 def cmd_report(args: argparse.Namespace) -> int:
     from ..campaign.report import write_report
+    from ..store.outpath import output_file
 
+    if args.output:
+        output_file(args.output, "-o")
     return write_report(args.store, args.output)
 
 
@@ -123,7 +156,9 @@ def cmd_diff(args: argparse.Namespace) -> int:
 
 def cmd_export(args: argparse.Namespace) -> int:
     from ..campaign.export import export_point
+    from ..store.outpath import output_file
 
+    output_file(args.output, "-o")
     export_point(args.store, args.point, args.output)
     print(f"wrote {args.output}", file=sys.stderr)
     return 0

@@ -16,8 +16,8 @@ from ..errors import InputError
 def add_command(subparsers) -> None:
     c = subparsers.add_parser("compare", help="regressions between two result files: lost, "
                               "new and moved solutions per run label")
-    c.add_argument("old", metavar="OLD.json")
-    c.add_argument("new", metavar="NEW.json")
+    c.add_argument("old", metavar="OLD.json", help="the earlier result file (solve --json)")
+    c.add_argument("new", metavar="NEW.json", help="the later result file of the same case")
     c.add_argument("--tol", type=float, default=None, metavar="X",
                    help="a solution moved when it is farther than X·scale (default 1e-6)")
     c.set_defaults(func=cmd_compare)

@@ -8,8 +8,7 @@ import sys
 from collections.abc import Sequence
 
 from ..errors import InputError
-from ..solve import registry
-from .options import add_solver_options, solver_specs
+from .options import CASE_HELP, add_solver_options, load_case_arg, solver_specs
 
 #: Default solvers that make golden files only when named with --solver, and why: the set of
 #: solvers behind a golden file must follow from the command, not from the machine's speed.
@@ -20,6 +19,8 @@ ONLY_WHEN_NAMED = {"bertini": "its time on T3 is close to the default timeout (3
 def golden_solver_names(named: Sequence[str]) -> list[str]:
     """The solvers of `golden`: those named, else every available default solver except
     ONLY_WHEN_NAMED."""
+    from ..solve import registry
+
     if named:
         return list(named)
     return [n for n in registry.default_names() if n not in ONLY_WHEN_NAMED]
@@ -29,6 +30,7 @@ def check_solvers(specs: Sequence) -> None:
     """Refuse before running anything when fewer than two distinct solvers are available.
     (check.golden is imported here and in cmd_golden: check.compare loads SciPy, ~0.7 s.)"""
     from ..check.golden import GoldenRefused
+    from ..solve import registry
 
     entries = registry.entries()
     names = sorted({s.name for s in specs
@@ -46,17 +48,16 @@ def check_solvers(specs: Sequence) -> None:
 def add_command(subparsers) -> None:
     g = subparsers.add_parser("golden", help="write golden results (tests/golden/CASE.json) "
                               "from runs that two independent solvers agree on, all certified")
-    g.add_argument("case", nargs="+")
+    g.add_argument("case", nargs="+", help=CASE_HELP)
     add_solver_options(g, "the default set, bertini only when named")
-    g.add_argument("--tol", type=float, default=None, metavar="X")
-    g.add_argument("-o", "--output", default="tests/golden", metavar="DIR")
+    g.add_argument("--tol", type=float, default=None, metavar="X",
+                   help="matching tolerance relative to the length scale (default 1e-6)")
+    g.add_argument("-o", "--output", default="tests/golden", metavar="DIR",
+                   help="the folder of the golden files (default tests/golden)")
     g.set_defaults(func=cmd_golden)
 
 
 def cmd_golden(args: argparse.Namespace) -> int:
-    from ..check.golden import GoldenRefused, make_golden
-    from ..model.case import load_case
-    from ..solve.runner import solve_cases
     from ..tolerance import MATCH_TOL
 
     tol = MATCH_TOL if args.tol is None else args.tol
@@ -65,8 +66,11 @@ def cmd_golden(args: argparse.Namespace) -> int:
     from ..store.outpath import output_dir
 
     out = output_dir(args.output, "-o")
-    cases = [load_case(c) for c in args.case]
+    cases = [load_case_arg(c) for c in args.case]
     specs = solver_specs(args, golden_solver_names(args.solver))
+    from ..check.golden import GoldenRefused, make_golden
+    from ..solve.runner import solve_cases
+
     print("golden: solvers: " + ", ".join(s.label for s in specs)
           + ("" if args.solver else " (the default set; bertini only with --solver bertini)"),
           file=sys.stderr)

@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 import argparse
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import InputError
+from .options import CASE_HELP, load_case_arg
+
+if TYPE_CHECKING:
+    import numpy as np
 
 
 def add_command(sub) -> None:
     k = sub.add_parser("ik", help="inverse kinematics: the inputs (q, d or h) that place C1..C3")
-    k.add_argument("case")
+    k.add_argument("case", help=CASE_HELP + "; a mechanism case")
     g = k.add_mutually_exclusive_group(required=True)
     g.add_argument("--w", metavar="w1,...,w9", help="the nine coordinates of C1, C2, C3")
     g.add_argument("--pose", metavar="cx,cy,cz,roll,pitch,yaw",
@@ -20,6 +23,8 @@ def add_command(sub) -> None:
 
 
 def _floats(text: str, n: int, field: str) -> np.ndarray:
+    import numpy as np
+
     try:
         vals = [float(x) for x in text.replace(" ", "").split(",") if x != ""]
     except ValueError:
@@ -36,9 +41,7 @@ def cmd_ik(args: argparse.Namespace) -> int:
         platform_points,
         rotation_rpy,
     )
-    from ..model.case import load_case
-
-    case = load_case(args.case)
+    case = load_case_arg(args.case)
     if not case.is_mechanism:
         raise InputError(case.file, "geometry", "ik needs a mechanism case")
     mech = case.mechanism

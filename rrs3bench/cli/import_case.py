@@ -19,7 +19,8 @@ from ..store.atomic import write_text_atomic
 def add_command(subparsers) -> None:
     p = subparsers.add_parser("import", help="convert a PHCpack file into a TOML case")
     p.add_argument("file", help="a file in PHCpack's format")
-    p.add_argument("-o", "--output", required=True, metavar="CASE.toml")
+    p.add_argument("-o", "--output", required=True, metavar="CASE.toml",
+                   help="the case file to write (its folder must exist)")
     p.add_argument("--name", help="the case's name (default: the file's name)")
     p.add_argument("--source", help="where the file comes from (repository, path, commit)")
     p.add_argument("--readme", metavar="READ_ME", help="PHCpack's Demo READ_ME: take n, D, bz, "
@@ -68,8 +69,9 @@ def cmd_import(args: argparse.Namespace) -> int:
     if out.suffix.lower() != ".toml":
         raise InputError("command line", "-o", f"{args.output!r}: the case file must end in "
                          f".toml")
-    if not out.parent.is_dir():
-        raise InputError("command line", "-o", f"no folder {str(out.parent)!r}")
+    from ..store.outpath import output_file
+
+    output_file(args.output, "-o")
     text = build_case_text(args)
     write_text_atomic(out, text)
     print(f"wrote {out}", file=sys.stderr)

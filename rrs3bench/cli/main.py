@@ -3,19 +3,27 @@ with `add_command(subparsers)`. Bad input: one line on stderr, exit 2.
 
 Nothing here imports a backend: solvers run in workers (rrs3bench.solve.isolate), so stdout carries
 only what the command means to print. Importing this module loads nothing else (the subcommand
-modules load with the parser): the `rrs3bench` script imports it, and so does every Dask worker
-that `campaign run` starts from the script.
+modules load with the parser, and import NumPy, SymPy and the rest only when their command runs:
+`--version` and a bad argument answer at once): the `rrs3bench` script imports it, and so does
+every Dask worker that `campaign run` starts from the script.
+
+What a user can get wrong ends in one line on stderr and exit status 2, never a traceback: an
+InputError, an OSError on a user's path (a full disk, a folder that became read-only), a closed
+pipe (`rrs3bench solve ... | head -3` exits quietly); an InputWarning is one line and the
+command goes on.
 """
 
 from __future__ import annotations
 
 import argparse
+import errno
 import importlib
 import os
 import sys
+import warnings
 from collections.abc import Sequence
 
-from ..errors import InputError
+from ..errors import InputError, InputWarning
 
 #: Every subcommand module, in the order `rrs3bench --help` lists them: each adds its parser.
 COMMANDS = ("solve", "system", "ik", "solvers", "report", "compare", "golden", "bench",
@@ -40,12 +48,61 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+#: OSErrors that are the user's files or disk, not a bug (with or without a file name).
+_PATH_ERRNOS = {errno.EACCES, errno.EPERM, errno.EROFS, errno.ENOSPC, errno.EDQUOT,
+                errno.ENOENT, errno.ENOTDIR, errno.EISDIR}
+
+
+def _show_warning(message, category, filename, lineno, file=None, line=None) -> None:
+    """InputWarnings as one line (`rrs3bench: warning: FILE: FIELD: ...`), once each (a case
+    is validated again when its runs come back); others as Python shows them."""
+    if isinstance(message, InputWarning):
+        if str(message) not in _shown:
+            _shown.add(str(message))
+            print(f"rrs3bench: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, filename, lineno, file, line)
+
+
+_python_show_warning = warnings.showwarning
+_shown: set[str] = set()
+
+
+def _quiet_stdout() -> None:
+    """The reader of stdout went away (`| head`): what is still buffered goes nowhere, so that
+    neither this command nor the interpreter's exit reports a BrokenPipeError."""
     try:
-        return int(args.func(args) or 0)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args_list = sys.argv[1:] if argv is None else list(argv)
+    if args_list == ["--version"]:      # at once: no subcommand module is needed for it
+        print(f"rrs3bench {_version()}")
+        return 0
+    args = build_parser().parse_args(argv)
+    warnings.showwarning = _show_warning
+    try:
+        code = int(args.func(args) or 0)
+        sys.stdout.flush()              # a closed pipe shows here, not at the exit
+        return code
     except InputError as exc:
         print(f"rrs3bench: error: {exc}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        _quiet_stdout()
+        return 141                      # 128 + SIGPIPE, as `yes | head` gives
+    except OSError as exc:
+        # A user's path that could not be written or read although it was checked (a disk
+        # that filled up, a folder made read-only meanwhile): one line, nothing half-written
+        # (rrs3bench.store.atomic removes its temporary file). Other OSErrors are bugs.
+        if exc.filename is None and exc.errno not in _PATH_ERRNOS:
+            raise
+        where = exc.filename if exc.filename is not None else "output"
+        print(f"rrs3bench: error: {where}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         # Workers are killed and temporary files removed on the way here (isolate, the atomic

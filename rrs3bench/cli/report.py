@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 
 from ..errors import InputError
-from .options import add_solver_options, solver_specs
+from .options import CASE_HELP, add_solver_options, load_case_arg, solver_specs
 
 DEFAULT_DIR = Path("reports")
 
@@ -22,9 +22,9 @@ DEFAULT_DIR = Path("reports")
 def add_command(subparsers) -> None:
     r = subparsers.add_parser("report", help="run the solvers (or read results) and write a "
                               "Markdown report with tables, certificates and figures")
-    r.add_argument("case", nargs="*", help="case files or names of files in cases/ "
-                   "(optional with --from), or one folder of cases (then -o OUT/ is a folder "
-                   "with one report per case and index.md)")
+    r.add_argument("case", nargs="*", help=CASE_HELP + " (repeatable; optional with "
+                   "--from), or one folder of cases (then -o OUT/ is a folder with one report "
+                   "per case and index.md)")
     add_solver_options(r)
     r.add_argument("--from", dest="from_", action="append", default=[], metavar="RESULTS.json",
                    help="report on a result file instead of running solvers (repeatable)")
@@ -36,10 +36,14 @@ def add_command(subparsers) -> None:
 
 
 def _targets(names: list[str], output: str | None) -> list[Path]:
+    """The report file of each case (named by rrs3bench.report.corpus.report_name), its
+    folder checked: it exists or can be made, and is writable."""
+    from ..report.corpus import report_name
     from ..store.outpath import output_dir, output_file
 
     if output is None:
-        return [DEFAULT_DIR / f"{n}.md" for n in names]
+        output_dir(str(DEFAULT_DIR), "-o")
+        return [DEFAULT_DIR / f"{report_name(n)}.md" for n in names]
     out = Path(output)
     if len(names) == 1 and out.suffix.lower() == ".md":
         return [output_file(output, "-o")]
@@ -47,7 +51,22 @@ def _targets(names: list[str], output: str | None) -> list[Path]:
         raise InputError("command line", "-o", f"{len(names)} cases need a folder, not "
                          f"the file {output!r}")
     output_dir(output, "-o")
-    return [out / f"{n}.md" for n in names]
+    return [out / f"{report_name(n)}.md" for n in names]
+
+
+def _check_folder_output(args: argparse.Namespace) -> None:
+    """`report FOLDER`: the output folder (the one rrs3bench.report.corpus.output_folder
+    picks: -o, else the --from folder, else reports/FOLDERNAME) is checked before anything
+    is loaded or solved."""
+    from ..store.outpath import output_dir
+
+    if args.output:
+        output_dir(args.output, "-o")
+    elif args.from_:
+        if Path(args.from_[0]).is_dir():
+            output_dir(args.from_[0], "--from")
+    else:
+        output_dir(str(DEFAULT_DIR / Path(args.case[0]).resolve().name), "-o")
 
 
 def cmd_report(args: argparse.Namespace) -> int:
@@ -59,6 +78,7 @@ def cmd_report(args: argparse.Namespace) -> int:
         raise InputError("command line", "--tol", "must be positive")
     if len(args.case) == 1 and Path(args.case[0]).is_dir():
         from ..report.corpus import report_dir
+        _check_folder_output(args)
         return report_dir(args, tol, None if args.from_ else solver_specs(args))
     if args.from_:
         if args.solver or args.option:
@@ -69,9 +89,8 @@ def cmd_report(args: argparse.Namespace) -> int:
             if len(args.case) != len(results):
                 raise InputError("command line", "case", f"{len(args.case)} case(s) for "
                                  f"{len(results)} --from file(s)")
-            from ..model.case import load_case
             for arg, res, path in zip(args.case, results, args.from_, strict=True):
-                name = load_case(arg).name
+                name = load_case_arg(arg).name
                 if name != res.case.get("name"):
                     raise InputError(path, "case.name", f"is {res.case.get('name')!r}, "
                                      f"not the case {name!r} given on the command line")
@@ -79,17 +98,15 @@ def cmd_report(args: argparse.Namespace) -> int:
     else:
         if not args.case:
             raise InputError("command line", "case", "give a case (or --from RESULTS.json)")
-        from ..model.case import load_case
-        from ..solve.progress import Progress
-        from ..solve.runner import solve_cases
-        from ..store.result import case_block, provenance
-
-        cases = [load_case(c) for c in args.case]
+        cases = [load_case_arg(c) for c in args.case]
         names = [c.name for c in cases]
         if len(set(names)) != len(names):
             raise InputError("command line", "case", "the same case twice: " + ", ".join(names))
         targets = dict(zip(names, _targets(names, args.output), strict=True))  # before solving
         specs = solver_specs(args)
+        from ..solve.progress import Progress
+        from ..solve.runner import solve_cases
+        from ..store.result import case_block, provenance
 
         progress = Progress("report", len(cases) * len(specs))
         pending: dict[str, dict[str, object]] = {n: {} for n in names}

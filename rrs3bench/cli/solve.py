@@ -8,12 +8,12 @@ import json
 import sys
 
 from ..errors import InputError
-from .options import add_solver_options
+from .options import CASE_HELP, add_solver_options
 
 
 def add_command(sub) -> None:
     s = sub.add_parser("solve", help="solve a case with one or more solvers")
-    s.add_argument("case", help="a case file, or the name of a file in cases/")
+    s.add_argument("case", help=CASE_HELP)
     add_solver_options(s)
     s.add_argument("--json", metavar="FILE", help="write the result JSON here ('-': stdout)")
     s.add_argument("--all", action="store_true",
@@ -24,21 +24,24 @@ def add_command(sub) -> None:
 
 
 def cmd_solve(args: argparse.Namespace) -> int:
-    from ..check.verdict import summary_lines
-    from ..model.case import load_case
-    from ..report.listing import csv_text, format_solutions, merged
-    from ..solve.progress import Progress
-    from ..solve.runner import solve_case
     from ..store.outpath import output_file
-    from .options import solver_specs
+    from .options import load_case_arg, solver_specs
 
+    # Every check before the solve, and before the heavy imports (SymPy, SciPy: seconds), so
+    # that bad input answers at once.
     if args.json == "-" and args.csv == "-":
         raise InputError("command line", "--csv", "--json and --csv cannot both go to stdout")
     for flag, val in (("--json", args.json), ("--csv", args.csv)):
         if val and val != "-":
             output_file(val, flag)
-    case = load_case(args.case)
+    case = load_case_arg(args.case)
     specs = solver_specs(args)
+
+    from ..check.verdict import summary_lines
+    from ..report.listing import csv_text, format_solutions, merged
+    from ..solve.progress import Progress
+    from ..solve.runner import solve_case
+
     table_out = sys.stderr if "-" in (args.json, args.csv) else sys.stdout
     progress = Progress("solve", len(specs))
     try:
@@ -48,22 +51,30 @@ def cmd_solve(args: argparse.Namespace) -> int:
         progress.close()
     cv = merged(result)               # certified: the verdict comes with it
     result.verdict = cv.verdict.to_json()
-    print(format_runs(case.name, result.runs, case.expected), file=table_out)
-    print("\n".join(summary_lines(cv.verdict, result.runs)), file=table_out)
-    print("\n" + format_solutions(result, cv, args.all), file=table_out)
-    if args.csv == "-":
-        sys.stdout.write(csv_text(result, cv, args.all))
-    elif args.csv:
+    closed = None
+    try:
+        print(format_runs(case.name, result.runs, case.expected), file=table_out)
+        print("\n".join(summary_lines(cv.verdict, result.runs)), file=table_out)
+        print("\n" + format_solutions(result, cv, args.all), file=table_out)
+        if args.csv == "-":
+            sys.stdout.write(csv_text(result, cv, args.all))
+        if args.json == "-":
+            json.dump(result.to_json(), sys.stdout, indent=1, allow_nan=False)
+            sys.stdout.write("\n")
+        sys.stdout.flush()
+    except BrokenPipeError as exc:
+        # the reader of stdout went away (`| head -3`): the files are written all the same,
+        # then rrs3bench.cli.main ends quietly
+        closed = exc
+    if args.csv and args.csv != "-":
         from ..store.atomic import write_text_atomic
         write_text_atomic(args.csv, csv_text(result, cv, args.all))
         print(f"wrote {args.csv}", file=sys.stderr)
-    if args.json == "-":
-        json.dump(result.to_json(), sys.stdout, indent=1, allow_nan=False)
-        sys.stdout.write("\n")
-    elif args.json:
+    if args.json and args.json != "-":
         result.write(args.json)
-        sys.stdout.flush()
         print(f"wrote {args.json}", file=sys.stderr)
+    if closed is not None:
+        raise closed
     bad = [r for r in result.runs if r.status in ("error", "timeout")]
     return 1 if bad else 0
 

@@ -99,9 +99,25 @@ def per_limb(v, g: dict[str, Any], many: str, one: str, positive: bool) -> np.nd
     return v.vector(v.require(g, many, "geometry"), f"geometry.{many}", 3, positive)
 
 
-def one_input(v, inputs: dict[str, Any], key: str, positive: bool) -> np.ndarray:
+def inputs_hint(kind, key: str | None = None) -> str:
+    """What an unknown key of [inputs] is told: the keys this kind takes and what they mean,
+    and, when `key` is another kind's input, which kind that is."""
+    from . import KINDS
+
+    takes = " or ".join(kind.input_keys)
+    text = f"a {kind.name} case takes {takes} in [inputs] ({kind.input_meaning})"
+    other = [k.name for k in KINDS.values() if k.name != kind.name and key in k.input_keys]
+    if other:
+        text += f"; {key} is an input of {other[0]} (kind = \"{other[0]}\")"
+    return text
+
+
+def one_input(v, inputs: dict[str, Any], key: str, positive: bool, kind=None) -> np.ndarray:
     """The kind's single input vector `[inputs] key = [x1, x2, x3]`."""
-    v.known_keys(inputs, (key,), "inputs")
+    bad = next((k for k in inputs if k != key), None)
+    if bad is not None:
+        v.known_keys(inputs, (key,), "inputs",
+                     hint=inputs_hint(kind, bad) if kind is not None else None)
     return v.vector(v.require(inputs, key, "inputs"), f"inputs.{key}", 3, positive)
 
 

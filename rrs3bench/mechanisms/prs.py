@@ -67,7 +67,7 @@ class PRS(Kind):
             if abs(dot) > PERPENDICULAR_TOL:
                 raise v.fail(f"geometry.joint_axes[{i}]",
                              f"must be perpendicular to its rail (u·r̂ = {dot:.3g})")
-        return prs(a, rails, u, links, s, one_input(v, inputs, "h", positive=False))
+        return prs(a, rails, u, links, s, one_input(v, inputs, "h", positive=False, kind=self))
 
     def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:
         return ({"base_points": mech.base_points.tolist(),

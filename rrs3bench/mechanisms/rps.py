@@ -41,7 +41,7 @@ class RPS(Kind):
     def parse(self, v, g: dict[str, Any], inputs: dict[str, Any]) -> Mechanism:
         v.known_keys(g, self.geometry_keys + self.shorthand_keys, "geometry")
         a, u, s = base_geometry(v, g, self.geometry_keys, self.shorthand_keys)
-        return rps(a, u, s, one_input(v, inputs, "d", positive=True))
+        return rps(a, u, s, one_input(v, inputs, "d", positive=True, kind=self))
 
     def canonical(self, mech: Mechanism) -> tuple[dict[str, Any], dict[str, Any]]:
         return ({"base_points": mech.base_points.tolist(),

@@ -11,7 +11,10 @@ from typing import Any
 import numpy as np
 
 from .base import Kind, Mechanism, UnreachableError, limb_frames, wrap
-from .common import base_geometry, random_sides
+from .common import base_geometry, inputs_hint, random_sides
+
+#: A full turn: q_rad beyond it, or q_deg values that all fit in it, look like the wrong unit.
+TURN = 2.0 * math.pi
 
 
 def rrs(base_points, joint_axes, lower_links, upper_links, platform_sides, q_rad) -> Mechanism:
@@ -20,6 +23,25 @@ def rrs(base_points, joint_axes, lower_links, upper_links, platform_sides, q_rad
                      np.asarray(platform_sides, float), np.asarray(q_rad, float).reshape(3),
                      {"lower_links": np.asarray(lower_links, float),
                       "upper_links": np.asarray(upper_links, float)})
+
+
+def _check_angle_unit(v, key: str, q: np.ndarray) -> None:
+    """A warning (not an error: the values are valid) when the angles look like the other unit.
+    q_rad: some |q_i| > 2π. q_deg: every |q_i| <= 2π, not all whole numbers (whole small
+    degrees such as [0, 0, 0] or [1, 2, 3] are plausible; 1.047 degrees rarely is)."""
+    mag = np.abs(q)
+    if key == "q_rad" and np.any(mag > TURN):
+        v.warn("inputs.q_rad", f"{_listed(q)} has values above 2π (6.283): these look like "
+                               "degrees; if so, write q_deg (read as radians)")
+    elif (key == "q_deg" and np.all(mag <= TURN) and np.any(mag > 0)
+          and not np.all(q == np.round(q))):
+        v.warn("inputs.q_deg", f"{_listed(q)} all lie within ±2π (6.283) and are not all whole "
+                               "numbers: these look like radians; if so, write q_rad (read "
+                               "as degrees)")
+
+
+def _listed(q: np.ndarray) -> str:
+    return "[" + ", ".join(f"{x:g}" for x in q) + "]"
 
 
 class RRS(Kind):
@@ -52,12 +74,15 @@ class RRS(Kind):
                           True)
             l2 = v.vector(v.require(g, "upper_links", "geometry"), "geometry.upper_links", 3,
                           True)
-        v.known_keys(inputs, self.input_keys, "inputs")
+        bad = next((k for k in inputs if k not in self.input_keys), None)
+        if bad is not None:
+            v.known_keys(inputs, self.input_keys, "inputs", hint=inputs_hint(self, bad))
         has = [k for k in self.input_keys if k in inputs]
         if len(has) != 1:
             raise v.fail("inputs", "give exactly one of q_deg or q_rad"
                          + (" (both given)" if has else " (neither given)"))
         q = v.vector(inputs[has[0]], f"inputs.{has[0]}", 3)
+        _check_angle_unit(v, has[0], q)
         if has[0] == "q_deg":
             q = np.deg2rad(q)
         return rrs(a, u, l1, l2, s, q)

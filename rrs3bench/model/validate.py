@@ -9,7 +9,7 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, warn_input
 
 
 class Validator:
@@ -26,12 +26,18 @@ class Validator:
             raise self.fail(fld, f"must be a table, got {typename(d)}")
         return d
 
-    def known_keys(self, d: dict[str, Any], allowed: tuple[str, ...], prefix: str) -> None:
+    def warn(self, fld: str | None, msg: str) -> None:
+        """Valid but probably not meant: a warning naming the file and the field (one line
+        on stderr from the command line, rrs3bench.errors.InputWarning)."""
+        warn_input(self.file, fld, msg)
+
+    def known_keys(self, d: dict[str, Any], allowed: tuple[str, ...], prefix: str,
+                   hint: str | None = None) -> None:
+        """Every key of `d` in `allowed`; else "unknown key", with a did-you-mean when one is
+        close, else `hint` (or the list of the valid keys when it is short)."""
         for key in d:
             if key not in allowed:
-                near = difflib.get_close_matches(key, allowed, n=1, cutoff=0.5)
-                hint = f" (did you mean '{near[0]}'?)" if near else ""
-                raise self.fail(join(prefix, key), f"unknown key{hint}")
+                raise self.fail(join(prefix, key), unknown_key(key, allowed, hint))
 
     def require(self, d: dict[str, Any], key: str, prefix: str) -> Any:
         if key not in d:
@@ -69,6 +75,20 @@ class Validator:
             got = f"{len(v)} entries" if isinstance(v, list) else typename(v)
             raise self.fail(fld, f"must be a list of 3 points [x, y, z], got {got}")
         return np.array([self.vector(row, f"{fld}[{i}]", 3) for i, row in enumerate(v)])
+
+
+def unknown_key(key: str, allowed: tuple[str, ...] | list[str], hint: str | None = None,
+                max_listed: int = 12) -> str:
+    """The message of an unknown key: did you mean (when one is close), else `hint`, else the
+    valid keys (when there are at most `max_listed`)."""
+    near = difflib.get_close_matches(key, list(allowed), n=1, cutoff=0.5)
+    if near:
+        return f"unknown key (did you mean '{near[0]}'?)"
+    if hint:
+        return f"unknown key; {hint}"
+    if allowed and len(allowed) <= max_listed:
+        return f"unknown key (valid here: {', '.join(allowed)})"
+    return "unknown key"
 
 
 def join(prefix: str, key: str) -> str:

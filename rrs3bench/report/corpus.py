@@ -26,6 +26,27 @@ from .published_solutions import (
     match_run,
 )
 
+# ----------------------------------------------------------------------------- names
+
+#: Suffixes of PHCpack input files that a case named after its file carries in its name.
+PHC_SUFFIXES = (".phc",)
+
+
+def report_name(case_name: str) -> str:
+    """The stem of a case's report files (STEM.md, STEM-<var>.png, STEM.json): its name,
+    without the suffix of the PHCpack file it is named after (circ.phc: circ.md, not
+    circ.phc.md)."""
+    for suffix in PHC_SUFFIXES:
+        if case_name.lower().endswith(suffix) and len(case_name) > len(suffix):
+            return case_name[:-len(suffix)]
+    return case_name
+
+
+def folder_title(folder: Path) -> str:
+    """The name an index calls a folder of cases by (`report .` names the current folder)."""
+    return folder.resolve().name or str(folder.resolve())
+
+
 # ----------------------------------------------------------------------------- the folder
 
 def case_files(folder: Path) -> list[Path]:
@@ -96,7 +117,8 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
             mv = (ph.info.get("root_counts") or {}).get("mixed_volume")
         gen = (case.published or {}).get("generating")
         sols = pub.get("sols")
-        row = [f"[{case.name}]({case.name}.md)", ours.get("n", "–"), ours.get("D", "–"),
+        row = [f"[{case.name}]({report_name(case.name)}.md)", ours.get("n", "–"),
+               ours.get("D", "–"),
                pub.get("bz", "–"), ours.get("bz", "–"), pub.get("mv", "–"),
                "–" if mv is None else mv,
                ("–" if sols is None else sols) if not gen else
@@ -131,7 +153,7 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
                              f"(PHCpack's heuristic)")
             lines += [f"  - ⚠ {f}" for f in fl]
             notes.append("\n".join(lines))
-    text = [f"# {folder.name}: published counts and solutions reproduced\n",
+    text = [f"# {folder_title(folder)}: published counts and solutions reproduced\n",
             "n, D (total degree) and bz (m-homogeneous Bézout number, the smallest over every "
             "partition of the variables, for n ≤ 8) are computed here; mv is the mixed volume "
             "phcpy reports; the published columns are the source's table (PHCpack's Demo "
@@ -158,7 +180,7 @@ def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, A
         exp = case.expected or {}
         v = v if v is not None else verdict_of(case, runs or [])
         by = {r.label: r for r in runs or []}
-        row = [f"[{case.name}]({case.name}.md)",
+        row = [f"[{case.name}]({report_name(case.name)}.md)",
                f"{exp['solutions']} ({exp.get('real', '?')})" if "solutions" in exp else "–"]
         for lab in labels:
             r = by.get(lab)
@@ -170,7 +192,7 @@ def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, A
         real = "" if v.real is None else f", {v.real} real"
         row.append(f"{v.status} ({v.solutions} certified{real}; bound {v.bound})")
         rows.append(row)
-    text = [f"# {folder.name}: every case, every run, and the verdict\n",
+    text = [f"# {folder_title(folder)}: every case, every run, and the verdict\n",
             "Per run: distinct finite solutions (real ones), the certified solutions it missed, "
             "and the solve time; the verdict certifies what any run reported "
             "(see the README, Verdicts). Expected counts are each case's `[expected]`.\n",
@@ -204,7 +226,7 @@ def report_dir(args, tol: float, specs: list | None) -> int:
     folder = Path(args.case[0])
     files = case_files(folder)
     cases = [load_case(p) for p in files]
-    names = [c.name for c in cases]
+    names = [report_name(c.name) for c in cases]
     dup = sorted({n for n in names if names.count(n) > 1})
     if dup:
         raise InputError(str(folder), None, f"two cases named {dup[0]!r}")
@@ -226,7 +248,7 @@ def report_dir(args, tol: float, specs: list | None) -> int:
             runs = [got[case.name][s.label] for s in specs]
             done_runs[case.name] = runs
             res = ResultFile(case_block(case), runs, meta)
-            written, warnings = write_report(res, out / f"{case.name}.md", tol)
+            written, warnings = write_report(res, out / f"{report_name(case.name)}.md", tol)
             verdicts[case.name] = written.verdict
             for w in warnings:
                 print(f"report: {case.name}: warning: {w}", file=sys.stderr)
@@ -255,7 +277,7 @@ def _from_results(folder: Path, cases: list[Case], args, tol: float) -> int:
     out = output_folder(folder, args.output or str(src))
     results = {}
     for c in cases:
-        p = src / f"{c.name}.json"
+        p = src / f"{report_name(c.name)}.json"
         if not p.is_file():
             raise InputError(str(p), None, f"no results for case {c.name!r}")
         res = ResultFile.read(p)
@@ -269,10 +291,11 @@ def _from_results(folder: Path, cases: list[Case], args, tol: float) -> int:
         for r in res.runs:
             if r.label not in labels:
                 labels.append(r.label)
-        same = (out / f"{c.name}.json").resolve() == (src / f"{c.name}.json").resolve()
-        written, _ = write_report(res, out / f"{c.name}.md", tol, write_json=not same)
+        stem = report_name(c.name)
+        same = (out / f"{stem}.json").resolve() == (src / f"{stem}.json").resolve()
+        written, _ = write_report(res, out / f"{stem}.md", tol, write_json=not same)
         verdicts[c.name] = written.verdict
-        print(f"wrote {out / (c.name + '.md')}", file=sys.stderr)
+        print(f"wrote {written.markdown}", file=sys.stderr)
     entries = [(c, results[c.name].runs, _ours(c) if not c.is_mechanism else {},
                 verdicts[c.name]) for c in cases]
     index = out / "index.md"
