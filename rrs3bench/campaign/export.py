@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..mechanisms import DEFAULT_KIND
+from ..mechanisms.base import GENERIC_SOLUTIONS
 from ..model.case import load_case
 from .fields import rules_of
 from .tables import load_store
@@ -47,7 +48,8 @@ def export_point(store: str, point: int, out: str) -> None:
             f"[geometry]\n{geometry}\n"
             f"[inputs]\n{rules.input_key} = {inputs}\n")
     if r.get("verdict") == "verified":
-        text += (f'\n[expected]\nsolutions = 16\nreal = {r["n_real"]}\n'
-                 f'source = "campaign verdict: 16 disjoint Krawczyk-certified boxes"\n')
+        text += (f'\n[expected]\nsolutions = {GENERIC_SOLUTIONS}\nreal = {r["n_real"]}\n'
+                 f'source = "campaign verdict: {GENERIC_SOLUTIONS} disjoint Krawczyk-certified '
+                 f'boxes"\n')
     Path(out).write_text(text, encoding="utf-8")
     load_case(out)          # what we wrote must load

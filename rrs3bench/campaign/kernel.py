@@ -23,7 +23,6 @@ import numpy as np
 
 from ..check.batch_certify import certify
 from ..model.batched import (
-    DISTINCT_TOL,
     Geometry,
     MechanismCase,
     PointArrays,
@@ -31,6 +30,7 @@ from ..model.batched import (
     point_arrays,
 )
 from ..solve.solver import PATH_KEYS
+from ..tolerance import DISTINCT_TOL
 from .watchdog import call_with_timeout
 
 

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from ..mechanisms import DEFAULT_KIND
-from ..solve.finalize import DISTINCT_TOL
+from ..tolerance import DISTINCT_TOL
 from .tables import certified_roots, grouped_solutions, load_store, match_roots
 
 Z95 = 1.959963984540054

@@ -15,13 +15,15 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ..mechanisms.base import PAIRS
+
 EPS = np.finfo(float).eps
 GAMMA = 64 * EPS           # generous bound of the relative rounding error of each evaluation
 MAX_RADIUS = 1e-8          # relative to the scale, as rrs3bench.check.certify
 N_RADII = 10
 NEAR_REAL = 1e-6
 NEWTON_STEPS = 3
-_PAIRS = np.array([[0, 1], [1, 2], [2, 0]], dtype=np.int64)
+_PAIRS = np.array(PAIRS, dtype=np.int64)
 #: |ΔJ| ≤ D·r entrywise on the box x̃ ± r: row sums of D (0 on the limb-plane rows, 2·3 on the
 #: leg rows, 4·6 on the side rows), doubled for the real form.
 _DROW = np.array([0.0, 0.0, 0.0, 12.0, 12.0, 12.0, 48.0, 48.0, 48.0])

@@ -15,9 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..mechanisms.base import GENERIC_SOLUTIONS as N_SOLUTIONS
 from .batch_certify import disjoint
-
-N_SOLUTIONS = 16
 
 
 @dataclass

@@ -16,6 +16,14 @@ from typing import Any
 import numpy as np
 
 K = np.array([0.0, 0.0, 1.0])
+#: The platform's sides as pairs of limbs: side k joins C_i and C_j for (i, j) = PAIRS[k], the
+#: order of platform_sides and of the side equations.
+PAIRS = ((0, 1), (1, 2), (2, 0))
+#: The number of solutions of the FKP of a generic mechanism of the 2R1T family, every kind
+#: (counted in C with the points at infinity): the multihomogeneous Bézout number of the
+#: half-angle formulation, three biquadratics in (P¹)³. It bounds the isolated solutions of
+#: every mechanism; the paths of the structured homotopies; the degree of the eliminant.
+GENERIC_SOLUTIONS = 16
 #: The geometry keys every kind has (the rest of its canonical geometry is Mechanism.links).
 BASE_GEOMETRY = ("base_points", "joint_axes", "platform_sides")
 

@@ -12,10 +12,8 @@ from typing import Any
 import numpy as np
 
 from ..mechanisms import DEFAULT_KIND, kind_named
+from ..mechanisms.base import PAIRS
 from ..tolerance import REAL_TOL
-
-PAIRS = ((0, 1), (1, 2), (2, 0))
-DISTINCT_TOL = 1e-6
 
 
 @dataclass

@@ -28,9 +28,9 @@ from typing import Any
 
 import numpy as np
 
-Exps = tuple[int, ...]
+from ..mechanisms.base import PAIRS as SIDES
 
-SIDES = ((0, 1), (1, 2), (2, 0))
+Exps = tuple[int, ...]
 
 
 def fmpq_of(x: float | int | Fraction):

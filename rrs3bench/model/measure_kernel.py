@@ -23,6 +23,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ..mechanisms.base import PAIRS
 from ..tolerance import REAL_TOL
 
 EPS = np.finfo(float).eps
@@ -31,7 +32,7 @@ EPS = np.finfo(float).eps
 KAPPA_MAX = 1e3
 KAPPA_INVERSE = 1e6
 LAGUERRE_ITERATIONS = 40
-_PAIRS = np.array([[0, 1], [1, 2], [2, 0]], dtype=np.int64)
+_PAIRS = np.array(PAIRS, dtype=np.int64)
 
 
 @njit(cache=True)

@@ -11,6 +11,7 @@ from functools import cached_property
 import numpy as np
 import sympy as sp
 
+from ..mechanisms.base import PAIRS
 from ..mechanisms.kinematics import elbow_points, limb_frames
 from .case import Case, Mechanism
 from .equations import parse_equations
@@ -119,7 +120,7 @@ def closure_equations(mech: Mechanism, exact: bool = False) -> tuple[tuple[sp.Sy
     for i in range(3):
         d = [c[i][k] - b[i][k] for k in range(3)]
         eqs.append(sp.expand(sum(x * x for x in d) - num(radii[i]) ** 2))
-    for i, j in ((0, 1), (1, 2), (2, 0)):
+    for i, j in PAIRS:
         d = [c[i][k] - c[j][k] for k in range(3)]
         eqs.append(sp.expand(sum(x * x for x in d) - num(mech.platform_sides[i]) ** 2))
     return w, eqs

@@ -15,9 +15,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from rrs3bench.mechanisms import Mechanism
+from rrs3bench.mechanisms.base import PAIRS
 from rrs3bench.mechanisms.kinematics import elbow_points
 
-_SIDES = ((0, 1), (1, 2), (2, 0))
+_SIDES = PAIRS
 
 
 @dataclass(frozen=True)

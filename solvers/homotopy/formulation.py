@@ -15,11 +15,12 @@ from dataclasses import dataclass
 import numpy as np
 
 from rrs3bench.mechanisms import Mechanism
+from rrs3bench.mechanisms.base import PAIRS
 from rrs3bench.mechanisms.kinematics import elbow_points, limb_frames
 
 #: Equation k couples variables PAIRS_I[k] and PAIRS_J[k]: sides C1C2, C2C3, C3C1.
-PAIRS_I = np.array([0, 1, 2])
-PAIRS_J = np.array([1, 2, 0])
+PAIRS_I = np.array([i for i, _ in PAIRS])
+PAIRS_J = np.array([j for _, j in PAIRS])
 #: [1+t², 1−t², 2t] = R · [1, t, t²]
 _R = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 

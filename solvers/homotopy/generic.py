@@ -13,6 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
+
 from .path_result import PathCode
 from .run import run_paths
 from .start_systems import structured
@@ -56,7 +58,7 @@ def solve_generic() -> tuple[np.ndarray, np.ndarray]:
     res = run_paths(hom, x0, CAREFUL)
     x = res.x[res.code == PathCode.SUCCESS]
     d = np.abs(x[:, None] - x[None]).max(-1) + np.eye(len(x))
-    if len(x) != 16 or d.min() < 1e-6:
+    if len(x) != GENERIC_SOLUTIONS or d.min() < 1e-6:
         raise RuntimeError("the generic instance did not give 16 distinct solutions")
     return m, x
 
@@ -67,7 +69,7 @@ def _shipped(m: np.ndarray) -> np.ndarray | None:
     from .evaluator import biquadratic
     from .generic_start import SEED, SOLUTIONS
 
-    if SEED != GENERIC_SEED or len(SOLUTIONS) != 16:
+    if SEED != GENERIC_SEED or len(SOLUTIONS) != GENERIC_SOLUTIONS:
         return None
     x = np.array([[complex(*c) for c in row] for row in SOLUTIONS])
     with np.errstate(all="ignore"):

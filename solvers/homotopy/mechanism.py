@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
 from rrs3bench.model.case import Mechanism
 
 from .closure import Closure, split_starts
@@ -31,7 +32,7 @@ from .run import run_paths
 from .start_systems import random_gamma, structured
 from .tracker import TrackOptions
 
-PATHS = 16                 # the number of solutions of the 3-RRS FKP, counted with infinity
+PATHS = GENERIC_SOLUTIONS  # the number of solutions of the FKP, counted with infinity
 MAX_CHARTS = 4
 COND_SPLIT = 1e5           # row-equilibrated κ beyond which a root is refined at 140 bits
 INF_T = 1e-8               # |1 + t²| / (1 + |t|²) below this: t = ±i, a point at infinity

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 
 from rrs3bench.mechanisms import DEFAULT_KIND, Mechanism, kind_named
-from rrs3bench.mechanisms.base import K
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS, PAIRS, K
 
 from .formulation import random_turns
 from .generic import FAST, RECHART, generic_instance
@@ -39,7 +39,7 @@ from .start_systems import random_gamma
 from .sweep_kernel import DIVERGED, FAILED, OK, track_arc
 from .tracker import TrackOptions
 
-PATHS = 16
+PATHS = GENERIC_SOLUTIONS
 DISTINCT = 1e-7        # relative max-norm distance below which two endpoints have met
 AT_INF = 1e-6          # |1 + t²| / (1 + |t|²) below this: an endpoint at (or near) infinity
 #: neighbour steps are short: try the whole step at once (a path that jumps is caught by the
@@ -47,7 +47,6 @@ AT_INF = 1e-6          # |1 + t²| / (1 + |t|²) below this: an endpoint at (or 
 NEAR = TrackOptions(step_target=FAST.step_target, step_max_error=FAST.step_max_error,
                     h_max=1.0, h_init=1.0, max_norm=FAST.max_norm)
 _R = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
-_PAIRS = ((0, 1), (1, 2), (2, 0))
 
 
 @dataclass
@@ -118,7 +117,7 @@ class Geometries:
         b, sides = self.b[idx], self.s[idx]
         l2sq = np.einsum("nij,nij->ni", u, u)
         q = np.empty((len(idx), 3, 3, 3))
-        for k, (i, j) in enumerate(_PAIRS):
+        for k, (i, j) in enumerate(PAIRS):
             d = b[:, i] - b[:, j]
             q[:, k, 0, 0] = np.einsum("nk,nk->n", d, d) + l2sq[:, i] + l2sq[:, j] \
                 - sides[:, k] ** 2

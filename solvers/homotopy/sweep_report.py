@@ -7,6 +7,8 @@ from __future__ import annotations
 import statistics
 import time
 
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
+
 from .generic import distinct, generic_instance
 from .parameter import ParameterHomotopy
 
@@ -29,7 +31,7 @@ def sweep_report(mechanisms: list, steps: int, step: float, seed: int) -> list[s
             w = ph.move_to(mech.with_inputs(mech.inputs + j * step))
             times.append(time.perf_counter() - t0)
             total += 1
-            kept += len(w) == 16 and distinct(w)
+            kept += len(w) == GENERIC_SOLUTIONS and distinct(w)
     med, worst = _stats(times)
     fmed, fworst = _stats(first)
     return [f"parameter homotopy (in process): {len(mechanisms)} cases x {steps} steps of "

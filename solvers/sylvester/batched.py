@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
 from rrs3bench.tolerance import REAL_TOL
 
 from .backsub import PAIR_TOL
@@ -362,9 +363,9 @@ def _rescue(bt: Batch, ks: np.ndarray, order: tuple[int, int, int], ta: np.ndarr
     for i in range(width):          # greedy over all FKPs at once: keep i unless it meets a kept
         kept[:, i] = live[:, i] & ~np.any(same[:, i, :] & kept, axis=1)
     out: list[tuple[np.ndarray | None, int]] = [(None, int(t)) for t in tried]
-    full = np.flatnonzero(kept.sum(axis=1) == 16)
+    full = np.flatnonzero(kept.sum(axis=1) == GENERIC_SOLUTIONS)
     if full.size:
-        wk = wp[full][kept[full]].reshape(len(full), 16, 9)
+        wk = wp[full][kept[full]].reshape(len(full), GENERIC_SOLUTIONS, 9)
         im = np.max(np.abs(wk.imag), axis=2) / bt.scale[ks[full]][:, None]
         fine = (~np.any((im > REAL_TOL) & (im < NEAR_REAL), axis=1)
                 & (np.max(_closure(bt, wk, ks[full]), axis=1) <= CLOSURE_TOL))

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
 from rrs3bench.solve.solver import RawSolution, SolveOutput
 from rrs3bench.tolerance import REAL_TOL
 
@@ -22,7 +23,7 @@ from .polish import Circles
 from .resultant import NAMES, eliminate
 from .roots import isolate
 
-FULL_DEGREE = 16
+FULL_DEGREE = GENERIC_SOLUTIONS
 MAX_DRAWS = 5
 #: A solution over a multiple root of P whose Jacobian (in the angles) has κ above this is
 #: singular: it carries the root's remaining multiplicity.

@@ -24,10 +24,9 @@ from fractions import Fraction
 import numpy as np
 
 from rrs3bench.mechanisms import Mechanism
+from rrs3bench.mechanisms.base import PAIRS
 from rrs3bench.mechanisms.kinematics import limb_frames
 
-#: The three side equations as (i, j) limb pairs (0-based): sides s12, s23, s31.
-PAIRS = ((0, 1), (1, 2), (2, 0))
 #: (1 + t², 1 − t², 2t) in the monomial basis (1, t, t²): rows of T.
 _T = ((1, 0, 1), (1, 0, -1), (0, 2, 0))
 

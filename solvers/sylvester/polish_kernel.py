@@ -17,7 +17,9 @@ import math
 import numpy as np
 from numba import njit
 
-_PAIRS = np.array([[0, 1], [1, 2], [2, 0]], dtype=np.int64)
+from rrs3bench.mechanisms.base import PAIRS
+
+_PAIRS = np.array(PAIRS, dtype=np.int64)
 
 
 @njit(cache=True)
