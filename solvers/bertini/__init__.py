@@ -80,6 +80,9 @@ def rotated(system: PolynomialSystem, turn: int) -> PolynomialSystem:
 class BertiniSolver(Solver):
     name = "bertini"
     summary = "Bertini 2 zero-dimensional total-degree homotopy (Python bindings)"
+    #: opt-in (`--solver bertini`): 5-7 s on a mechanism and minutes on T3, where the other
+    #: solvers answer in a second or less
+    default = False
     fresh_worker_per_solve = True
     options = {
         "precision": Option("double", "double or adaptive precision path tracking",
