@@ -36,6 +36,7 @@ def _points(run) -> list[np.ndarray]:
     return [s.w for s in run.solutions]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k,name", [(0, "default"), (1, "t2")])
 def test_same_16_solutions_as_phcpy(bertini_shipped, phcpy_shipped, shipped, k, name):
     run = bertini_shipped[k].runs[0]
@@ -48,6 +49,7 @@ def test_same_16_solutions_as_phcpy(bertini_shipped, phcpy_shipped, shipped, k, 
     assert sorted(s.real for s in run.solutions) == sorted(s.real for s in ref.solutions)
 
 
+@pytest.mark.slow
 def test_run_records_paths_seed_and_check(bertini_shipped):
     for res in bertini_shipped:
         validate(res.to_json(), res.case["name"])       # the shipped JSON Schema
@@ -64,6 +66,7 @@ def test_run_records_paths_seed_and_check(bertini_shipped):
         assert max(s.residual for s in run.solutions) < 1e-9
 
 
+@pytest.mark.slow
 def test_fresh_workers_give_the_same_answer(bertini_shipped, shipped):
     """Why `seed: null` is honest: two fresh workers on T2 return the same solutions."""
     a, b = (bertini_shipped[k].runs[0] for k in (1, 2))
@@ -74,6 +77,7 @@ def test_fresh_workers_give_the_same_answer(bertini_shipped, shipped):
 
 # ----------------------------------------------------------------------------- failures as runs
 
+@pytest.mark.slow
 def test_variants_and_a_bertini_exception_become_runs():
     """The power-series endgame solves noon-3; adaptive precision with the Cauchy endgame raises
     inside Bertini 2.0.0 ("CauchyEG Run time and point must be of matching precision"), which
@@ -219,6 +223,7 @@ def test_multiprecision_endpoints_are_read_at_full_precision():
     assert got[1] == complex(3, 1e-30)
 
 
+@pytest.mark.slow
 def test_large_length_scale_is_solved_after_rescaling():
     """T3's geometry (lengths 45-85) at generic inputs: unscaled, Bertini 2.0.0 stops with
     'number of input variables (0)'. The core now hands every solver the case in its
@@ -258,6 +263,7 @@ def test_endgame_stop_is_worked_around_by_rotating_the_equations():
     assert run.info["equations_rotated_by"] >= 1 and "rotated" in run.message
 
 
+@pytest.mark.slow
 def test_final_tolerance_gives_13_digits_against_phcpy(bertini_shipped, phcpy_shipped):
     """With the endgame's final tolerance at 1e-14 (Bertini 2.0.0's default 1e-11 gave 10.4
     digits on default), every coordinate of every solution agrees with phcpy to 12 digits."""

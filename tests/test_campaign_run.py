@@ -106,6 +106,7 @@ def test_real_counts_match_solve_point_by_point(local_store):
     assert sorted({r[0] for r in s2}) == [0, 4, 8]   # [subset] every 4
 
 
+@pytest.mark.slow
 def test_remote_scheduler_gives_the_same_store(local_store, tmp_path):
     port = _free_port()
     env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get(
@@ -133,6 +134,7 @@ def test_remote_scheduler_gives_the_same_store(local_store, tmp_path):
         assert _table(tmp_path / "s", kind, cols) == _table(local_store, kind, cols), kind
 
 
+@pytest.mark.slow
 def test_resume_after_sigkill_loses_nothing_and_repeats_nothing(tmp_path):
     text = GRID.replace("[subset]\ns2 = {every = 4}\n", "").replace(
         "chunk = 4", "chunk = 1").replace("[20, 80, 3]", "[20, 80, 4]")
@@ -161,6 +163,7 @@ def test_resume_after_sigkill_loses_nothing_and_repeats_nothing(tmp_path):
     assert all(v == "verified" for _, v in pts)
 
 
+@pytest.mark.slow
 def test_diff_flags_fewer_starts_as_lost(client, tmp_path):
     base = """
     name = "nh"

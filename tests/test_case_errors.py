@@ -94,7 +94,12 @@ CASES = {
 }
 
 
-@pytest.mark.parametrize("key", sorted(CASES))
+#: the fast tier's bad cases (one command line each); the slow tier runs every one of CASES
+FAST = ("missing_key", "non_finite", "generic_non_square")
+
+
+@pytest.mark.parametrize("key", [k if k in FAST else pytest.param(k, marks=pytest.mark.slow)
+                                 for k in sorted(CASES)])
 def test_bad_case_exits_2_with_one_line(tmp_path, key):
     text, field, words = CASES[key]
     path = tmp_path / f"{key}.toml"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from xval_runs import independent_runs
 
 from rrs3bench.check.certify import IntervalSystem, certify_start, pair_starts
@@ -91,6 +92,7 @@ def test_fold_pair_resolved_from_its_midpoint(shipped):
     assert any(r.nonreal for r in found)
 
 
+@pytest.mark.slow
 def test_generic_system_noon3_certified():
     """noon-3 (21 solutions): a generic [system] case with a decimal coefficient (1.1)."""
     res = independent_runs()["noon-3"]

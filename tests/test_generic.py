@@ -68,6 +68,7 @@ COUNTED = [(s, n) for s in GENERAL for n in BENCH + ["cyclic-6"]
            if not (s == "bertini" and n == "cyclic-6")]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("solver,name", COUNTED)
 def test_benchmark_counts(runs, cases, solver, name):
     run = runs[solver][name]
@@ -77,6 +78,7 @@ def test_benchmark_counts(runs, cases, solver, name):
     assert all(len(s.w) == len(cases[name].variables) for s in run.solutions)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", BENCH)
 def test_phcpy_and_bertini_agree(runs, name):
     ok, why = same_solution_set(_points(runs["phcpy"][name]), _points(runs["bertini"][name]),
@@ -84,6 +86,7 @@ def test_phcpy_and_bertini_agree(runs, name):
     assert ok, why
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("solver", GENERAL)
 def test_cyclic5_in_a_to_e(runs, solver):
     """A variable named e: PHCpack would read it as an exponent (35 solutions instead of 70)."""
@@ -94,6 +97,7 @@ def test_cyclic5_in_a_to_e(runs, solver):
     assert ok, why
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("solver", GENERAL)
 @pytest.mark.parametrize("variant,order", [("eco-5-misread", [4, 3, 2, 1, 0]),
                                            ("eco-5-keywords", [0, 1, 2, 3, 4])])
@@ -109,6 +113,23 @@ def test_misreadable_names_map_back_in_case_order(runs, solver, variant, order):
         assert run.info["renamed"], "PHCpack export should rename e, i, E1, I or E"
 
 
+def test_misreadable_names_on_eco5_in_case_order(cases):
+    """The fast tier's share of the benchmark runs: eco-5 and eco-5 in names both parsers
+    misread, listed in reverse order, by phcpy and Bertini: 8 solutions each, the renamed ones
+    the same points in the case's order."""
+    names = ["eco-5", "eco-5-misread"]
+    for solver in GENERAL:
+        res = solve_cases([cases[n] for n in names], [SolverSpec(solver, solver)], seed=1)
+        plain, misread = (r.runs[0] for r in res)
+        for run in (plain, misread):
+            assert run.status == "ok", run.message
+            assert len(run.solutions) == cases["eco-5"].expected["solutions"]
+        ref = [w[[4, 3, 2, 1, 0]] for w in _points(plain)]
+        ok, why = same_solution_set(_points(misread), ref, 1e-8)
+        assert ok, (solver, why)
+
+
+@pytest.mark.slow
 def test_result_json_has_one_pair_per_variable(runs, cases):
     run = runs["bertini"]["eco-5-misread"]
     for s in run.to_json()["solutions"]:

@@ -1,5 +1,6 @@
-"""The hand-written `homotopy` solver against phcpy: shipped cases, 200 random geometries, the
-benchmark families (total degree), seeds, and the parameter-homotopy API."""
+"""The hand-written `homotopy` solver against phcpy: shipped cases, random geometries (three in
+the fast tier, all 200 in the slow one), the benchmark families (total degree), seeds, and the
+parameter-homotopy API."""
 
 from __future__ import annotations
 
@@ -46,10 +47,22 @@ def test_shipped_all_16(shipped, shipped_runs, phcpy_shipped, name, real, label)
         assert len(run.info["paths"]) == 16 and run.info["seed"] == 1
 
 
-def test_random_200_against_phcpy(random_cases_200, phcpy_random):
-    res = solve_cases(random_cases_200, HOM, seed=1)
+#: the fast tier's random geometries: two symmetric, one explicit with tilted axes
+FEW = (0, 1, 150)
+
+
+@pytest.fixture(scope="module")
+def phcpy_few(random_cases_200) -> dict[int, object]:
+    """phcpy on the random geometries FEW (the fast tier's share of `phcpy_random`)."""
+    res = solve_cases([random_cases_200[k] for k in FEW], [SolverSpec("phcpy", "phcpy")], seed=1)
+    return dict(zip(FEW, res, strict=True))
+
+
+def _differences(cases, refs) -> list[str]:
+    """The homotopy on `cases` against phcpy's ResultFiles `refs`: what differs."""
+    res = solve_cases(cases, HOM, seed=1)
     bad = []
-    for case, mine, ref in zip(random_cases_200, res, phcpy_random, strict=True):
+    for case, mine, ref in zip(cases, res, refs, strict=True):
         run, pr = mine.run("homotopy"), ref.run("phcpy")
         if run.status != "ok" or len(run.solutions) != 16 or run.duplicates:
             bad.append(f"{case.name}: {run.status} {len(run.solutions)} sols, "
@@ -63,12 +76,24 @@ def test_random_200_against_phcpy(random_cases_200, phcpy_random):
                           for x in theirs), f"phcpy has {len(theirs)}"
         if not ok:
             bad.append(f"{case.name}: {why}")
+    return bad
+
+
+def test_random_three_against_phcpy(random_cases_200, phcpy_few):
+    bad = _differences([random_cases_200[k] for k in FEW], [phcpy_few[k] for k in FEW])
+    assert not bad, "\n".join(bad)
+
+
+@pytest.mark.slow
+def test_random_200_against_phcpy(random_cases_200, phcpy_random):
+    bad = _differences(random_cases_200, phcpy_random)
     assert not bad, "\n".join(bad[:10])
 
 
 FAMILIES = {"cyclic-5": 70, "katsura-5": 32, "noon-3": 21, "eco-5": 8}
 
 
+@pytest.mark.slow
 def test_total_degree_families():
     cases = [load_case(n) for n in FAMILIES]
     # start auto picks a multi-homogeneous start where it has fewer paths (eco-5: 20 of 54);
@@ -87,6 +112,7 @@ def test_total_degree_families():
         assert ok, (case.name, why)
 
 
+@pytest.mark.slow
 def test_seed_repeatable(random_cases_200):
     cases = [load_case("default"), random_cases_200[3], random_cases_200[150]]
     a = solve_cases(cases, HOM, seed=7)
@@ -103,7 +129,7 @@ def test_seed_repeatable(random_cases_200):
         assert ok, why
 
 
-def test_parameter_homotopy_round_trip(random_cases_200, phcpy_random):
+def test_parameter_homotopy_round_trip(random_cases_200, phcpy_few):
     """Track random case 0 to (a) neighbouring inputs, (b) the geometry of random case 1, and
     compare with phcpy solving the target directly; then back to the start."""
     from solvers.homotopy.parameter import ParameterHomotopy
@@ -112,7 +138,7 @@ def test_parameter_homotopy_round_trip(random_cases_200, phcpy_random):
     near = mechanism_case(a.mechanism.with_inputs(a.mechanism.q_rad + 0.02), "near")
     ph = ParameterHomotopy(a.mechanism, seed=3)
     start = ph.w()
-    ok, why = same_solution_set(list(start), _points(phcpy_random[0].run("phcpy")),
+    ok, why = same_solution_set(list(start), _points(phcpy_few[0].run("phcpy")),
                                 _tol(a.scale))
     assert ok, why
     ref_near = solve_cases([near], [SolverSpec("phcpy", "phcpy")], seed=1)[0].run("phcpy")
@@ -121,7 +147,7 @@ def test_parameter_homotopy_round_trip(random_cases_200, phcpy_random):
     assert ok, why
     b = random_cases_200[1]
     w_b = ph.move_to(b.mechanism)
-    ok, why = same_solution_set(list(w_b), _points(phcpy_random[1].run("phcpy")),
+    ok, why = same_solution_set(list(w_b), _points(phcpy_few[1].run("phcpy")),
                                 _tol(b.scale))
     assert ok, why
     w_back = ph.move_to(a.mechanism)

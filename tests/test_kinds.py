@@ -47,6 +47,7 @@ def test_every_kind_is_registered_and_loads_from_its_canonical_form():
     assert "kind" not in load_case("default").data         # 3-RRS files keep their form
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(SHIPPED))
 def test_shipped_cases_verified_with_their_counts(kind_runs, name):
     case, rf = kind_runs[name]
@@ -56,6 +57,7 @@ def test_shipped_cases_verified_with_their_counts(kind_runs, name):
     assert (v.solutions, v.real) == SHIPPED[name]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("kind", OTHER_KINDS)
 def test_random_cases_agree_across_solvers(kind_runs, kind):
     names = [n for n, (c, _) in kind_runs.items() if c.kind == kind and n.startswith("random")]
@@ -76,7 +78,7 @@ def test_random_cases_agree_across_solvers(kind_runs, kind):
 
 
 @pytest.mark.parametrize("kind", sorted(KINDS))
-def test_pose_to_inverse_kinematics_to_fkp_recovers_the_pose(kind_runs, kind):
+def test_pose_to_inverse_kinematics_to_fkp_recovers_the_pose(kind):
     """A real pose of a random case; inverse kinematics gives its inputs on every branch; the FKP
     at the inputs of the *other* branch (a new mechanism state where there are two) again
     contains that pose."""

@@ -84,6 +84,7 @@ def random_fkp():
     return cases, solve_cases(cases, [SolverSpec("phcpy", "phcpy")])
 
 
+@pytest.mark.slow
 def test_fkp_solutions_give_back_their_inputs(random_fkp):
     """Each real FKP solution, through inverse kinematics, has the case's q on one branch."""
     cases, results = random_fkp
@@ -97,6 +98,7 @@ def test_fkp_solutions_give_back_their_inputs(random_fkp):
     assert checked >= 12
 
 
+@pytest.mark.slow
 def test_pose_to_inverse_kinematics_to_fkp_contains_the_pose(random_fkp):
     """A real pose, rebuilt from its centre and rotation, then its inputs on the other elbow
     branch, then the FKP at those inputs: the pose is among the solutions."""

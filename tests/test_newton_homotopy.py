@@ -41,6 +41,7 @@ def test_solutions_are_phcpy_solutions(shipped, runs, phcpy_shipped, name, label
     assert run.paths["success"] == int(np.sum(reached >= 0))
 
 
+@pytest.mark.slow
 def test_seeded(shipped):
     a, b = (solve_cases([shipped["default"]], SPECS[:1], seed=5)[0].run("nh")
             for _ in range(2))

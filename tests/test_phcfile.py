@@ -144,6 +144,7 @@ def test_bad_files_name_the_line(kind):
     assert msg.startswith(f"bad: {line}: ") and what in msg and "\n" not in msg
 
 
+@pytest.mark.slow
 def test_bad_files_on_the_command_line_exit_2_and_write_nothing(tmp_path):
     for kind in ("truncated", "wrong-count", "unknown-symbol", "garbage-solution"):
         f = tmp_path / kind
@@ -262,6 +263,7 @@ def test_report_dir_bad_file_exits_2_before_solving(tmp_path):
     assert r.returncode == 2 and not (tmp_path / "no").exists()
 
 
+@pytest.mark.slow
 def test_report_dir_writes_reports_and_index(tmp_path):
     cases = tmp_path / "demo"
     cases.mkdir()

@@ -60,9 +60,9 @@ def test_every_demo_file_is_a_valid_case():
     assert "positive-dimensional" in load_case(DEMO / "ipp.toml").published["note"]
 
 
-@pytest.mark.parametrize("name", ALL)
-def test_published_solutions_found(demo_runs, name):
-    case, result = demo_runs[name]
+def _check_published(case, result) -> None:
+    """Every run found every published regular solution; a count other than the published one
+    is flagged with an explaining reason."""
     for run in result.runs:
         assert run.status == "ok", (run.label, run.message)
         m = match_run(case, run)
@@ -77,6 +77,24 @@ def test_published_solutions_found(demo_runs, name):
             assert any(f.startswith(run.label + ":") for f in flags(case, result.runs))
 
 
+def test_published_solutions_found_on_two_small_systems():
+    """The fast tier's share of the corpus: mickey and lorentz, by phcpy and by the homotopy's
+    auto and total-degree starts (the slow tier runs all 19)."""
+    cases = [load_case(DEMO / f"{n}.toml") for n in ("mickey", "lorentz")]
+    res = solve_cases(cases, [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy"),
+                              SolverSpec("homotopy-td", "homotopy", {"start": "total-degree"})],
+                      seed=1, timeout=300)
+    for case, result in zip(cases, res, strict=True):
+        _check_published(case, result)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ALL)
+def test_published_solutions_found(demo_runs, name):
+    _check_published(*demo_runs[name])
+
+
+@pytest.mark.slow
 def test_zero_coordinates_flagged(demo_runs):
     """rediff3: 7 solutions in (C*)^3 published, 8 in C^3 (one with a zero coordinate)."""
     case, result = demo_runs["rediff3"]
@@ -85,6 +103,7 @@ def test_zero_coordinates_flagged(demo_runs):
     assert len(fl) == 3 and all("1 affine solutions with zero coordinates" in f for f in fl)
 
 
+@pytest.mark.slow
 def test_auto_start_names_its_paths(demo_runs):
     """start auto picks the multi-homogeneous start where it needs fewer paths than the
     total degree (rbpl: 160 of 486, the published bz) and says so in the run's message."""
@@ -96,6 +115,7 @@ def test_auto_start_names_its_paths(demo_runs):
     assert run.paths["tracked"] == 120 and "total degree" in run.message
 
 
+@pytest.mark.slow
 def test_fourbar_extra_points_lie_on_components(demo_runs):
     """fourbar: 36 isolated solutions (the source's note), which the homotopy returns alone;
     phcpy's further points lie on X1 = ±i·X2, Y1 = ±i·Y2 — two 2-dimensional solution sets,

@@ -109,6 +109,7 @@ def test_published_digits_and_flagged_wrong_value(published_case, tmp_path):
     check_wellformed(text)
 
 
+@pytest.mark.slow
 def test_missed_solution_shown(phcpy_shipped, tmp_path):
     res = combined(phcpy_shipped["default"], independent_runs()["default"])
     short = relabelled(res.runs[0], "phcpy-short")
@@ -133,6 +134,7 @@ def test_missed_solution_shown(phcpy_shipped, tmp_path):
     assert "`phcpy-short` missed S" in text
 
 
+@pytest.mark.slow
 def test_report_renders(phcpy_shipped, tmp_path):
     res = combined(phcpy_shipped["default"], independent_runs()["default"])
     written, warnings = write_report(res, tmp_path / "out" / "default.md")
@@ -158,6 +160,7 @@ def test_report_renders(phcpy_shipped, tmp_path):
     assert not [p for p in (tmp_path / "out").iterdir() if p.name.startswith(".report-")]
 
 
+@pytest.mark.slow
 def test_generic_case_report(tmp_path):
     res = independent_runs()["noon-3"]
     written, _ = write_report(res, tmp_path / "noon-3.md")

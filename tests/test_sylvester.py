@@ -115,6 +115,7 @@ def random_runs(random_cases_200):
     return solve_cases(random_cases_200, [EXACT, FLOAT], seed=3)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("label", ["exact", "float"])
 def test_random_200_same_as_phcpy(label, random_cases_200, random_runs, phcpy_random):
     bad = []
@@ -129,6 +130,7 @@ def test_random_200_same_as_phcpy(label, random_cases_200, random_runs, phcpy_ra
     assert not bad, f"{len(bad)} of 200 differ: {bad[:5]}"
 
 
+@pytest.mark.slow
 def test_other_orders_on_random_geometries(random_cases_200, random_runs):
     """P in t2 and in t3 (other elimination orders) on 20 random geometries, symmetric and
     explicit: the same solution sets as P in t1."""
@@ -142,6 +144,7 @@ def test_other_orders_on_random_geometries(random_cases_200, random_runs):
                         f"{case.name} {label}")
 
 
+@pytest.mark.slow
 def test_random_200_certificates(random_runs, phcpy_random):
     """The certified counts of the exact path against phcpy's independent answer: the real
     solutions are those certified real in ball arithmetic, as many as phcpy finds; a real
@@ -186,6 +189,7 @@ def no_real_case():
     return mechanism_case(mech, "no-real", "no real solution")
 
 
+@pytest.mark.slow
 def test_degenerate_inputs_give_clean_runs(random_cases_200, phcpy_random):
     k = next(k for k in range(100, 200) if len(phcpy_random[k].run("phcpy").real) >= 2)
     base = random_cases_200[k]
@@ -258,6 +262,7 @@ def near_fold_case(case):
     return at(lo if n_lo > counts[k + 1] else hi)
 
 
+@pytest.mark.slow
 def test_two_solutions_close_together(random_cases_200):
     case = near_fold_case(random_cases_200[150])
     mine = solve_cases([case], [EXACT, FLOAT], seed=1)[0]
@@ -298,6 +303,7 @@ def integer_case():
     return mechanism_case(mech, "theta-pi-exact", "a solution exactly at θ_1 = π"), w
 
 
+@pytest.mark.slow
 def test_solution_at_infinity_makes_new_shifts(monkeypatch):
     import sympy as sp
 

@@ -28,6 +28,9 @@ OTHERS = tuple(sorted(p.stem for p in STRESS.glob("*.toml")
                       if p.stem not in FOLDS + NO_REAL and "[expected]" in p.read_text()))
 SEEDS = range(1, 11)
 LABELS = ("exact", "float")
+#: every test here reads the ten-seed sweep (`runs`): the slow tier; in the fast tier sylvester
+#: meets the stress cases in test_sylvester_batched (each case, the batch against the exact path)
+pytestmark = pytest.mark.slow
 SPECS = [SolverSpec("exact", "sylvester", {"method": "exact"}),
          SolverSpec("float", "sylvester", {"method": "float"})]
 

@@ -44,6 +44,7 @@ def _check(case, v) -> None:
         assert v.solutions < (v.bound or 0) or v.uncertified or "overlap" in v.reason
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", STRESS)
 def test_verdict_of_all_runs(stress_runs, name):
     case = load_case(name)
@@ -57,6 +58,7 @@ def test_verdict_of_all_runs(stress_runs, name):
         assert v.verified, v.reason
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", STRESS)
 def test_verdict_of_each_run_alone_is_never_wrong(stress_runs, name):
     """One run's answer, judged alone: verified only with the true counts."""
@@ -82,6 +84,7 @@ def test_missing_real_solution_makes_it_unverified(phcpy_shipped):
     assert not v.verified and v.solutions == 15 and "fewer than the bound" in v.reason
 
 
+@pytest.mark.slow
 def test_midpoint_of_a_close_pair_is_uncertified(stress_runs):
     """fold-m3e11: the real pair is 2.8e-6·scale apart; a point at its midpoint (where
     continuation tends to end) matches neither root, however many runs report it."""
