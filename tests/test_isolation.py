@@ -16,11 +16,11 @@ from rrs3bench.solve.runner import SolverSpec, solve_cases
 def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
     out = tmp_path / "r.json"
     p = cli("solve", "default", "--solver", "test-hang", "--solver", "test-raise",
-            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "30", "--json", str(out))
+            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "20", "--json", str(out))
     assert p.returncode == 1, p.stderr      # error and timeout runs: exit 1
     runs = {r["label"]: r for r in json.loads(out.read_text())["runs"]}
     assert runs["test-hang"]["status"] == "timeout"
-    assert "timed out after 30 s" in runs["test-hang"]["message"]
+    assert "timed out after 20 s" in runs["test-hang"]["message"]
     assert runs["test-raise"]["status"] == "error"
     assert "RuntimeError: test-raise was asked to fail" in runs["test-raise"]["message"]
     assert runs["test-abort"]["status"] == "error"
@@ -31,11 +31,11 @@ def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
 def test_batch_goes_on_after_crashes_and_timeouts():
     cases = [load_case("default"), load_case("t2")]
     res = solve_cases(cases, [SolverSpec("test-abort", "test-abort"),
-                              SolverSpec("test-hang", "test-hang")], timeout=15)
+                              SolverSpec("test-hang", "test-hang")], timeout=10)
     for rf in res:
         abort, hang = rf.runs
         assert abort.status == "error" and "SIGABRT" in abort.message
-        assert hang.status == "timeout" and "timed out after 15 s" in hang.message
+        assert hang.status == "timeout" and "timed out after 10 s" in hang.message
     assert [rf.case["name"] for rf in res] == ["default", "t2"]
 
 
