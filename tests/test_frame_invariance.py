@@ -80,9 +80,10 @@ def test_every_mechanism_case_is_frame_invariant_with_phcpy_too(name):
     assert not bad, "\n".join(bad)
 
 
-@pytest.mark.parametrize("name", ["verdict-far-fold-T4e4", "verdict-far-fold-T0",
-                                  "verdict-prs-rail-perp8e-10",
-                                  "verdict-prs-rail-perp8e-10-twin"])
+@pytest.mark.parametrize("name", [pytest.param("verdict-far-fold-T4e4", marks=pytest.mark.slow),
+                                  "verdict-far-fold-T0", "verdict-prs-rail-perp8e-10",
+                                  pytest.param("verdict-prs-rail-perp8e-10-twin",
+                                               marks=pytest.mark.slow)])
 def test_far_and_rail_cases_verified_with_the_resultant_truth(name):
     """The issue's cases: the truth in [expected] is from exact resultants, not from the
     verdict. Every solver's own run, judged alone, is never verified with another count."""
