@@ -79,7 +79,7 @@ def _by_point(store: Path, kind: str, label: str | None = None) -> dict[int, dic
 
 def test_continuation_on_a_grid_matches_the_single_case_path(client, tmp_path):
     camp, store = _run(client, tmp_path, GRID)
-    assert mode_of("homotopy", {}, False) == "continuation"
+    assert mode_of("homotopy", {}, False) == "batch"
     pts = _by_point(store, "points")
     runs = _by_point(store, "runs", "homotopy")
     sols = [r for r in ds.dataset(store / "solutions").to_table().to_pylist()

@@ -22,7 +22,7 @@ STRESS = ["fold-p3e11", "fold-m3e11", "default-fold-q2m1e11", "nearpar3", "far1e
 def _solved(datas: list[dict]) -> tuple[Geometry, np.ndarray]:
     """All solutions of the points with their geometry rows: sylvester's float path, and its
     exact path where the float path declines (next to a fold)."""
-    from rrs3bench.model.batched import MechanismCase
+    from rrs3bench.model.case import Case
     from solvers.sylvester.batched import solve_fast_batch
     from solvers.sylvester.exact import solve_exact
 
@@ -30,7 +30,7 @@ def _solved(datas: list[dict]) -> tuple[Geometry, np.ndarray]:
     out = []
     for d, (w, _) in zip(datas, solve_fast_batch(arr, 0, 1), strict=True):
         if w is None:
-            sols = solve_exact(None, MechanismCase(d), 0, "flint", 1).solutions
+            sols = solve_exact(None, Case.from_canonical(d, "point"), 0, "flint", 1).solutions
             w = np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in sols])
         out.append(w)
     slot = np.concatenate([np.full(len(w), k) for k, w in enumerate(out)])

@@ -1,16 +1,16 @@
 """One task of a campaign, run inside a Dask worker: one chunk of FKPs for one (label, seed).
 
-Four modes:
-- batched: sylvester's float path, in this process, no SymPy: the float kernel per FKP, then
-  residual, condition, real flags, de-duplication and certificates vectorised over the chunk;
-- continuation (homotopy with its default start and tracker settings): the chunk's FKPs in
-  order, each from its predecessor by the parameter homotopy (solvers/homotopy/sweep.py), in
-  this process, no SymPy; post-processing as for batched;
+Three modes:
+- batch: the solver's own `solve_batch` (rrs3bench.solve.solver.Solver), in this process,
+  when its class implements it and `batch_applies` to the label's options (sylvester's float
+  path, the homotopy's neighbour continuation); the solver keeps each FKP within the
+  campaign's timeout (rrs3bench.solve.watchdog);
 - isolated (the default for every other solver): rrs3bench.solve.isolate's worker processes, so a
   solver that raises, hangs or aborts becomes an error or timeout run for that FKP only;
 - in_process (campaign key `in_process`): the solver runs in the Dask worker itself; a crash
   takes the worker down, Dask reports KilledWorker and the executor splits the chunk.
-The result is plain lists and arrays (picklable); the main process writes the store.
+Every mode's candidates are then measured, de-duplicated and certified vectorised over the
+chunk. The result is plain lists and arrays (picklable); the main process writes the store.
 """
 
 from __future__ import annotations
@@ -22,40 +22,21 @@ from typing import Any
 import numpy as np
 
 from ..check.batch_certify import certify
-from ..model.batched import (
-    Geometry,
-    MechanismCase,
-    PointArrays,
-    measure,
-    point_arrays,
-)
-from ..solve.solver import PATH_KEYS
+from ..model.batched import BatchProblem, Geometry, measure, point_arrays
+from ..solve.registry import get
+from ..solve.solver import PATH_KEYS, BatchRun
+from ..solve.watchdog import call_with_timeout
 from ..tolerance import DISTINCT_TOL
-from .watchdog import call_with_timeout
 
 
 def mode_of(solver: str, options: dict[str, Any], in_process: bool) -> str:
-    if solver == "sylvester" and options.get("method") == "float":
-        return "batched"
-    if in_process:
-        return "in_process"
-    if solver == "homotopy" and _continues(options):
-        return "continuation"
-    return "isolated"
-
-
-def _continues(options: dict[str, Any]) -> bool:
-    """homotopy runs by neighbour continuation unless its options ask otherwise: campaign =
-    isolated, another start, or tracker settings other than the defaults (those tune the
-    single-case solver)."""
-    from solvers.homotopy import HomotopySolver
-
-    if options.get("campaign", "continuation") != "continuation":
-        return False
-    if options.get("start", "auto") not in ("auto", "structured"):
-        return False
-    return all(options.get(k, o.default) == o.default for k, o in HomotopySolver.options.items()
-               if k not in ("campaign", "start"))
+    """The mode of a label: batch when the solver's class has solve_batch for these options
+    (Solver.batch_applies), else in_process when the campaign asks, else isolated."""
+    entry = get(solver)
+    if entry is not None and entry.cls is not None and entry.cls.batch_applies(options,
+                                                                                in_process):
+        return "batch"
+    return "in_process" if in_process else "isolated"
 
 
 def _run_row(point: int, status: str, message: str | None = None, time_s: float | None = None,
@@ -67,132 +48,29 @@ def _run_row(point: int, status: str, message: str | None = None, time_s: float 
     return row
 
 
-def _solve_batched(task: dict[str, Any], arrays: PointArrays
-                   ) -> tuple[list[dict], list[np.ndarray | None]]:
-    """sylvester's float path over the whole chunk at once (solvers/sylvester/batched.py); the
-    FKPs it declines go to the exact path one by one, as SylvesterSolver does. time_s of a
-    batched FKP is its share of the batch. Time limits: the batch gets timeout × FKPs; past
-    that, each FKP is solved alone within `timeout` (float path, then exact if declined), and
-    so is each exact fallback: an FKP over its limit is a timeout run."""
-    from solvers.sylvester import ORDERS
-    from solvers.sylvester.batched import solve_fast_batch, warm_up
-
-    warm_up()       # once per process, outside the batch's time: numba's start (~0.5 s)
-    opts = task["options"]
-    var = ORDERS.index(opts.get("order", "t1"))
-    n, limit = len(task["points"]), task["timeout"]
-    t0 = time.perf_counter()
-    out = call_with_timeout(lambda: solve_fast_batch(arrays, var, task["seed"]), limit * n)
-    if out.status == "timeout":
-        return _solve_alone(task, arrays, var, f"the batch of {n} took more than "
-                                               f"{limit * n:g} s")
-    if out.status == "ok":
-        fast = out.value
-    else:
-        exc = out.error
-        fast = [(None, f"batched float path raised {type(exc).__name__}: {exc}")] * n
-    share = (time.perf_counter() - t0) / max(1, n)
-    rows, raws = [], []
-    for (p, data), (w, why) in zip(task["points"], fast, strict=True):
-        if w is not None:
-            rows.append(_run_row(p, "ok", why, share))     # why: a rescue's note, or None
-            raws.append(w)
-            continue
-        row, w = _exact_within(p, data, var, opts, task["seed"], why, limit)
-        if row["time_s"] is not None:
-            row["time_s"] += share
-        rows.append(row)
-        raws.append(w)
-    return rows, raws
-
-
-def _solve_continuation(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
-    """homotopy along the chunk: the first FKP from scratch, each next one from its
-    predecessor's 16 solutions, re-solved from scratch (and the run's message says why)
-    whenever a path fails, two endpoints meet or fewer than 16 arrive. Gammas and turns come
-    from default_rng([seed, first point of the task]), named in the first run's message.
-    Time limits as for batched: the sweep gets timeout × FKPs; past that, each FKP is solved
-    alone from scratch within `timeout` (an FKP over it is a timeout run)."""
-    from solvers.homotopy.sweep import Geometries, sweep, warm_up
-
-    warm_up()       # once per process, outside the first FKP's time: numba's start (~0.4 s)
-    pts = task["points"]
-    n, limit = len(pts), task["timeout"]
-    seed = [int(task["seed"]), int(pts[0][0])]
-    out = call_with_timeout(lambda: sweep(Geometries.of([d for _, d in pts]), seed), limit * n)
-    if out.status == "error":
-        raise out.error
-    if out.status == "timeout":
-        return _continue_alone(task, f"the chunk of {n} took more than {limit * n:g} s")
-    rows, raws = [], []
-    for (p, _), r in zip(pts, out.value, strict=True):
-        if r.error is not None:
-            rows.append(_run_row(p, "error", r.error, r.time_s))
-            raws.append(None)
-            continue
-        msg = r.message
-        if p == pts[0][0]:
-            msg = f"{msg}; gammas and turns from numpy default_rng({seed})"
-        rows.append(_run_row(p, "ok", msg, r.time_s, r.paths))
-        raws.append(r.w)
-    return rows, raws
-
-
-def _continue_alone(task: dict[str, Any], why_alone: str
-                    ) -> tuple[list[dict], list[np.ndarray | None]]:
-    """Each FKP of a sweep that overran its limit solved from scratch on its own (gammas from
-    default_rng([seed, point])), within the campaign's timeout."""
-    from solvers.homotopy.sweep import Geometries, sweep
-
-    limit = task["timeout"]
-    rows, raws = [], []
-    for p, data in task["points"]:
-        seed = [int(task["seed"]), int(p)]
-        out = call_with_timeout(lambda d=data, s=seed: sweep(Geometries.of([d]), s)[0], limit)
-        if out.status == "timeout":
-            rows.append(_timeout_row(p, limit, out.stuck, why_alone))
-            raws.append(None)
-        elif out.status == "error" or out.value.error is not None:
-            why = (f"{type(out.error).__name__}: {out.error}" if out.status == "error"
-                   else out.value.error)
-            rows.append(_run_row(p, "error", f"{why}; solved alone: {why_alone}"))
-            raws.append(None)
-        else:
-            r = out.value
-            rows.append(_run_row(p, "ok", f"{r.message}; gammas and turns from numpy "
-                                          f"default_rng({seed}); solved alone: {why_alone}",
-                                 r.time_s, r.paths))
-            raws.append(r.w)
-    return rows, raws
-
-
-def _solve_alone(task: dict[str, Any], arrays: PointArrays, var: int, why_alone: str
+def _solve_batch(task: dict[str, Any], problems: BatchProblem
                  ) -> tuple[list[dict], list[np.ndarray | None]]:
-    """Each FKP of a batch that overran its limit on its own, within the campaign's timeout."""
-    from solvers.sylvester.batched import solve_fast_batch
-
-    limit, seed, opts = task["timeout"], task["seed"], task["options"]
+    """The chunk through the solver's solve_batch; its timeout runs worded as the other modes'
+    (in the Dask worker)."""
+    solver = get(task["solver"]).cls()
+    solver.warm_up_batch()      # once per process, outside the batch's time (numba's start)
+    limit = task["timeout"]
+    runs = solver.solve_batch(problems, dict(task["options"]), task["seed"], limit)
     rows, raws = [], []
-    for k, (p, data) in enumerate(task["points"]):
-        t0 = time.perf_counter()
-        out = call_with_timeout(lambda k=k: solve_fast_batch(arrays.take([k]), var, seed)[0],
-                                limit)
-        if out.status == "timeout":
-            rows.append(_timeout_row(p, limit, out.stuck, why_alone))
-            raws.append(None)
-            continue
-        w, why = out.value if out.status == "ok" else (None, f"float path raised "
-                                                             f"{type(out.error).__name__}")
-        if w is not None:
-            msg = "; ".join(x for x in (why, f"solved alone: {why_alone}") if x)
-            rows.append(_run_row(p, "ok", msg, time.perf_counter() - t0))
-            raws.append(w)
-            continue
-        row, w = _exact_within(p, data, var, opts, seed, why,
-                               max(1e-9, limit - (time.perf_counter() - t0)))
-        rows.append(row)
-        raws.append(w)
+    for p, r in zip(problems.ids, runs, strict=True):
+        if r.status == "timeout":
+            rows.append(_timeout_row(p, limit, r.stuck, r.message))
+        else:
+            rows.append(_run_row(p, r.status, r.message, r.time_s, r.paths))
+        raws.append(_candidates(r))
     return rows, raws
+
+
+def _candidates(r: BatchRun) -> np.ndarray | None:
+    if r.status != "ok":
+        return None
+    return (np.asarray(r.w, dtype=complex).reshape(-1, 9) if r.w is not None
+            else np.zeros((0, 9), dtype=complex))
 
 
 def _timeout_row(p: int, limit: float, stuck: bool, why: str | None = None) -> dict[str, Any]:
@@ -201,40 +79,11 @@ def _timeout_row(p: int, limit: float, stuck: bool, why: str | None = None) -> d
     return _run_row(p, "timeout", msg + (f"; {why}" if why else ""))
 
 
-def _exact_within(p: int, data: dict[str, Any], var: int, opts: dict[str, Any], seed: int,
-                  why: str | None, limit: float) -> tuple[dict, np.ndarray | None]:
-    """_solve_exact_one within `limit` seconds (else a timeout run)."""
-    out = call_with_timeout(lambda: _solve_exact_one(p, data, var, opts, seed, why), limit)
-    if out.status == "ok":
-        return out.value
-    if out.status == "timeout":
-        return _timeout_row(p, limit, out.stuck, f"exact path after: {why}"), None
-    return _run_row(p, "error", f"{type(out.error).__name__}: {out.error}"), None
-
-
-def _solve_exact_one(p: int, data: dict[str, Any], var: int, opts: dict[str, Any], seed: int,
-                     why: str | None) -> tuple[dict, np.ndarray | None]:
-    """One FKP the float path declined, by sylvester's exact path."""
-    from solvers.sylvester.exact import solve_exact
-
-    t1 = time.perf_counter()
-    try:
-        out = solve_exact(None, MechanismCase(data), var, opts.get("backend", "flint"), seed)
-        w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
-             if out.solutions else np.zeros((0, 9), dtype=complex))
-        msg = "; ".join(x for x in (f"fast path fell back to exact: {why}", out.message) if x)
-        return _run_row(p, "ok", msg, time.perf_counter() - t1), w
-    except Exception as exc:
-        return _run_row(p, "error", f"{type(exc).__name__}: {exc}",
-                        time.perf_counter() - t1), None
-
-
 def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
     """Each FKP by the solver in this Dask worker, within the campaign's timeout (watchdog.py:
     past it the solve is interrupted and the FKP is a timeout run)."""
     from rrs3bench.model.case import case_from_data
     from rrs3bench.model.problem import build_system
-    from rrs3bench.solve.registry import get
 
     cls = get(task["solver"]).cls
     limit = task["timeout"]
@@ -273,14 +122,14 @@ def _worker_for(solver: str):
     start costs about a second, a first solve some more)."""
     import tempfile
 
-    from rrs3bench.solve.isolate import START_TIMEOUT, _Worker
+    from rrs3bench.solve.isolate import START_TIMEOUT, Worker
 
     w = _POOL.get(solver)
     if w is not None and w.is_alive():
         return w, None
     tmp = _POOL.setdefault("_tmp", tempfile.mkdtemp(prefix="rrs3bench-campaign-"))
     _POOL["_n"] = _POOL.get("_n", 0) + 1
-    w = _Worker(solver, tmp, _POOL["_n"])
+    w = Worker(solver, tmp, _POOL["_n"])
     kind, payload = w.wait(time.monotonic() + START_TIMEOUT)
     if kind != "msg":
         why = "did not start in time" if kind == "timeout" else payload
@@ -297,7 +146,6 @@ def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray |
     from dataclasses import asdict
 
     from rrs3bench.solve.isolate import Job
-    from rrs3bench.solve.registry import get
     from rrs3bench.store.result import Run
 
     entry = get(task["solver"])
@@ -415,13 +263,14 @@ def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
     tune_malloc()
     t0 = time.perf_counter()
     mode = task["mode"]
-    arrays = point_arrays([d for _, d in task["points"]])
+    datas = [d for _, d in task["points"]]
+    arrays = point_arrays(datas)
     try:
-        if mode == "batched":
-            rows, raws = _solve_batched(task, arrays)
+        if mode == "batch":
+            rows, raws = _solve_batch(task, BatchProblem([p for p, _ in task["points"]], datas,
+                                                         arrays))
         else:
-            solve = {"isolated": _solve_isolated, "in_process": _solve_in_process,
-                     "continuation": _solve_continuation}[mode]
+            solve = {"isolated": _solve_isolated, "in_process": _solve_in_process}[mode]
             rows, raws = solve(task)
     except Exception:
         msg = "chunk failed: " + traceback.format_exc(limit=3).strip().splitlines()[-1]

@@ -1,7 +1,7 @@
-"""The kernels every campaign worker needs, loaded once: the batched and continuation modes,
-and numba's machine code of the certificates, of the per-solution measures, of sylvester's
-batched Newton polish and of the homotopy's sweep (compiled on first use and cached on disk by
-numba, in __pycache__).
+"""The kernels every campaign worker needs, loaded once: numba's machine code of the
+certificates and of the per-solution measures, and every registered solver's batch path
+(Solver.warm_up_batch: sylvester's batched Newton polish, the homotopy's sweep), compiled on
+first use and cached on disk by numba, in __pycache__.
 
 Imported by the campaign forkserver (forkserver.py), so that the workers fork with them loaded;
 there it never raises (a failure only means the workers load them themselves). `make setup`
@@ -23,11 +23,14 @@ def warm() -> None:
     certify(g, np.ones((1, 9), dtype=complex))
     # measure's kernel (its real and complex paths compile together)
     measure(g.take([0, 0]), np.array([[1j] * 9, [1.0] * 9]))
-    from solvers.homotopy.sweep import warm_up
-    from solvers.sylvester.batched import warm_up as warm_up_batched
+    # every registered solver's batch path (Solver.warm_up_batch: sylvester's Newton polish,
+    # the homotopy's sweep)
+    from ..solve.registry import entries
+    from ..solve.solver import Solver
 
-    warm_up_batched()
-    warm_up()
+    for e in entries().values():
+        if e.cls is not None and e.cls.solve_batch is not Solver.solve_batch:
+            e.cls().warm_up_batch()
 
 
 if __name__ == "__main__":

@@ -7,13 +7,16 @@ Row k of a `Geometry` belongs to solution k.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..mechanisms import DEFAULT_KIND, kind_named
 from ..mechanisms.base import PAIRS
 from ..tolerance import REAL_TOL
+
+if TYPE_CHECKING:
+    from .case import Case
 
 
 @dataclass
@@ -66,16 +69,6 @@ def _complex(re: np.ndarray, im: np.ndarray) -> np.ndarray:
     out = np.empty(re.shape, dtype=complex)
     out.real, out.imag = re, im
     return out
-
-
-class MechanismCase:
-    """What the sylvester backend reads of a Case (its mechanism and scale), built straight
-    from canonical data that was validated when the point was made (any kind)."""
-
-    def __init__(self, data: dict[str, Any]) -> None:
-        kind = kind_named(data.get("kind", DEFAULT_KIND))
-        self.mechanism = kind.from_canonical(data["geometry"], data["inputs"])
-        self.scale = self.mechanism.scale
 
 
 @dataclass
@@ -131,6 +124,37 @@ class PointArrays:
         return Geometry(planes, self.u, b, r, self.s * inv[:, None], self.scale, origin, length)
 
 
+@dataclass
+class BatchProblem:
+    """The problems of a batch (a campaign chunk; a single case is a batch of one), what
+    Solver.solve_batch receives: their ids (campaign points), their canonical case data
+    (validated when the points were made) and their mechanisms as arrays."""
+
+    ids: list[int]
+    datas: list[dict[str, Any]]
+    arrays: PointArrays
+
+    @classmethod
+    def of(cls, datas: list[dict[str, Any]], ids: list[int] | None = None) -> BatchProblem:
+        """From canonical case data blocks of one kind (ids: 0, 1, ... unless given)."""
+        return cls(list(range(len(datas))) if ids is None else [int(p) for p in ids],
+                   list(datas), point_arrays(datas))
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def take(self, idx: list[int]) -> BatchProblem:
+        """The problems at positions idx, as a batch of their own."""
+        return BatchProblem([self.ids[k] for k in idx], [self.datas[k] for k in idx],
+                            self.arrays.take(idx))
+
+    def case(self, k: int) -> Case:
+        """Problem k as a Case (Case.from_canonical), for a per-case path."""
+        from .case import Case
+
+        return Case.from_canonical(self.datas[k], f"point {self.ids[k]}")
+
+
 def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
     """PointArrays of canonical case data blocks (one row each, all of one kind)."""
     from ..mechanisms.kinematics import limb_frames
@@ -148,7 +172,7 @@ def point_arrays(datas: list[dict[str, Any]]) -> PointArrays:
         k = slot.get(id(g))
         if k is None:
             k = slot[id(g)] = len(geo)
-            m = MechanismCase(d).mechanism
+            m = kind.from_canonical(g, d["inputs"])
             e, f = limb_frames(m)
             geo.append((m.base_points, m.joint_axes, m.platform_sides, e, f, m.scale,
                         *(m.links[n] for n in keys)))

@@ -56,6 +56,16 @@ class Case:
     expected: dict[str, Any] | None = None
     data: dict[str, Any] = field(default_factory=dict, compare=False)
 
+    @classmethod
+    def from_canonical(cls, data: dict[str, Any], file: str) -> Case:
+        """The Case of canonical mechanism data that was validated when it was made (a
+        campaign's point: rrs3bench.campaign.points): the kind's Mechanism straight from the
+        explicit geometry and inputs, without a second validation (case_from_data validates)."""
+        kind = kind_named(data.get("kind", DEFAULT_KIND))
+        mech = kind.from_canonical(data["geometry"], data["inputs"])
+        return cls(data.get("name", file), data.get("description", ""), data.get("source"),
+                   data.get("length_unit", "m"), file, None, mechanism=mech, data=data)
+
     @property
     def is_mechanism(self) -> bool:
         return self.mechanism is not None

@@ -69,7 +69,7 @@ def _death(code: int | None) -> str:
     return f"worker process exited with status {code}"
 
 
-class _Worker:
+class Worker:
     """A worker process (`python -m rrs3bench.solve.worker`) and a socket to it.
 
     A plain subprocess rather than multiprocessing's spawn, which would re-run the caller's main
@@ -158,13 +158,13 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
             emit(Run(solver_name, j.label, "unavailable", why, j.seed, j.options))
         return runs
     fresh = entry.cls.fresh_worker_per_solve
-    worker: _Worker | None = None
+    worker: Worker | None = None
     with tempfile.TemporaryDirectory(prefix="rrs3bench-") as tmp:
         try:
             for k, job in enumerate(jobs):
                 t0 = time.monotonic()
                 if worker is None:
-                    worker = _Worker(solver_name, tmp, k)
+                    worker = Worker(solver_name, tmp, k)
                     kind, payload = worker.wait(t0 + START_TIMEOUT)
                     if kind != "msg":
                         why = "did not start in time" if kind == "timeout" else payload

@@ -13,6 +13,7 @@ import numpy as np
 from ..model.case import SYSTEM_KIND
 
 if TYPE_CHECKING:
+    from ..model.batched import BatchProblem
     from ..model.case import Case
     from ..model.problem import PolynomialSystem
 
@@ -58,6 +59,23 @@ class SolveOutput:
     message: str | None = None
     #: An elimination backend's univariate polynomial degree (the report's "degree" column).
     univariate_degree: int | None = None
+
+
+@dataclass
+class BatchRun:
+    """One problem's answer from `Solver.solve_batch`: status ok (`w`: its candidates (k, n),
+    complex, in the case's variable order), error (`message` says why) or timeout (`message`:
+    what the limit was applied to; `stuck`: the work could not be interrupted and goes on in a
+    daemon thread). `time_s`: the problem's time in seconds (a batched one's share of the
+    batch), None when not measured. `paths`: the PATH_KEYS counts of a continuation, when the
+    solver has them."""
+
+    status: str                          # ok | error | timeout
+    w: np.ndarray | None = None
+    message: str | None = None
+    time_s: float | None = None
+    paths: dict[str, int | None] | None = None
+    stuck: bool = False
 
 
 @dataclass(frozen=True)
@@ -106,6 +124,31 @@ class Solver:
         """`bench`'s sweep: move each mechanism's solutions `steps` times by `step` on every
         input, timing each move; lines to print, or None when the solver offers no sweep."""
         return None
+
+    # ------------------------------------------------------------------ the batch path
+    @classmethod
+    def batch_applies(cls, options: dict[str, Any], in_process: bool) -> bool:
+        """Whether a campaign runs these (resolved) options through `solve_batch` rather than
+        case by case (in an isolate worker, or in the Dask worker when the campaign's
+        `in_process` names the label: `in_process`). Default: when the class implements
+        solve_batch and the campaign did not ask for in_process."""
+        return cls.solve_batch is not Solver.solve_batch and not in_process
+
+    def warm_up_batch(self) -> None:
+        """One-time work of a process before its first `solve_batch` (numba's kernels loaded),
+        outside every batch's time; also called when campaign workers start
+        (rrs3bench.campaign.warm). Default: nothing."""
+
+    def solve_batch(self, problems: BatchProblem, options: dict[str, Any], seed: int,
+                    timeout: float) -> list[BatchRun]:
+        """Optional: solve many problems of one kind at once (a campaign chunk: `problems`,
+        rrs3bench.model.batched.BatchProblem, its mechanisms as arrays, a single case being a
+        batch of one), one BatchRun per problem, in order. `timeout` is each problem's limit
+        in seconds: the batch may take timeout × len(problems) (rrs3bench.solve.watchdog);
+        past a limit a problem is a timeout run. The caller measures, de-duplicates and
+        certifies the candidates as it does every run's. A solver without it is run case by
+        case."""
+        raise NotImplementedError
 
     def check_applicable(self, case: Case) -> None:
         if self.kinds is not None and case.kind not in self.kinds:

@@ -52,6 +52,30 @@ class HomotopySolver(Solver):
     def version(self) -> str | None:
         return "0.1"
 
+    @classmethod
+    def batch_applies(cls, options: dict[str, Any], in_process: bool) -> bool:
+        """A campaign chunk by neighbour continuation (sweep.py) unless the campaign asks for
+        in_process or the options ask otherwise: campaign = isolated, another start, or
+        tracker settings other than the defaults (those tune the single-case solver)."""
+        if in_process or options.get("campaign", "continuation") != "continuation":
+            return False
+        if options.get("start", "auto") not in ("auto", "structured"):
+            return False
+        return all(options.get(k, o.default) == o.default for k, o in cls.options.items()
+                   if k not in ("campaign", "start"))
+
+    def warm_up_batch(self) -> None:
+        from .sweep import warm_up
+
+        warm_up()
+
+    def solve_batch(self, problems, options: dict[str, Any], seed: int,
+                    timeout: float) -> list:
+        """The batch's FKPs in order, each from its predecessor (sweep.solve_batch)."""
+        from .sweep import solve_batch
+
+        return solve_batch(problems, seed, timeout)
+
     def sweep_report(self, mechanisms: list, steps: int, step: float,
                      seed: int) -> list[str] | None:
         """The parameter homotopy along neighbouring inputs (sweep_report.py), for 3-RRS."""

@@ -330,3 +330,57 @@ def sweep(geo: Geometries, seed: Any) -> list[PointSolve]:
             gc.enable()
 
 
+# ----------------------------------------------------------------------------- a campaign chunk
+
+def solve_batch(problems, seed: int, timeout: float) -> list:
+    """HomotopySolver.solve_batch: the FKPs of the batch in order, the first from scratch,
+    each next one from its predecessor's 16 solutions, re-solved from scratch (and the run's
+    message says why) whenever a path fails, two endpoints meet or fewer than 16 arrive.
+    Gammas and turns come from default_rng([seed, id of the first problem]), named in the
+    first run's message. Time limits: the sweep gets timeout × FKPs; past that, each FKP is
+    solved alone from scratch within `timeout` (an FKP over it is a timeout run)."""
+    from rrs3bench.solve.solver import BatchRun
+    from rrs3bench.solve.watchdog import call_with_timeout
+
+    n, limit = len(problems), timeout
+    rng_seed = [int(seed), int(problems.ids[0])]
+    out = call_with_timeout(lambda: sweep(Geometries.of(problems.datas), rng_seed), limit * n)
+    if out.status == "error":
+        raise out.error
+    if out.status == "timeout":
+        return _solve_alone(problems, seed, limit,
+                            f"the chunk of {n} took more than {limit * n:g} s")
+    runs = []
+    for k, r in enumerate(out.value):
+        if r.error is not None:
+            runs.append(BatchRun("error", message=r.error, time_s=r.time_s))
+            continue
+        msg = r.message
+        if k == 0:
+            msg = f"{msg}; gammas and turns from numpy default_rng({rng_seed})"
+        runs.append(BatchRun("ok", r.w, msg, r.time_s, r.paths))
+    return runs
+
+
+def _solve_alone(problems, seed: int, limit: float, why_alone: str) -> list:
+    """Each FKP of a sweep that overran its limit solved from scratch on its own (gammas from
+    default_rng([seed, id])), within the campaign's timeout."""
+    from rrs3bench.solve.solver import BatchRun
+    from rrs3bench.solve.watchdog import call_with_timeout
+
+    runs = []
+    for p, data in zip(problems.ids, problems.datas, strict=True):
+        s = [int(seed), int(p)]
+        out = call_with_timeout(lambda d=data, s=s: sweep(Geometries.of([d]), s)[0], limit)
+        if out.status == "timeout":
+            runs.append(BatchRun("timeout", message=why_alone, stuck=out.stuck))
+        elif out.status == "error" or out.value.error is not None:
+            why = (f"{type(out.error).__name__}: {out.error}" if out.status == "error"
+                   else out.value.error)
+            runs.append(BatchRun("error", message=f"{why}; solved alone: {why_alone}"))
+        else:
+            r = out.value
+            runs.append(BatchRun("ok", r.w, f"{r.message}; gammas and turns from numpy "
+                                            f"default_rng({s}); solved alone: {why_alone}",
+                                 r.time_s, r.paths))
+    return runs

@@ -53,6 +53,26 @@ class SylvesterSolver(Solver):
         except PackageNotFoundError:
             return None
 
+    @classmethod
+    def batch_applies(cls, options: dict[str, Any], in_process: bool) -> bool:
+        """The float method runs a campaign chunk at once (batched.py), in the Dask worker
+        whatever `in_process` says; the exact one case by case."""
+        return options.get("method", "exact") == "float"
+
+    def warm_up_batch(self) -> None:
+        from .batched import warm_up
+
+        warm_up()
+
+    def solve_batch(self, problems, options: dict[str, Any], seed: int,
+                    timeout: float) -> list:
+        """The float path over the batch, each FKP it declines by the exact path
+        (batched.solve_batch)."""
+        from .batched import solve_batch
+
+        return solve_batch(problems, ORDERS.index(options.get("order", "t1")),
+                           options.get("backend", "flint"), seed, timeout)
+
     def solve(self, system, case, options: dict[str, Any], seed: int) -> SolveOutput:
         from .exact import solve_exact
 

@@ -24,7 +24,16 @@ from rrs3bench.tolerance import REAL_TOL
 
 from .backsub import PAIR_TOL
 from .closure import CLOSURE_TOL
-from .fast import _T, ACCEPT_TOL, CLUSTER_TOL, COEFF_ETA, MAX_COND, N_POINTS, NEAR_REAL, SEPARATION
+from .fast import (
+    ACCEPT_TOL,
+    CLUSTER_TOL,
+    COEFF_ETA,
+    HALF_ANGLE_BASIS,
+    MAX_COND,
+    N_POINTS,
+    NEAR_REAL,
+    SEPARATION,
+)
 from .halfangle import PAIRS, draw_shifts
 from .resultant import elimination_order, side_index
 
@@ -111,7 +120,7 @@ class Batch:
         m[:, :, 1, 2] = -2 * np.sum(ai * bj, axis=2)
         m[:, :, 2, 1] = -2 * np.sum(bi * aj, axis=2)
         m[:, :, 2, 2] = -2 * np.sum(bi * bj, axis=2)
-        c = _T.T @ m @ _T
+        c = HALF_ANGLE_BASIS.T @ m @ HALF_ANGLE_BASIS
         self.fc = c / np.max(np.abs(c), axis=(2, 3))[..., None, None]
         self.alpha = 2 * np.arctan(shifts)
 
@@ -300,7 +309,7 @@ _WARM: list[bool] = []
 
 def warm_up() -> None:
     """Once per process: compile (or load from numba's cache) the polish kernel, so that no
-    timed batch pays for it (rrs3bench.campaign.warm; kernel._solve_batched)."""
+    timed batch pays for it (SylvesterSolver.warm_up_batch)."""
     if _WARM:
         return
     _WARM.append(True)
@@ -388,3 +397,103 @@ def _closure(bt: Batch, w: np.ndarray, rows: np.ndarray | slice = slice(None)) -
     worst = np.maximum(np.max(lin, axis=2), np.maximum(np.max(leg, axis=2),
                                                       np.max(side, axis=2)))
     return worst / (bt.scale[rows] ** 2)[:, None]
+
+
+# ----------------------------------------------------------------------------- a campaign chunk
+
+def solve_batch(problems, var: int, backend: str, seed: int, timeout: float) -> list:
+    """SylvesterSolver.solve_batch: the float path over the whole batch at once; the FKPs it
+    declines go to the exact path one by one, as SylvesterSolver.solve does. time_s of a
+    batched FKP is its share of the batch. Time limits: the batch gets timeout × FKPs; past
+    that, each FKP is solved alone within `timeout` (float path, then exact if declined), and
+    so is each exact fallback: an FKP over its limit is a timeout run."""
+    import time
+
+    from rrs3bench.solve.solver import BatchRun
+    from rrs3bench.solve.watchdog import call_with_timeout
+
+    n, limit = len(problems), timeout
+    t0 = time.perf_counter()
+    out = call_with_timeout(lambda: solve_fast_batch(problems.arrays, var, seed), limit * n)
+    if out.status == "timeout":
+        return _solve_alone(problems, var, backend, seed, limit,
+                            f"the batch of {n} took more than {limit * n:g} s")
+    if out.status == "ok":
+        fast = out.value
+    else:
+        exc = out.error
+        fast = [(None, f"batched float path raised {type(exc).__name__}: {exc}")] * n
+    share = (time.perf_counter() - t0) / max(1, n)
+    runs = []
+    for k, (w, why) in enumerate(fast):
+        if w is not None:
+            runs.append(BatchRun("ok", w, why, share))     # why: a rescue's note, or None
+            continue
+        run = _exact_within(problems, k, var, backend, seed, why, limit)
+        if run.time_s is not None:
+            run.time_s += share
+        runs.append(run)
+    return runs
+
+
+def _solve_alone(problems, var: int, backend: str, seed: int, limit: float,
+                 why_alone: str) -> list:
+    """Each FKP of a batch that overran its limit on its own, within the campaign's timeout."""
+    import time
+
+    from rrs3bench.solve.solver import BatchRun
+    from rrs3bench.solve.watchdog import call_with_timeout
+
+    runs = []
+    for k in range(len(problems)):
+        t0 = time.perf_counter()
+        out = call_with_timeout(
+            lambda k=k: solve_fast_batch(problems.arrays.take([k]), var, seed)[0], limit)
+        if out.status == "timeout":
+            runs.append(BatchRun("timeout", message=why_alone, stuck=out.stuck))
+            continue
+        w, why = out.value if out.status == "ok" else (None, f"float path raised "
+                                                             f"{type(out.error).__name__}")
+        if w is not None:
+            msg = "; ".join(x for x in (why, f"solved alone: {why_alone}") if x)
+            runs.append(BatchRun("ok", w, msg, time.perf_counter() - t0))
+            continue
+        runs.append(_exact_within(problems, k, var, backend, seed, why,
+                                  max(1e-9, limit - (time.perf_counter() - t0))))
+    return runs
+
+
+def _exact_within(problems, k: int, var: int, backend: str, seed: int, why: str | None,
+                  limit: float):
+    """_solve_exact_one within `limit` seconds (else a timeout run)."""
+    from rrs3bench.solve.solver import BatchRun
+    from rrs3bench.solve.watchdog import call_with_timeout
+
+    out = call_with_timeout(lambda: _solve_exact_one(problems, k, var, backend, seed, why),
+                            limit)
+    if out.status == "ok":
+        return out.value
+    if out.status == "timeout":
+        return BatchRun("timeout", message=f"exact path after: {why}", stuck=out.stuck)
+    return BatchRun("error", message=f"{type(out.error).__name__}: {out.error}")
+
+
+def _solve_exact_one(problems, k: int, var: int, backend: str, seed: int, why: str | None):
+    """FKP k, which the float path declined, by the exact path (its Case from the point's
+    canonical data: BatchProblem.case)."""
+    import time
+
+    from rrs3bench.solve.solver import BatchRun
+
+    from .exact import solve_exact
+
+    t1 = time.perf_counter()
+    try:
+        out = solve_exact(None, problems.case(k), var, backend, seed)
+        w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
+             if out.solutions else np.zeros((0, 9), dtype=complex))
+        msg = "; ".join(x for x in (f"fast path fell back to exact: {why}", out.message) if x)
+        return BatchRun("ok", w, msg, time.perf_counter() - t1)
+    except Exception as exc:
+        return BatchRun("error", message=f"{type(exc).__name__}: {exc}",
+                        time_s=time.perf_counter() - t1)

@@ -40,7 +40,8 @@ SEPARATION = 100.0
 NEAR_REAL = 1e-6
 #: A polished solution whose Jacobian (in the angles) has κ above this is near a fold.
 MAX_COND = 1e8
-_T = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
+#: (1 + t², 1 − t², 2t) in the monomial basis (1, t, t²), as rows (halfangle's exact T).
+HALF_ANGLE_BASIS = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 _I = np.array([i for i, _ in PAIRS])
 _J = np.array([j for _, j in PAIRS])
 
@@ -69,7 +70,7 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
     m[:, 1, 2] = -2 * np.sum(ai * bj, axis=1)
     m[:, 2, 1] = -2 * np.sum(bi * aj, axis=1)
     m[:, 2, 2] = -2 * np.sum(bi * bj, axis=1)
-    c = _T.T @ m @ _T                                      # (3, 3, 3), batched
+    c = HALF_ANGLE_BASIS.T @ m @ HALF_ANGLE_BASIS          # (3, 3, 3), batched
     fc = c / np.max(np.abs(c), axis=(1, 2))[:, None, None]
     return fc, Circles(b, e, f, l2, s, mech.scale), 2 * np.arctan(shifts)
 

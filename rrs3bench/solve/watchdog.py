@@ -1,4 +1,5 @@
-"""A time limit for work done inside a Dask worker (batched and in_process modes).
+"""A time limit for work done in this process: a solver's solve_batch and the campaign's
+in_process mode, inside a Dask worker.
 
 Dask runs a task in a thread of its worker, where signals (SIGALRM) cannot reach, so the work
 runs in a helper thread and the task's thread waits for it with a deadline. Past the deadline
