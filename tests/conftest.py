@@ -9,12 +9,19 @@ geometries) is marked slow here, whether or not its module says so."""
 
 from __future__ import annotations
 
+import os
+
 import pytest
 
 from rrs3bench.model.case import Case, load_case
 from rrs3bench.model.randomcase import random_cases
 from rrs3bench.solve.runner import SolverSpec, solve_cases
 from rrs3bench.store.result import ResultFile
+
+# The test-only solvers (solvers/testing.py: test-hang, test-raise, test-abort, test-missing,
+# test-batch) join the registry only with this set (rrs3bench.solve.registry); the worker
+# processes and Dask workers the tests start inherit it.
+os.environ.setdefault("RRS3BENCH_TEST_SOLVERS", "1")
 
 RANDOM_SEED = 2026
 N_RANDOM = 200

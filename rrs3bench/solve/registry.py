@@ -1,16 +1,25 @@
 """Solvers are found through the entry-point group `rrs3bench.solvers` (name = "module:Class"), so
 a third party adds one from its own package without touching the core. Loading a solver class
 imports its module only: backends import their heavy libraries inside `solve`.
+
+The test-only solvers (solvers/testing.py: test-hang, test-raise, ...) are no entry points: they
+join the registry when the environment variable RRS3BENCH_TEST_SOLVERS is set (tests/conftest.py
+sets it; worker processes inherit it, so they find the same solvers). Its value is 1, or a
+comma-separated list of modules whose Solver classes are registered by their `name`.
 """
 
 from __future__ import annotations
 
+import importlib
+import os
 from dataclasses import dataclass
 from importlib.metadata import entry_points
 
 from .solver import Solver
 
 GROUP = "rrs3bench.solvers"
+TEST_VARIABLE = "RRS3BENCH_TEST_SOLVERS"
+TEST_MODULES = ("solvers.testing",)
 
 
 @dataclass(frozen=True)
@@ -47,6 +56,31 @@ def entries() -> dict[str, Entry]:
         except Exception as exc:
             out[ep.name] = Entry(ep.name, None, f"cannot load {ep.value}: "
                                                f"{type(exc).__name__}: {exc}")
+    for name, entry in sorted(_test_entries().items()):
+        out.setdefault(name, entry)
+    return out
+
+
+def _test_entries() -> dict[str, Entry]:
+    """The solvers of the modules RRS3BENCH_TEST_SOLVERS names (1: TEST_MODULES); none when
+    it is unset, empty or 0."""
+    value = os.environ.get(TEST_VARIABLE, "").strip()
+    if value in ("", "0"):
+        return {}
+    modules = TEST_MODULES if value == "1" else tuple(m.strip() for m in value.split(",")
+                                                      if m.strip())
+    out: dict[str, Entry] = {}
+    for name in modules:
+        try:
+            mod = importlib.import_module(name)
+        except Exception as exc:
+            out[name] = Entry(name, None, f"cannot import {name} ({TEST_VARIABLE}): "
+                                          f"{type(exc).__name__}: {exc}")
+            continue
+        for obj in vars(mod).values():
+            if (isinstance(obj, type) and issubclass(obj, Solver) and obj is not Solver
+                    and obj.__module__ == mod.__name__ and obj.name):
+                out.setdefault(obj.name, Entry(obj.name, obj, None))
     return out
 
 
