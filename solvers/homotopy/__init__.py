@@ -6,7 +6,10 @@ Mechanism cases (default start `structured`): the FKP as three biquadratic half-
 `linear-product` tracks from that start directly; `total-degree` tracks the nine closure
 equations (64 paths) in projective coordinates. Generic systems: the multi-homogeneous start
 (multihomogeneous.py) when a partition of the variables needs fewer paths than the total degree,
-else total degree, projective.
+else total degree, projective (start `default`); `auto` also weighs the polyhedral start
+(polyhedral_homotopy.py: mixed volume of the supports with the origin added, toric homotopies
+from the mixed cells of a random lifting, then a coefficient-parameter homotopy) and takes it
+when it needs strictly fewer paths; `polyhedral` forces it.
 All paths advance together (tracker.py); endgame.py handles singular and infinite endpoints.
 """
 
@@ -19,7 +22,8 @@ import numpy as np
 
 from rrs3bench.solve.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
-START_CHOICES = ("auto", "structured", "linear-product", "total-degree", "multihomogeneous")
+START_CHOICES = ("default", "auto", "structured", "linear-product", "total-degree",
+                 "multihomogeneous", "polyhedral")
 
 
 
@@ -28,12 +32,18 @@ class HomotopySolver(Solver):
     summary = ("hand-written homotopy continuation (numpy): 16-path structured start for the "
                "FKP, total degree for any system; gamma trick, RK4, Newton, Cauchy endgame")
     options = {
-        "start": Option("auto", "start system: auto (structured for mechanisms; otherwise "
-                                "multihomogeneous: the partition with the fewest paths, one "
-                                "group — total degree, compiled — when none has fewer), "
-                                "structured, linear-product, total-degree (numpy, x^d − 1), "
-                                "multihomogeneous (any system: the partition of the variables "
-                                "with the fewest paths, or the option partition; compiled)",
+        "start": Option("default", "start system: default (structured for mechanisms; "
+                                   "otherwise multihomogeneous: the partition with the "
+                                   "fewest paths, one group — total degree, compiled — when "
+                                   "none has fewer), auto (as default, but polyhedral when "
+                                   "the mixed volume needs fewer paths), "
+                                   "polyhedral (any system: mixed volume of the supports "
+                                   "with the origin added; toric homotopies, then a "
+                                   "coefficient-parameter homotopy; compiled), "
+                                   "structured, linear-product, total-degree (numpy, "
+                                   "x^d − 1), multihomogeneous (any system: the partition "
+                                   "of the variables with the fewest paths, or the option "
+                                   "partition; compiled)",
                         START_CHOICES),
         "partition": Option("", "variable groups of the multi-homogeneous start, e.g. "
                                 "'x y | z' (empty: the fewest paths by rrs3bench.model.bezout)"),
@@ -59,7 +69,7 @@ class HomotopySolver(Solver):
         tracker settings other than the defaults (those tune the single-case solver)."""
         if in_process or options.get("campaign", "continuation") != "continuation":
             return False
-        if options.get("start", "auto") not in ("auto", "structured"):
+        if options.get("start", "default") not in ("default", "auto", "structured"):
             return False
         return all(options.get(k, o.default) == o.default for k, o in cls.options.items()
                    if k not in ("campaign", "start"))
@@ -96,20 +106,32 @@ class HomotopySolver(Solver):
     def solve(self, system, case, options, seed) -> SolveOutput:
         from .tracker import TrackOptions
 
-        start = options.get("start", "auto")
+        start = options.get("start", "default")
+        if start == "default":      # auto without the polyhedral start
+            start = "multihomogeneous" if not case.is_mechanism else "structured"
         groups = None
+        sub, why = None, ""
+        if not case.is_mechanism and start in ("auto", "polyhedral"):
+            from .polyhedral_homotopy import subdivision
+            sub = subdivision(system, seed)
         if not case.is_mechanism and start in ("auto", "multihomogeneous"):
             from .multihomogeneous import choose_partition
             groups, bz = choose_partition(system, options.get("partition", ""))
             if start == "auto":
-                # fewer paths than the total degree, or (a tie: the one-group partition) the
-                # total-degree count tracked by the same compiled kernels
-                start = "multihomogeneous"
+                # the fewest paths: polyhedral only when strictly fewer than the best
+                # partition's (a tie keeps the multi-homogeneous start; its one-group case is
+                # the total-degree count tracked by the same compiled kernels)
+                if sub.mixed_volume < bz:
+                    start = "polyhedral"
+                    why = f"; chosen by auto: multi-homogeneous {bz}"
+                else:
+                    start = "multihomogeneous"
         if start == "auto":
             start = "structured"
-        if start not in ("total-degree", "multihomogeneous") and not case.is_mechanism:
+        generic = ("total-degree", "multihomogeneous", "polyhedral")
+        if start not in generic and not case.is_mechanism:
             raise ValueError(f"start {start!r} needs a mechanism case")
-        fast = start not in ("total-degree", "multihomogeneous")
+        fast = start not in generic
         opts = TrackOptions(
             step_target=options.get("step_target") or (1e-3 if fast else 1e-5),
             step_max_error=1e-2 if fast else 1e-3,
@@ -130,6 +152,12 @@ class HomotopySolver(Solver):
             if start == "multihomogeneous":
                 from .multihomogeneous import solve_multihomogeneous
                 return solve_multihomogeneous(system, rng, opts, radius, seed, groups)
+            if start == "polyhedral":
+                from .polyhedral_homotopy import solve_polyhedral
+                if sub is None:
+                    from .polyhedral_homotopy import subdivision
+                    sub = subdivision(system, seed)
+                return solve_polyhedral(system, rng, opts, radius, seed, sub=sub, why=why)
             return _mechanism(case, start, rng, opts, radius, seed)
         finally:
             if was:
