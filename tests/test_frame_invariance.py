@@ -29,16 +29,17 @@ ALL = tuple(sorted({*FAST, *(f"stress/{p.stem}" for p in (CASES_DIR / "stress").
 SPECS = [SolverSpec("homotopy", "homotopy"), SolverSpec("sylvester", "sylvester")]
 
 
-def variants(name: str) -> list[tuple[str, object, float, int]]:
+def variants(name: str, shifts=SHIFTS, scales=SCALES) -> list[tuple[str, object, float, int]]:
     base = snapped(load_case(f"cases/{name}.toml"), max(SHIFTS))
     out = [("snapped", base, 0.0, 0)]
-    out += [(f"+{t:g} m", translated(base, t), t, 0) for t in SHIFTS]
-    out += [(f"x2^{k}", rescaled(base, k), 0.0, k) for k in SCALES]
+    out += [(f"+{t:g} m", translated(base, t), t, 0) for t in shifts]
+    out += [(f"x2^{k}", rescaled(base, k), 0.0, k) for k in scales]
     return out
 
 
-def check_invariance(name: str, specs: list[SolverSpec]) -> list[str]:
-    vs = variants(name)
+def check_invariance(name: str, specs: list[SolverSpec], shifts=SHIFTS, scales=SCALES
+                     ) -> list[str]:
+    vs = variants(name, shifts, scales)
     results = solve_cases([c for _, c, _, _ in vs], specs, seed=1)
     bad: list[str] = []
     ref = None
@@ -69,7 +70,9 @@ def check_invariance(name: str, specs: list[SolverSpec]) -> list[str]:
 
 @pytest.mark.parametrize("name", FAST)
 def test_verdict_counts_and_roots_do_not_depend_on_the_frame(name):
-    bad = check_invariance(name, SPECS)
+    """The fast tier: the farthest translate and the smallest rescaling (the slow tier runs
+    every variant of every case)."""
+    bad = check_invariance(name, SPECS, shifts=(1e6,), scales=(-7,))
     assert not bad, "\n".join(bad)
 
 
@@ -99,7 +102,7 @@ def test_far_and_rail_cases_verified_with_the_resultant_truth(name):
             assert (alone.solutions, alone.real) == (exp["solutions"], exp["real"]), run.label
 
 
-@pytest.mark.parametrize("tilt", [1e-10, 4e-10, 9e-10])
+@pytest.mark.parametrize("tilt", [1e-10, pytest.param(4e-10, marks=pytest.mark.slow), 9e-10])
 def test_rail_off_perpendicular_and_its_twin_are_one_mechanism(tilt):
     """A 3-PRS whose rail 1 is `tilt` off perpendicular to its joint axis, and its twin: rail 1
     starting at the slider P_1 with h_1 = 0 (the same joint, the same limb plane through it).
