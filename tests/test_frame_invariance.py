@@ -6,6 +6,11 @@ same mechanism). Every variant must get the same verdict, the same counts and th
 roots up to the translation or the scale, through the solvers and the verdict (`solve`) and the
 cross-validation (`report`). The independent truth: the snapped case's own answer, and the stress
 cases' [expected] counts, which come from exact resultants (see each file's `source`).
+
+The one limit is the doubles of the case's own coordinates: a result file writes solutions
+where the case is, so a translate whose spacing of doubles exceeds HOLDS · scale cannot carry
+the solutions (pico, 1e-12 m, moved by 1e2 m: the spacing is 1.4e-14 m, 1% of the mechanism);
+such translates are left out, and roots are compared to 64 spacings of the translate.
 """
 
 from __future__ import annotations
@@ -22,6 +27,8 @@ from rrs3bench.model.case import CASES_DIR, case_from_data, load_case
 from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 SHIFTS = (1e2, 1e4, 1e6)
+#: a translate must hold the mechanism's points to this fraction of its scale (see above)
+HOLDS = 1e-8
 SCALES = (5, -7)
 FAST = ("default", "stress/verdict-far-fold-T0", "stress/verdict-prs-rail-perp8e-10")
 ALL = tuple(sorted({*FAST, *(f"stress/{p.stem}" for p in (CASES_DIR / "stress").glob("*.toml")),
@@ -39,7 +46,8 @@ def variants(name: str, shifts=SHIFTS, scales=SCALES) -> list[tuple[str, object,
 
 def check_invariance(name: str, specs: list[SolverSpec], shifts=SHIFTS, scales=SCALES
                      ) -> list[str]:
-    vs = variants(name, shifts, scales)
+    scale0 = load_case(f"cases/{name}.toml").scale
+    vs = [v for v in variants(name, shifts, scales) if np.spacing(v[2]) <= HOLDS * scale0]
     results = solve_cases([c for _, c, _, _ in vs], specs, seed=1)
     bad: list[str] = []
     ref = None
@@ -62,7 +70,7 @@ def check_invariance(name: str, specs: list[SolverSpec], shifts=SHIFTS, scales=S
         if len(roots):
             d = np.max(np.abs(roots[:, None, :] - ref_roots[None, :, :]), axis=2)
             worst = float(np.max(np.min(d, axis=1))) / scale
-            if worst > 1e-9:
+            if worst > max(1e-9, 64 * float(np.spacing(t)) / scale):
                 bad.append(f"{name} {label}: a certified root {worst:.1e}·scale from the "
                            "snapped case's")
     return bad
