@@ -191,32 +191,42 @@ def test_diff_flags_fewer_starts_as_lost(client, tmp_path):
 
 
 def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
-    camp = _campaign(tmp_path, """
+    """A hanging solve becomes a timeout run of its FKP, and an FKP that takes its Dask worker
+    down becomes an error run of that FKP alone; every other FKP is solved and verified. The
+    two run as two campaigns: a task that shares a Dask worker with the one that aborts it
+    dies with it, and on a loaded machine the hang's retry can share one again."""
+    base = """
     name = "bad"
     case = "default"
-    solvers = ["sf=sylvester", "test-hang", "test-abort"]
+    solvers = ["sf=sylvester", "BAD"]
     options = ["sf.method=float"]
-    in_process = ["test-abort"]
+    IN_PROCESS
     timeout = 5
     chunk = 3
     [grid]
     q1_deg = [0, 90, 6]
     [subset]
-    test-hang = {every = 3}
-    test-abort = {first = 2}
-    """)
-    _run(client, camp, tmp_path / "s")
-    rows = _table(tmp_path / "s", "runs", ["point", "label", "status", "message"])
-    by = {(r[0], r[1]): r for r in rows}
-    assert all(by[(p, "sf")][2] == "ok" for p in range(6))
-    assert [by[(p, "test-hang")][2] for p in (0, 3)] == ["timeout", "timeout"]
-    assert (1, "test-hang") not in by
-    for p in (0, 1):       # KilledWorker, split down to the culprit FKP
-        assert by[(p, "test-abort")][2] == "error"
-        assert "Dask worker down" in by[(p, "test-abort")][3]
-    assert (2, "test-abort") not in by
-    pts = _table(tmp_path / "s", "points", ["point", "verdict"])
-    assert len(pts) == 6 and all(v == "verified" for _, v in pts)
+    SUBSET
+    """
+    subsets = {"test-hang": "test-hang = {every = 3}", "test-abort": "test-abort = {first = 2}"}
+    for bad in ("test-hang", "test-abort"):
+        text = base.replace("BAD", bad).replace("SUBSET", subsets[bad]).replace(
+            "IN_PROCESS", 'in_process = ["test-abort"]' if bad == "test-abort" else "")
+        camp = _campaign(tmp_path, text, f"{bad}.toml")
+        _run(client, camp, tmp_path / bad)
+        rows = _table(tmp_path / bad, "runs", ["point", "label", "status", "message"])
+        by = {(r[0], r[1]): r for r in rows}
+        assert all(by[(p, "sf")][2] == "ok" for p in range(6))
+        if bad == "test-hang":
+            assert [by[(p, bad)][2] for p in (0, 3)] == ["timeout", "timeout"], rows
+            assert (1, bad) not in by
+        else:
+            for p in (0, 1):       # KilledWorker, split down to the culprit FKP
+                assert by[(p, bad)][2] == "error"
+                assert "Dask worker down" in by[(p, bad)][3]
+            assert (2, bad) not in by
+        pts = _table(tmp_path / bad, "points", ["point", "verdict"])
+        assert len(pts) == 6 and all(v == "verified" for _, v in pts)
 
 
 def test_timeouts_inside_a_dask_worker(client, tmp_path):
