@@ -52,7 +52,7 @@ sed -e 's/^\(d[12] = \[1.5, 2.1, \)20\]/\14]/' -e 's/^solvers = .*/solvers = ["s
 grep -q '^d2 = \[1.5, 2.1, 4\]' "$WORK/3rps-d-grid-4x4.toml" \
     || { echo "readme-check: campaigns/3rps-d-grid.toml changed: fix the 4 x 4 copy" >&2; exit 1; }
 declare -A SMALLER=(
-    ["rrs3bench bench --random 50"]="rrs3bench bench --random 2 --limit bertini=1 --sweep 2"
+    ["rrs3bench bench --random 50"]="rrs3bench bench --random 2 --sweep 2"
     ["rrs3bench report cases/phcpack-demo *"]="rrs3bench report tests/data/phc --solver phcpy --solver homotopy -o $WORK/demo"   # the whole corpus: minutes
     ["rrs3bench bench --random 0 --no-parameter --families *"]="rrs3bench bench --random 0 --no-parameter --families --solver phcpy"   # homotopy's cyclic-6: ~40 s
     ["rrs3bench campaign run campaigns/3rps-d-grid.toml *"]="rrs3bench campaign run $WORK/3rps-d-grid-4x4.toml --store $WORK/stores/3rps-d-grid --workers 2 --no-progress"   # 820 runs, phcpy's 20 of them ~1 min
