@@ -24,6 +24,7 @@ import numpy as np
 
 from .model.case import Case
 
+
 def case(spec: Any, name: str | None = None) -> Case:
     """A Case from a path, the name of a shipped case, a Case, or a dict laid out as a case
     file (`{"name": ..., "geometry": ..., "inputs": ...}` or `{"system": {"variables": [...],

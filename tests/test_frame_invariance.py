@@ -19,8 +19,8 @@ import copy
 
 import numpy as np
 import pytest
-
 from frames import rescaled, snapped, to_original, translated
+
 from rrs3bench.check.compare import cross_validate
 from rrs3bench.check.verdict import verdict_of
 from rrs3bench.model.case import CASES_DIR, case_from_data, load_case
