@@ -205,8 +205,9 @@ def _full(rows, jac) -> None:
 @njit(cache=True)
 def _solve(a, x) -> bool:
     """x ← A⁻¹ x (x (9, k)) by Gaussian elimination with partial pivoting, overwriting a;
-    False when a pivot is exactly zero (A singular). krawczyk_kernel._solve's twin: numba's
-    disk cache does not notice a change in a kernel of another module it calls."""
+    False when a pivot is exactly zero (A singular). The twin of
+    rrs3bench.check.batch_certify_kernel._solve: numba's disk cache does not notice a change in a
+    kernel of another module it calls."""
     n = a.shape[0]
     for col in range(n):
         piv, best = col, abs(a[col, col])
