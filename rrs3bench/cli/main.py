@@ -16,12 +16,14 @@ command goes on.
 from __future__ import annotations
 
 import argparse
+import atexit
 import errno
 import importlib
 import os
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import NoReturn
 
 from ..errors import InputError, InputWarning
 
@@ -79,11 +81,47 @@ def _quiet_stdout() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args_list = sys.argv[1:] if argv is None else list(argv)
+    """The command: its exit status. Run as the `rrs3bench` command (argv None) it does not
+    return but leaves through _leave, unless a profiler or tracer (cProfile, a debugger) is
+    watching: they write their results after the command returns."""
+    if argv is None:
+        code = _main(sys.argv[1:])
+        if sys.getprofile() is None and sys.gettrace() is None:
+            _leave(code)
+        return code
+    return _main(list(argv))
+
+
+def _leave(code: int) -> NoReturn:
+    """Exit with `code` once stdout, stderr and the atexit handlers (temporary folders,
+    Dask's clients) are done, without the interpreter's teardown of every module and of the
+    libraries' thread pools (pyarrow, distributed, SymPy): ~0.3 s of every command here, and
+    of a campaign's wall clock (docs/benchmarks.md). Every file the command writes is closed
+    (and renamed into place) before its function returns."""
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            stream.flush()
+        except (OSError, ValueError):
+            pass
+    atexit._run_exitfuncs()
+    os._exit(code)
+
+
+def _start_campaign_workers_early(args: list[str]) -> None:
+    """`campaign run` without --scheduler: start the forkserver its workers fork from before
+    the parser's imports, so that its ~1 s of imports overlaps more of this process's."""
+    if args[:2] == ["campaign", "run"] and not any(a.startswith("--scheduler") for a in args):
+        from ..campaign.forkserver import start_early
+
+        start_early()
+
+
+def _main(args_list: list[str]) -> int:
     if args_list == ["--version"]:      # at once: no subcommand module is needed for it
         print(f"rrs3bench {_version()}")
         return 0
-    args = build_parser().parse_args(argv)
+    _start_campaign_workers_early(args_list)
+    args = build_parser().parse_args(args_list)
     warnings.showwarning = _show_warning
     try:
         code = int(args.func(args) or 0)
@@ -107,10 +145,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         # Workers are killed and temporary files removed on the way here (isolate, the atomic
         # writers); the interpreter's own shutdown with SymPy and matplotlib loaded takes 1-2 s
-        # on a busy machine, so the command itself (argv None) leaves at once.
+        # on a busy machine, so the command itself leaves at once (_leave).
         print("rrs3bench: interrupted", file=sys.stderr)
-        if argv is None:
-            sys.stdout.flush()
-            sys.stderr.flush()
-            os._exit(130)
         return 130
