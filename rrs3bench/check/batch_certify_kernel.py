@@ -232,9 +232,10 @@ def _bound_radius(a, u, b, l2, s, scale, x, w, f, jac, lu, y, rb, yr, yi, v) -> 
         acc = 0.0
         jr = 0.0
         for j in range(9):
-            m = -y[i, 0] * jac[0, j]
-            for k in range(1, 9):
-                m -= y[i, k] * jac[k, j]
+            m = 0.0 * y[i, 0]
+            for k in range(9):          # J has 4 non-zeros a column: skip the exact zeros
+                if jac[k, j] != 0:
+                    m -= y[i, k] * jac[k, j]
             if i == j:
                 m += 1.0
             acc += abs(m.real) + abs(m.imag)
