@@ -48,7 +48,7 @@ def _parameters(cv: CrossValidation) -> str:
         rows = [["variables", ", ".join(case.variables)], ["equations", str(sysm.n)],
                 ["degrees", ", ".join(map(str, sysm.degrees))],
                 ["total degree (Bézout number)", str(sysm.total_degree)]]
-        return "**Table 1 — the system.**\n\n" + table(["", "value"], rows, ["l", "l"])
+        return "**Table # — the system.**\n\n" + table(["", "value"], rows, ["l", "l"])
     m = case.mechanism
 
     def vec(v: np.ndarray) -> str:
@@ -62,7 +62,7 @@ def _parameters(cv: CrossValidation) -> str:
     ]
     head = ["parameter", "symbol", "limb 1", "limb 2", "limb 3", "unit"]
     what = "" if m.kind == "3-RRS" else f"a {m.kind}; "
-    return (f"**Table 1 — parameters** ({what}explicit form; {kind.input_meaning}; "
+    return (f"**Table # — parameters** ({what}explicit form; {kind.input_meaning}; "
             f"length scale {num(case.scale, 8)} {u}).\n\n"
             + table(head, rows, ["l", "l", "r", "r", "r", "l"]))
 
@@ -101,12 +101,12 @@ def _one_solution(cv: CrossValidation, result: ResultFile) -> str:
     real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
     if real:
         k, d = real[0]
-        title = f"**Table 2 — one real solution in full** ({_ref(d, k)})"
+        title = f"**Table # — one real solution in full** ({_ref(d, k)})"
     elif cv.distinct:
         k, d = 0, cv.distinct[0]
-        title = f"**Table 2 — no real solution; one complex solution in full** ({_ref(d, k)})"
+        title = f"**Table # — no real solution; one complex solution in full** ({_ref(d, k)})"
     else:
-        return "**Table 2** — no solution was found by any run.\n"
+        return "**Table #** — no solution was found by any run.\n"
     labels = list(d.members)
     runs = {r.label: r for r in result.runs}
     head = ["variable", *labels, "agreement (digits)"]
@@ -133,10 +133,10 @@ def _poses(cv: CrossValidation) -> str:
                      num(d.pose["roll"], 8), num(d.pose["pitch"], 8), num(d.pose["yaw"], 8),
                      len(d.members), yes(d.certified_real) if cv.certified_checked else "–"])
     if not rows:
-        return "**Table 3 — real poses**: none.\n"
+        return "**Table # — real poses**: none.\n"
     head = ["solution", f"C_x ({u})", f"C_y ({u})", f"C_z ({u})", "roll (deg)", "pitch (deg)",
             "yaw (deg)", "runs", "certified real"]
-    return ("**Table 3 — every real pose**: centre C = (C1 + C2 + C3)/3 and the angles of "
+    return ("**Table # — every real pose**: centre C = (C1 + C2 + C3)/3 and the angles of "
             "Rot = [x_p y_p z_p] = Rz(yaw)·Ry(pitch)·Rx(roll), with y_p = unit(C1 − C), "
             "z_p = unit((C2 − C1) × (C3 − C1)), x_p = y_p × z_p.\n\n" + table(head, rows))
 
@@ -190,12 +190,11 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
         if len(pub_cols[tool]) != len(real):
             warnings.append(f"published {tool} lists {len(pub_cols[tool])} values of {var}; "
                             f"{len(real)} real solutions were computed")
-    number = 4 if case.is_mechanism else 3       # generic systems have no Table 3 of poses
     which = ("" if case.is_mechanism else
              f" ({var}: " + ("the case's `report_variable`" if case.system.report_variable
                              else "the last variable; `report_variable` in [system] picks "
                                   "another") + ")")
-    text = (f"**Table {number} — {var} of every real solution, from each run side by side**"
+    text = (f"**Table # — {var} of every real solution, from each run side by side**"
             f"{which}; "
             "agreement = the worst pairwise agreement between the runs, in significant digits "
             f"(−log10(|a − b| / max(|a|, |b|, {DIGITS_FLOOR:g}·scale))).")
@@ -545,7 +544,18 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
             parts.append(f"![{case.report_variable} in the complex plane]"
                          f"({figure_names['plane']})\n")
     parts += ["## Provenance\n", _provenance(result, result.case.get("sha256"))]
-    return "\n".join(p for p in parts if p), warnings
+    return _number_tables("\n".join(p for p in parts if p)), warnings
+
+
+#: A section's table title: numbered by _number_tables in the order the report shows them
+#: (a mechanism's four tables are the source paper's 1-4; a generic system has no table of
+#: poses, so its table of the report variable is Table 3).
+TABLE_MARK = "**Table #"
+
+
+def _number_tables(text: str) -> str:
+    parts = text.split(TABLE_MARK)
+    return parts[0] + "".join(f"**Table {k}{p}" for k, p in enumerate(parts[1:], start=1))
 
 
 def _title(case) -> str:
