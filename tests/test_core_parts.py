@@ -89,3 +89,18 @@ def test_bench_counts_the_solutions_of_the_shipped_cases(capsys):
     assert cols[1] == "3" and cols[2] == "3"          # cases, ok
     assert cols[5] == "48" and cols[6] == "3"         # 3 x 16 solutions, all 16 on 3 cases
     assert float(cols[3]) > 0                          # a median time in ms
+
+
+def test_bench_sweep_reaches_the_homotopy_through_its_own_hook(capsys):
+    """The sweep is bench's hook (SweepBench), not the Solver interface: the homotopy offers
+    it, the base class does not, and its moves keep the 16 solutions."""
+    from rrs3bench.cli.bench import SweepBench
+    from rrs3bench.solve.solver import Solver
+    from solvers.homotopy import HomotopySolver
+
+    assert not hasattr(Solver, "sweep_report")
+    assert isinstance(HomotopySolver(), SweepBench)
+    assert main(["bench", "--random", "1", "--solver", "homotopy", "--sweep", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "parameter homotopy (in process): 3 cases x 2 steps" in out
+    assert re.search(r"16 distinct solutions in 6 of 6 moves", out)

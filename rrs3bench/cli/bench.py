@@ -12,7 +12,7 @@ import statistics
 import sys
 import time
 from collections.abc import Sequence
-from typing import Any
+from typing import Any, Protocol, runtime_checkable
 
 from ..errors import InputError
 from .options import add_solver_options, solver_specs
@@ -132,16 +132,29 @@ def cmd_bench(args: argparse.Namespace) -> int:
     return 0
 
 
+@runtime_checkable
+class SweepBench(Protocol):
+    """A solver that `bench` can time on a sweep: move each mechanism's solutions `steps`
+    times by `step` on every input; lines to print, or None when it has nothing to show."""
+
+    def sweep_report(self, mechanisms: list, steps: int, step: float,
+                     seed: int) -> list[str] | None: ...
+
+
 def _sweeps(cases, args: argparse.Namespace) -> None:
-    """Each default solver that offers a sweep (Solver.sweep_report: moving a case's solutions
-    along neighbouring inputs, e.g. homotopy's parameter homotopy) prints its timing."""
+    """Each default solver that offers a sweep (a `sweep_report` method, see SweepBench:
+    moving a case's solutions along neighbouring inputs, e.g. homotopy's parameter homotopy)
+    prints its timing. The sweep is this bench's hook, not part of the Solver interface."""
     from ..solve import registry
 
     mechs = [c.mechanism for c in cases if c.is_mechanism]
     for entry in registry.entries().values():
         if entry.cls is None or not entry.default or entry.availability() is not None:
             continue
-        lines = entry.cls().sweep_report(mechs, args.sweep, args.sweep_step, args.seed)
+        solver = entry.cls()
+        if not isinstance(solver, SweepBench):
+            continue
+        lines = solver.sweep_report(mechs, args.sweep, args.sweep_step, args.seed)
         if lines:
             print()
             print("\n".join(lines))

@@ -119,12 +119,6 @@ class Solver:
         time in that job's `info.setup_s` (and `info.warm_up_s`), not in `time_s`, so that no
         one solve carries the worker's start-up. Default: nothing."""
 
-    def sweep_report(self, mechanisms: list, steps: int, step: float,
-                     seed: int) -> list[str] | None:
-        """`bench`'s sweep: move each mechanism's solutions `steps` times by `step` on every
-        input, timing each move; lines to print, or None when the solver offers no sweep."""
-        return None
-
     # ------------------------------------------------------------------ the batch path
     @classmethod
     def batch_applies(cls, options: dict[str, Any], in_process: bool) -> bool:
