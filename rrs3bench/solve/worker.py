@@ -93,14 +93,6 @@ def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any],
     return run.to_json()
 
 
-def _stdout_position() -> int:
-    try:
-        sys.stdout.flush()
-        return os.lseek(1, 0, os.SEEK_CUR)
-    except OSError:
-        return 0
-
-
 def _stdout_since(mark: int, limit: int = 1500) -> str:
     """What this process wrote to its stdout file since `mark` (the last `limit` bytes)."""
     try:

@@ -78,8 +78,3 @@ class HalfAngle:
 def random_turns(rng: np.random.Generator) -> np.ndarray:
     """Angles α_i for the turned bases, away from 0 (seeded)."""
     return rng.uniform(0.3, 2.8, 3) * rng.choice([-1.0, 1.0], 3)
-
-
-def mechanism_coefficients(mech: Mechanism, alpha: np.ndarray) -> np.ndarray:
-    """The biquadratic coefficient matrices of a mechanism at its inputs."""
-    return HalfAngle.of(mech, alpha).coefficients()
