@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from .model.case import Case
+from .store.status import RunStatus
 
 
 def case(spec: Any, name: str | None = None) -> Case:
@@ -174,9 +175,10 @@ class Result:
                  f"{v.bound}: {v.bound_source})"]
         for r in self.runs:
             s = self.cross_validation.runs.get(r.label)
-            found = f"{len(r.solutions)} solutions" if r.status == "ok" else (r.message or "")
+            ok = r.status == RunStatus.OK
+            found = f"{len(r.solutions)} solutions" if ok else (r.message or "")
             extra = ""
-            if s is not None and r.status == "ok" and (s.missed or s.spurious):
+            if s is not None and ok and (s.missed or s.spurious):
                 extra = f"; missed {len(s.missed)}, spurious {len(s.spurious)}"
             t = f", {r.time_s:.3g} s" if r.time_s is not None else ""
             lines.append(f"  {r.label:<14} {r.status:<14} {found[:60]}{extra}{t}")

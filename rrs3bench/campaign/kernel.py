@@ -26,6 +26,7 @@ from ..model.batched import BatchProblem, Geometry, measure, point_arrays
 from ..solve.registry import get
 from ..solve.solver import PATH_KEYS, BatchRun
 from ..solve.watchdog import call_with_timeout
+from ..store.status import RunStatus
 from ..tolerance import DISTINCT_TOL
 
 
@@ -41,7 +42,8 @@ def mode_of(solver: str, options: dict[str, Any], in_process: bool) -> str:
 
 def _run_row(point: int, status: str, message: str | None = None, time_s: float | None = None,
              paths: dict | None = None) -> dict[str, Any]:
-    row: dict[str, Any] = {"point": point, "status": status, "message": message,
+    """A run's row of the store (its status checked: a RunStatus word)."""
+    row: dict[str, Any] = {"point": point, "status": str(RunStatus(status)), "message": message,
                            "time_s": time_s, "n_solutions": None, "n_real": None}
     for k in PATH_KEYS:
         row[f"paths_{k}"] = (paths or {}).get(k)
@@ -58,7 +60,7 @@ def _solve_batch(task: dict[str, Any], problems: BatchProblem
     runs = solver.solve_batch(problems, dict(task["options"]), task["seed"], limit)
     rows, raws = [], []
     for p, r in zip(problems.ids, runs, strict=True):
-        if r.status == "timeout":
+        if r.status == RunStatus.TIMEOUT:
             rows.append(_timeout_row(p, limit, r.stuck, r.message))
         else:
             rows.append(_run_row(p, r.status, r.message, r.time_s, r.paths))
@@ -67,7 +69,7 @@ def _solve_batch(task: dict[str, Any], problems: BatchProblem
 
 
 def _candidates(r: BatchRun) -> np.ndarray | None:
-    if r.status != "ok":
+    if r.status != RunStatus.OK:
         return None
     return (np.asarray(r.w, dtype=complex).reshape(-1, 9) if r.w is not None
             else np.zeros((0, 9), dtype=complex))
@@ -76,7 +78,7 @@ def _candidates(r: BatchRun) -> np.ndarray | None:
 def _timeout_row(p: int, limit: float, stuck: bool, why: str | None = None) -> dict[str, Any]:
     msg = f"timed out after {limit:g} s (in the Dask worker"
     msg += "; still running in a daemon thread)" if stuck else "; interrupted)"
-    return _run_row(p, "timeout", msg + (f"; {why}" if why else ""))
+    return _run_row(p, RunStatus.TIMEOUT, msg + (f"; {why}" if why else ""))
 
 
 def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray | None]]:
@@ -96,19 +98,19 @@ def _solve_in_process(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray
     for p, data in task["points"]:
         t0 = time.perf_counter()
         res = call_with_timeout(lambda p=p, data=data: one(p, data), limit)
-        if res.status == "timeout":
+        if res.status == RunStatus.TIMEOUT:
             rows.append(_timeout_row(p, limit, res.stuck))
             raws.append(None)
-        elif res.status == "error":
+        elif res.status == RunStatus.ERROR:
             exc = res.error
-            rows.append(_run_row(p, "error", f"{type(exc).__name__}: {exc}",
+            rows.append(_run_row(p, RunStatus.ERROR, f"{type(exc).__name__}: {exc}",
                                  time.perf_counter() - t0))
             raws.append(None)
         else:
             out = res.value
             w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
                  if out.solutions else np.zeros((0, 9), dtype=complex))
-            rows.append(_run_row(p, "ok", out.message, time.perf_counter() - t0,
+            rows.append(_run_row(p, RunStatus.OK, out.message, time.perf_counter() - t0,
                                  out.paths.to_json() if out.paths else None))
             raws.append(w)
     return rows, raws
@@ -153,7 +155,7 @@ def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray |
     rows: list[dict] = []
     raws: list[np.ndarray | None] = []
     if why is not None:
-        return [_run_row(p, "unavailable", why) for p, _ in task["points"]], \
+        return [_run_row(p, RunStatus.UNAVAILABLE, why) for p, _ in task["points"]], \
             [None] * len(task["points"])
     fresh = entry.cls.fresh_worker_per_solve
     for p, data in task["points"]:
@@ -162,7 +164,7 @@ def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray |
         t0 = time.monotonic()
         worker, err = _worker_for(task["solver"])
         if worker is None:
-            rows.append(_run_row(p, "error", err))
+            rows.append(_run_row(p, RunStatus.ERROR, err))
             raws.append(None)
             continue
         worker.conn.send(asdict(job))
@@ -171,16 +173,17 @@ def _solve_isolated(task: dict[str, Any]) -> tuple[list[dict], list[np.ndarray |
             run = Run.from_json(payload[1])
             rows.append(_run_row(p, run.status, run.message, run.time_s, run.paths))
             raws.append(np.array([s.w for s in run.solutions], dtype=complex).reshape(-1, 9)
-                        if run.status == "ok" else None)
+                        if run.status == RunStatus.OK else None)
             if fresh:
                 worker.stop()
                 _POOL.pop(task["solver"], None)
             continue
         if kind == "timeout":
-            status, msg = "timeout", f"timed out after {job.timeout:g} s (worker killed)"
+            status, msg = RunStatus.TIMEOUT, f"timed out after {job.timeout:g} s (worker killed)"
         else:
             tail = worker.stderr_tail().splitlines()
-            status, msg = "error", payload + (f"; last output: {tail[-1][:300]}" if tail else "")
+            status = RunStatus.ERROR
+            msg = payload + (f"; last output: {tail[-1][:300]}" if tail else "")
         worker.kill()
         _POOL.pop(task["solver"], None)
         rows.append(_run_row(p, status, msg, None))
@@ -274,7 +277,7 @@ def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
             rows, raws = solve(task)
     except Exception:
         msg = "chunk failed: " + traceback.format_exc(limit=3).strip().splitlines()[-1]
-        rows = [_run_row(p, "error", msg) for p, _ in task["points"]]
+        rows = [_run_row(p, RunStatus.ERROR, msg) for p, _ in task["points"]]
         raws = [None] * len(rows)
     slot, ws = [], []
     for k, w in enumerate(raws):
@@ -306,12 +309,12 @@ def run_chunk(task: dict[str, Any]) -> dict[str, Any]:
         n_sol = np.bincount(slot_a[keep], minlength=len(rows))
         n_real = np.bincount(slot_a[keep], weights=real[keep], minlength=len(rows))
         for k, row in enumerate(rows):
-            if row["status"] == "ok":
+            if row["status"] == RunStatus.OK:
                 row["n_solutions"] = int(n_sol[k])
                 row["n_real"] = int(n_real[k])
     else:
         for row in rows:
-            if row["status"] == "ok":
+            if row["status"] == RunStatus.OK:
                 row["n_solutions"], row["n_real"] = 0, 0
     return {"chunk": task["chunk"], "label": task["label"], "seed": task["seed"],
             "runs": rows, "solutions": sol, "task_s": time.perf_counter() - t0}

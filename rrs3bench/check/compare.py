@@ -29,6 +29,7 @@ from ..mechanisms.kinematics import pose_of
 from ..model.case import Case, case_of
 from ..model.conditioning import Frame
 from ..store.result import ResultFile, Run
+from ..store.status import RunStatus
 from ..tolerance import DIGITS_FLOOR, MATCH_TOL, MOVE_WINDOW, REAL_TOL, RESIDUAL_TOL
 
 MAX_DIGITS = 16.0
@@ -167,7 +168,7 @@ def cross_validate(result: ResultFile, tol: float = MATCH_TOL, certify: bool = T
     if len(set(labels)) != len(labels):
         dup = next(lab for lab in labels if labels.count(lab) > 1)
         raise InputError("results", "runs", f"run label {dup!r} appears twice")
-    ok = [r for r in result.runs if r.status == "ok"]
+    ok = [r for r in result.runs if r.status == RunStatus.OK]
     n = len(case.variables)
     origin = Frame.of(case).origin
     for r in ok:
@@ -282,7 +283,7 @@ def _distinct(members: dict[str, int], runs: dict[str, Run], case: Case, root: A
 
 def _summary(run: Run, distinct: list[Distinct]) -> RunSummary:
     s = RunSummary(run.label, run.solver, run.status, duplicates=run.duplicates)
-    if run.status != "ok":
+    if run.status != RunStatus.OK:
         return s
     s.found = len(run.solutions)
     s.real = len(run.real)

@@ -14,6 +14,7 @@ Runs that missed solutions the others agree on are left out of the file (and nam
 from __future__ import annotations
 
 from ..store.result import ResultFile
+from ..store.status import RunStatus
 from ..tolerance import MATCH_TOL
 from .compare import cross_validate
 
@@ -25,14 +26,14 @@ class GoldenRefused(Exception):
 def make_golden(result: ResultFile, tol: float = MATCH_TOL) -> tuple[ResultFile, str]:
     """The golden result file for one case, and a one-line note; GoldenRefused says why not."""
     name = result.case.get("name")
-    failed = [r for r in result.runs if r.status in ("timeout", "error")]
+    failed = [r for r in result.runs if r.status.failed]
     if failed:
         r = failed[0]
         why = (r.message or "")[:120]
         raise GoldenRefused(f"{name}: run {r.label!r} ended in {r.status} ({why}); a golden "
                             "file's solvers are fixed by the command, not by how a run went: "
                             "raise --timeout, or leave the solver out")
-    ok = [r for r in result.runs if r.status == "ok"]
+    ok = [r for r in result.runs if r.status == RunStatus.OK]
     solvers = sorted({r.solver for r in ok})
     if len(solvers) < 2:
         raise GoldenRefused(f"{name}: ok runs of {len(solvers)} distinct solver(s) "

@@ -15,6 +15,7 @@ import numpy as np
 
 from ..campaign.tables import grouped_solutions, load_store, match
 from ..errors import InputError
+from ..store.status import RunStatus
 
 MOVE_FACTOR = 1000.0
 
@@ -60,7 +61,7 @@ def diff_stores(path_a: str, path_b: str, tol: float, out=sys.stdout) -> int:
             counts["status"] += 1
             examples.append(f"{where}: status {r['status']} -> {rb['status']}")
             continue
-        if r["status"] != "ok":
+        if r["status"] != RunStatus.OK:
             continue
         wa = sols_a.get((r["point"], r["label"], r["seed"]), empty)
         wb = sols_b.get((pb, r["label"], r["seed"]), empty)

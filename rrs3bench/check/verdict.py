@@ -30,6 +30,7 @@ import numpy as np
 from ..model.case import Case
 from ..model.conditioning import Frame
 from ..store.result import Run
+from ..store.status import RunStatus
 from ..tolerance import AMBIGUITY, CLUSTER_TOL, MATCH_TOL
 from .bounds import Bounds, bounds_of
 from .certify import IntervalSystem, Root, certify_start, conjugate, pair_starts, same_root
@@ -159,7 +160,7 @@ def match(points: Sequence[np.ndarray], roots_w: Sequence[np.ndarray], scale: fl
 def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdict:
     """Certify what the ok runs reported and judge the case (module docstring)."""
     cert = Certifier(case)
-    ok = [r for r in runs if r.status == "ok"]
+    ok = [r for r in runs if r.status == RunStatus.OK]
     for r in ok:
         for s in sorted(r.solutions, key=lambda s: s.residual if s.residual is not None
                         else math.inf):
@@ -255,7 +256,7 @@ def summary_lines(v: Verdict, runs: Sequence[Run]) -> list[str]:
     lines = [f"verdict: {v.status} — {v.solutions} certified solutions{real} "
              f"(bound {v.bound}); {v.reason}"]
     for r in runs:
-        if r.status != "ok":
+        if r.status != RunStatus.OK:
             continue
         missed, unmatched = len(v.missed_by(r.label)), len(v.unmatched_of(r.label))
         if missed or unmatched:

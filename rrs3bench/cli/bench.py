@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from typing import Any, Protocol, runtime_checkable
 
 from ..errors import InputError
+from ..store.status import RunStatus
 from .options import add_solver_options, solver_specs
 
 #: Cases per solver when not given by --limit (Bertini takes ~5 s a solve).
@@ -98,7 +99,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         finally:
             progress.close()
         runs = [r.runs[0] for r in res]
-        ok = [r for r in runs if r.status == "ok"]
+        ok = [r for r in runs if r.status == RunStatus.OK]
         times = [r.time_s for r in ok if r.time_s is not None]
         med, worst = _stats(times)
         rows.append({"label": spec.label, "cases": len(todo), "ok": len(ok),
@@ -188,11 +189,11 @@ def _families(args: argparse.Namespace) -> None:
         h, p = rf.run("homotopy"), rf.run("phcpy")
 
         def cell(r) -> tuple[str, str]:
-            if r.status != "ok":
+            if r.status != RunStatus.OK:
                 return r.status, "-"
             return str(len(r.solutions)), f"{r.time_s:.2f}"
 
-        paths = (h.paths or {}).get("tracked") if h.status == "ok" else None
+        paths = (h.paths or {}).get("tracked") if h.status == RunStatus.OK else None
         hc, ht = cell(h)
         pc, pt = cell(p)
         print(f"{case.name:<12}{paths or '-':>7}{hc:>10}{ht:>9}{pc:>8}{pt:>9}")
@@ -215,10 +216,10 @@ def _corpus(args: argparse.Namespace) -> None:
     tot_h = tot_p = 0.0
     for case, rf in zip(cases, res, strict=True):
         h, p = rf.run("homotopy"), rf.run("phcpy")
-        paths = (h.paths or {}).get("tracked") if h.status == "ok" else None
+        paths = (h.paths or {}).get("tracked") if h.status == RunStatus.OK else None
         deg = (h.info or {}).get("total_degree", "-")
-        hc = str(len(h.solutions)) if h.status == "ok" else h.status
-        pc = str(len(p.solutions)) if p.status == "ok" else p.status
+        hc = str(len(h.solutions)) if h.status == RunStatus.OK else h.status
+        pc = str(len(p.solutions)) if p.status == RunStatus.OK else p.status
         ht = h.time_s if h.time_s is not None else float("nan")
         pt = p.time_s if p.time_s is not None else float("nan")
         tot_h += 0.0 if ht != ht else ht

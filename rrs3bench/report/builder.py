@@ -22,6 +22,7 @@ from ..model.problem import build_system
 from ..model.tidy import tidy_system
 from ..store.atomic import publish, temp_beside
 from ..store.result import ResultFile
+from ..store.status import RunStatus
 from ..tolerance import DIGITS_FLOOR, MATCH_TOL, REAL_TOL, RESIDUAL_TOL
 from . import figures
 from .markdown import cnum, count, dig, num, sci, secs, table, yes
@@ -149,7 +150,7 @@ def _table4(cv: CrossValidation, result: ResultFile) -> tuple[str, list[str]]:
     var = case.report_variable
     idx = case.variables.index(var)
     real = [(k, d) for k, d in enumerate(cv.distinct) if d.real and d.trusted]
-    labels = [r.label for r in result.runs if r.status == "ok"]
+    labels = [r.label for r in result.runs if r.status == RunStatus.OK]
     runs = {r.label: r for r in result.runs}
     pub_cols = (case.published or {}).get(var, {}) if case.published else {}
     computed = [float(d.w[idx].real) for _, d in real]
@@ -300,7 +301,7 @@ def _solver_table(cv: CrossValidation, result: ResultFile) -> str:
         s = cv.runs[r.label]
         p = r.paths or {}
         deg = r.univariate_degree
-        okr = r.status == "ok"
+        okr = r.status == RunStatus.OK
         rows.append([r.label, r.solver, r.status, count(p.get("tracked")),
                      count(p.get("success")), count(p.get("at_infinity")),
                      count(p.get("failed")),
@@ -346,7 +347,7 @@ def _pair_digits(cv: CrossValidation, result: ResultFile) -> dict[tuple[str, str
     coordinates."""
     from ..check.compare import assign, digits
 
-    ok = [r for r in result.runs if r.status == "ok"]
+    ok = [r for r in result.runs if r.status == RunStatus.OK]
     floor = DIGITS_FLOOR * cv.scale
     origin = Frame.of(cv.case).origin
     out: dict[tuple[str, str], float] = {}
@@ -417,7 +418,7 @@ def _verdict(cv: CrossValidation) -> str:
     lines = [f"**Verdict: {v.status}** — {v.solutions} certified solutions{real}, bound "
              f"{v.bound}. {v.reason}\n"]
     for label, s in cv.runs.items():
-        if s.status != "ok":
+        if s.status != RunStatus.OK:
             continue
         missed = [k for k in s.missed if cv.distinct[k].certified]
         bits = []
@@ -503,7 +504,7 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
     """The report's Markdown, and its warnings (published values flagged)."""
     cv = cv or cross_validate(result, tol)
     case = cv.case
-    ok = [r for r in result.runs if r.status == "ok"]
+    ok = [r for r in result.runs if r.status == RunStatus.OK]
     n_unc = sum(not d.trusted for d in cv.distinct)
     found = (f"{len(cv.distinct) - n_unc} certified solutions ({len(cv.real)} real)"
              + (f" and {n_unc} uncertified point{'s' if n_unc != 1 else ''}" if n_unc else "")
@@ -513,7 +514,7 @@ def render(result: ResultFile, figure_names: dict[str, str] | None = None,
                + (", ".join(f"`{r.label}`" for r in ok) or "none") + ".")
     others = {}
     for r in result.runs:
-        if r.status != "ok":
+        if r.status != RunStatus.OK:
             others.setdefault(r.status.replace("_", " "), []).append(f"`{r.label}`")
     if others:
         summary += " Not counted: " + "; ".join(f"{k}: {', '.join(v)}"
@@ -605,7 +606,7 @@ def write_report(result: ResultFile, md_path: str | Path, tol: float = MATCH_TOL
                 figures.draw_poses(case, poses, tmp)
             else:
                 series = [(r.label, np.array([s.w[idx] for s in r.solutions]))
-                          for r in result.runs if r.status == "ok"]
+                          for r in result.runs if r.status == RunStatus.OK]
                 pub = ((case.published or {}).get(var) if case.published and case.is_mechanism
                        else None)
                 figures.draw_complex_plane(case, var, series, tmp, pub)

@@ -12,6 +12,7 @@ import io
 
 from ..check.compare import CrossValidation, Distinct, cross_validate
 from ..store.result import ResultFile
+from ..store.status import RunStatus
 
 SIG = 12
 
@@ -40,7 +41,7 @@ def merged(result: ResultFile, tol: float | None = None) -> CrossValidation:
 
 def format_solutions(result: ResultFile, cv: CrossValidation, complex_too: bool = False) -> str:
     """The merged solutions as text: one block per solution, with the runs that found it."""
-    ok = [r.label for r in result.runs if r.status == "ok"]
+    ok = [r.label for r in result.runs if r.status == RunStatus.OK]
     if not ok:
         return "no run succeeded: no solutions to show"
     names = cv.case.variables
@@ -81,7 +82,7 @@ def csv_text(result: ResultFile, cv: CrossValidation, complex_too: bool = False)
     """One row per listed solution: index, real, the runs that found it, every variable (real
     part; with `--all` also the imaginary part), the pose for real mechanism solutions, and the
     best residual."""
-    ok = [r.label for r in result.runs if r.status == "ok"]
+    ok = [r.label for r in result.runs if r.status == RunStatus.OK]
     names = list(cv.case.variables)
     shown = chosen(cv, complex_too)
     cols: list[str] = ["solution", "real", "found_by", "runs"]

@@ -23,6 +23,7 @@ from typing import Any
 
 from ..model.case import Case
 from ..store.result import Run
+from ..store.status import RunStatus
 
 DEFAULT_TIMEOUT = 300.0
 START_TIMEOUT = 120.0      # a worker's start (interpreter, numpy, SymPy, the backend's import)
@@ -155,7 +156,7 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
     why = f"unknown solver {solver_name!r}" if entry is None else entry.availability()
     if why is not None:
         for j in jobs:
-            emit(Run(solver_name, j.label, "unavailable", why, j.seed, j.options))
+            emit(Run(solver_name, j.label, RunStatus.UNAVAILABLE, why, j.seed, j.options))
         return runs
     fresh = entry.cls.fresh_worker_per_solve
     worker: Worker | None = None
@@ -168,7 +169,7 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                     kind, payload = worker.wait(t0 + START_TIMEOUT)
                     if kind != "msg":
                         why = "did not start in time" if kind == "timeout" else payload
-                        emit(Run(solver_name, job.label, "error",
+                        emit(Run(solver_name, job.label, RunStatus.ERROR,
                                  f"worker failed to start: {why}; {worker.stderr_tail()[-300:]}",
                                  job.seed, job.options, wall_s=time.monotonic() - t0))
                         worker.kill()
@@ -188,11 +189,11 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                     continue
                 if kind == "timeout":
                     msg = f"timed out after {job.timeout:g} s (worker killed)"
-                    status = "timeout"
+                    status = RunStatus.TIMEOUT
                 else:
                     tail = worker.stderr_tail().splitlines()
                     msg = payload + (f"; last output: {tail[-1][:300]}" if tail else "")
-                    status = "error"
+                    status = RunStatus.ERROR
                 worker.kill()
                 emit(Run(solver_name, job.label, status, msg, job.seed, job.options,
                          worker.version, wall_s=wall))

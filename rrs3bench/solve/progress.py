@@ -8,11 +8,12 @@ import sys
 from typing import TextIO
 
 from ..store.result import Run
+from ..store.status import RunStatus
 
 
 def describe(run: Run) -> str:
     """A run in a few words: its count and time, or its status and the start of its message."""
-    if run.status == "ok":
+    if run.status == RunStatus.OK:
         t = f", {run.time_s:.2f} s" if run.time_s is not None else ""
         return f"{len(run.solutions)} solutions ({len(run.real)} real){t}"
     msg = " ".join((run.message or "").split())
@@ -40,7 +41,7 @@ class Progress:
             pad = max(0, self._width - len(line))
             self.stream.write("\r" + line + " " * pad)
             self._width = len(line)
-            if run.status not in ("ok", "not_applicable", "unavailable"):
+            if run.status not in (RunStatus.OK, RunStatus.NOT_APPLICABLE, RunStatus.UNAVAILABLE):
                 self.stream.write("\n")      # keep failures on screen
                 self._width = 0
         else:

@@ -12,6 +12,7 @@ from typing import Any
 from ..errors import InputError
 from ..model.case import Case
 from ..store.result import ResultFile, Run, case_block, provenance
+from ..store.status import RunStatus
 from . import registry
 from .isolate import DEFAULT_TIMEOUT, Job, run_batch
 from .solver import NotApplicable, coerce_option, resolved_options
@@ -81,7 +82,7 @@ def solve_cases(cases: Sequence[Case], specs: Sequence[SolverSpec], seed: int = 
                 try:
                     entry.cls().check_applicable(case)
                 except NotApplicable as exc:
-                    run = Run(spec.name, spec.label, "not_applicable", str(exc), seed, opts)
+                    run = Run(spec.name, spec.label, RunStatus.NOT_APPLICABLE, str(exc), seed, opts)
                     runs[k][spec.label] = run
                     if on_done:
                         on_done(case, run)

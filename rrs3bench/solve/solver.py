@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 
 from ..model.case import SYSTEM_KIND
+from ..store.status import RunStatus
 
 if TYPE_CHECKING:
     from ..model.batched import BatchProblem
@@ -70,12 +71,15 @@ class BatchRun:
     batch), None when not measured. `paths`: the PATH_KEYS counts of a continuation, when the
     solver has them."""
 
-    status: str                          # ok | error | timeout
+    status: RunStatus                    # OK | ERROR | TIMEOUT (a plain word is converted)
     w: np.ndarray | None = None
     message: str | None = None
     time_s: float | None = None
     paths: dict[str, int | None] | None = None
     stuck: bool = False
+
+    def __post_init__(self) -> None:
+        self.status = RunStatus(self.status)
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
+from ..store.status import RunStatus
+
 #: Seconds the caller waits, after the deadline, for an interrupted helper to stop.
 GRACE_S = 1.0
 
@@ -35,7 +37,7 @@ class Overtime(BaseException):
 
 @dataclass
 class Outcome:
-    status: str                     # ok | error | timeout
+    status: RunStatus               # OK | ERROR | TIMEOUT
     value: Any = None
     error: BaseException | None = None
     stuck: bool = False             # timeout, and the helper did not stop within the grace
@@ -98,16 +100,16 @@ def call_with_timeout(fn: Callable[[], Any], timeout: float,
             with _LOCK:             # abandon it: the next call gets a new helper
                 if _HELPER and _HELPER[0] is helper:
                     _HELPER.clear()
-            return Outcome("timeout", stuck=True)
+            return Outcome(RunStatus.TIMEOUT, stuck=True)
         _clear(helper.thread)       # not raised yet: it must not hit the next job
-        return Outcome("timeout")
+        return Outcome(RunStatus.TIMEOUT)
     if time.monotonic() - t0 > timeout:
-        return Outcome("timeout")
+        return Outcome(RunStatus.TIMEOUT)
     if "error" in job.result:
-        return Outcome("error", error=job.result["error"])
+        return Outcome(RunStatus.ERROR, error=job.result["error"])
     if job.result.get("overtime"):
-        return Outcome("timeout")
-    return Outcome("ok", job.result.get("value"))
+        return Outcome(RunStatus.TIMEOUT)
+    return Outcome(RunStatus.OK, job.result.get("value"))
 
 
 def _clear(th: threading.Thread) -> None:

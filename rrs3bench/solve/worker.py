@@ -15,6 +15,7 @@ from multiprocessing.connection import Connection
 from typing import Any
 
 from ..store.result import Run
+from ..store.status import RunStatus
 
 
 def main(solver_name: str, fd: int) -> None:
@@ -78,17 +79,17 @@ def _solve_one(solver: Any, name: str, version: str | None, job: dict[str, Any],
         info["setup_s"] = setup_s + (warm_up_s or 0.0)
         if warm_up_s is not None:
             info["warm_up_s"] = warm_up_s
-        run = Run(status="ok", message=out.message, time_s=time_s,
+        run = Run(status=RunStatus.OK, message=out.message, time_s=time_s,
                   paths=out.paths.to_json() if out.paths else None, solutions=sols,
                   seed_note=out.seed_note, duplicates=dups, removed=out.removed + removed,
                   info=info, univariate_degree=out.univariate_degree, **base)
         if out.seed is None:
             run.seed = None
     except NotApplicable as exc:
-        run = Run(status="not_applicable", message=str(exc), **base)
+        run = Run(status=RunStatus.NOT_APPLICABLE, message=str(exc), **base)
     except Exception as exc:
         tb = traceback.format_exc(limit=8)
-        run = Run(status="error", message=f"{type(exc).__name__}: {exc}",
+        run = Run(status=RunStatus.ERROR, message=f"{type(exc).__name__}: {exc}",
                   info={"traceback": tb, "output": _stdout_since(out_mark)}, **base)
     return run.to_json()
 

@@ -18,9 +18,9 @@ import numpy as np
 
 from ..errors import InputError
 from .atomic import write_text_atomic
+from .status import RunStatus
 
 SCHEMA_VERSION = 1
-STATUSES = ("ok", "error", "timeout", "unavailable", "not_applicable")
 
 
 def _clean(x: Any) -> Any:
@@ -72,7 +72,7 @@ class Solution:
 class Run:
     solver: str
     label: str
-    status: str
+    status: RunStatus            # a plain word is made a RunStatus (ValueError if unknown)
     message: str | None = None
     seed: int | None = None
     options: dict[str, Any] = field(default_factory=dict)
@@ -86,6 +86,9 @@ class Run:
     removed: list[dict[str, Any]] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
     univariate_degree: int | None = None    # SolveOutput.univariate_degree
+
+    def __post_init__(self) -> None:
+        self.status = RunStatus(self.status)
 
     @property
     def real(self) -> list[Solution]:

@@ -32,6 +32,7 @@ import numpy as np
 
 from rrs3bench.mechanisms import DEFAULT_KIND, Mechanism, kind_named
 from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS, PAIRS, K
+from rrs3bench.store.status import RunStatus
 
 from .formulation import random_turns
 from .generic import FAST, RECHART, generic_instance
@@ -345,20 +346,20 @@ def solve_batch(problems, seed: int, timeout: float) -> list:
     n, limit = len(problems), timeout
     rng_seed = [int(seed), int(problems.ids[0])]
     out = call_with_timeout(lambda: sweep(Geometries.of(problems.datas), rng_seed), limit * n)
-    if out.status == "error":
+    if out.status == RunStatus.ERROR:
         raise out.error
-    if out.status == "timeout":
+    if out.status == RunStatus.TIMEOUT:
         return _solve_alone(problems, seed, limit,
                             f"the chunk of {n} took more than {limit * n:g} s")
     runs = []
     for k, r in enumerate(out.value):
         if r.error is not None:
-            runs.append(BatchRun("error", message=r.error, time_s=r.time_s))
+            runs.append(BatchRun(RunStatus.ERROR, message=r.error, time_s=r.time_s))
             continue
         msg = r.message
         if k == 0:
             msg = f"{msg}; gammas and turns from numpy default_rng({rng_seed})"
-        runs.append(BatchRun("ok", r.w, msg, r.time_s, r.paths))
+        runs.append(BatchRun(RunStatus.OK, r.w, msg, r.time_s, r.paths))
     return runs
 
 
@@ -372,15 +373,15 @@ def _solve_alone(problems, seed: int, limit: float, why_alone: str) -> list:
     for p, data in zip(problems.ids, problems.datas, strict=True):
         s = [int(seed), int(p)]
         out = call_with_timeout(lambda d=data, s=s: sweep(Geometries.of([d]), s)[0], limit)
-        if out.status == "timeout":
-            runs.append(BatchRun("timeout", message=why_alone, stuck=out.stuck))
-        elif out.status == "error" or out.value.error is not None:
-            why = (f"{type(out.error).__name__}: {out.error}" if out.status == "error"
+        if out.status == RunStatus.TIMEOUT:
+            runs.append(BatchRun(RunStatus.TIMEOUT, message=why_alone, stuck=out.stuck))
+        elif out.status == RunStatus.ERROR or out.value.error is not None:
+            why = (f"{type(out.error).__name__}: {out.error}" if out.status == RunStatus.ERROR
                    else out.value.error)
-            runs.append(BatchRun("error", message=f"{why}; solved alone: {why_alone}"))
+            runs.append(BatchRun(RunStatus.ERROR, message=f"{why}; solved alone: {why_alone}"))
         else:
             r = out.value
-            runs.append(BatchRun("ok", r.w, f"{r.message}; gammas and turns from numpy "
+            runs.append(BatchRun(RunStatus.OK, r.w, f"{r.message}; gammas and turns from numpy "
                                             f"default_rng({s}); solved alone: {why_alone}",
                                  r.time_s, r.paths))
     return runs

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
+from rrs3bench.store.status import RunStatus
 from rrs3bench.tolerance import REAL_TOL
 
 from .backsub import PAIR_TOL
@@ -415,10 +416,10 @@ def solve_batch(problems, var: int, backend: str, seed: int, timeout: float) -> 
     n, limit = len(problems), timeout
     t0 = time.perf_counter()
     out = call_with_timeout(lambda: solve_fast_batch(problems.arrays, var, seed), limit * n)
-    if out.status == "timeout":
+    if out.status == RunStatus.TIMEOUT:
         return _solve_alone(problems, var, backend, seed, limit,
                             f"the batch of {n} took more than {limit * n:g} s")
-    if out.status == "ok":
+    if out.status == RunStatus.OK:
         fast = out.value
     else:
         exc = out.error
@@ -427,7 +428,7 @@ def solve_batch(problems, var: int, backend: str, seed: int, timeout: float) -> 
     runs = []
     for k, (w, why) in enumerate(fast):
         if w is not None:
-            runs.append(BatchRun("ok", w, why, share))     # why: a rescue's note, or None
+            runs.append(BatchRun(RunStatus.OK, w, why, share))     # why: a rescue's note, or None
             continue
         run = _exact_within(problems, k, var, backend, seed, why, limit)
         if run.time_s is not None:
@@ -449,14 +450,14 @@ def _solve_alone(problems, var: int, backend: str, seed: int, limit: float,
         t0 = time.perf_counter()
         out = call_with_timeout(
             lambda k=k: solve_fast_batch(problems.arrays.take([k]), var, seed)[0], limit)
-        if out.status == "timeout":
-            runs.append(BatchRun("timeout", message=why_alone, stuck=out.stuck))
+        if out.status == RunStatus.TIMEOUT:
+            runs.append(BatchRun(RunStatus.TIMEOUT, message=why_alone, stuck=out.stuck))
             continue
-        w, why = out.value if out.status == "ok" else (None, f"float path raised "
+        w, why = out.value if out.status == RunStatus.OK else (None, f"float path raised "
                                                              f"{type(out.error).__name__}")
         if w is not None:
             msg = "; ".join(x for x in (why, f"solved alone: {why_alone}") if x)
-            runs.append(BatchRun("ok", w, msg, time.perf_counter() - t0))
+            runs.append(BatchRun(RunStatus.OK, w, msg, time.perf_counter() - t0))
             continue
         runs.append(_exact_within(problems, k, var, backend, seed, why,
                                   max(1e-9, limit - (time.perf_counter() - t0))))
@@ -471,11 +472,11 @@ def _exact_within(problems, k: int, var: int, backend: str, seed: int, why: str 
 
     out = call_with_timeout(lambda: _solve_exact_one(problems, k, var, backend, seed, why),
                             limit)
-    if out.status == "ok":
+    if out.status == RunStatus.OK:
         return out.value
-    if out.status == "timeout":
-        return BatchRun("timeout", message=f"exact path after: {why}", stuck=out.stuck)
-    return BatchRun("error", message=f"{type(out.error).__name__}: {out.error}")
+    if out.status == RunStatus.TIMEOUT:
+        return BatchRun(RunStatus.TIMEOUT, message=f"exact path after: {why}", stuck=out.stuck)
+    return BatchRun(RunStatus.ERROR, message=f"{type(out.error).__name__}: {out.error}")
 
 
 def _solve_exact_one(problems, k: int, var: int, backend: str, seed: int, why: str | None):
@@ -493,7 +494,7 @@ def _solve_exact_one(problems, k: int, var: int, backend: str, seed: int, why: s
         w = (np.array([np.asarray(r.w, dtype=complex).reshape(9) for r in out.solutions])
              if out.solutions else np.zeros((0, 9), dtype=complex))
         msg = "; ".join(x for x in (f"fast path fell back to exact: {why}", out.message) if x)
-        return BatchRun("ok", w, msg, time.perf_counter() - t1)
+        return BatchRun(RunStatus.OK, w, msg, time.perf_counter() - t1)
     except Exception as exc:
-        return BatchRun("error", message=f"{type(exc).__name__}: {exc}",
+        return BatchRun(RunStatus.ERROR, message=f"{type(exc).__name__}: {exc}",
                         time_s=time.perf_counter() - t1)
