@@ -78,12 +78,11 @@ def start_client(scheduler: str | None, workers: int | None):
         return Client(scheduler, timeout="20s"), None
     n = workers or os.cpu_count() or 1
     # forkserver: the worker processes fork from one server process that imported Dask once
-    # (spawn re-imports everything in each worker: ~0.5 s of start-up more per campaign run);
-    # unlike fork, the server does not inherit this process's threads
-    # the event-loop watchdog of each server (scheduler and client here, nannies and workers)
-    # ticks every 20 ms by default, and each worker samples its stacks every 10 ms for the
-    # dashboard's profiles (there is no dashboard): idle, 0.88 s of CPU per 6 s over this
-    # process and the 2-worker cluster, 0.25 s with a 1 s tick and no profiler
+    # (spawn re-imports everything in each worker); unlike fork, the server does not inherit
+    # this process's threads. The event-loop watchdog of each server (scheduler and client
+    # here, nannies and workers) ticks every 20 ms by default, and each worker samples its
+    # stacks every 10 ms for the dashboard's profiles (there is no dashboard): a 1 s tick and no
+    # profiler cut an idle cluster's CPU to a third (docs/benchmarks.md § Campaigns)
     dask.config.set({"distributed.scheduler.allowed-failures": 1,
                      "distributed.worker.daemon": False,
                      "distributed.worker.multiprocessing-method": "forkserver",

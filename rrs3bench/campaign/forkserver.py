@@ -3,11 +3,11 @@ its imports (Dask, numpy, the campaign kernels, numba and its cached machine cod
 while this process imports and loads the campaign, and every worker starts with them done.
 
 Left to Dask, the forkserver starts when the first worker is spawned, imports Dask then, and
-each worker loads numba and the kernels in its first task: `make bench-campaign`'s 10,000 FKPs
-took 0.7-0.9 s longer of 8 s. The forkserver is started with the environment Dask's nanny gives
-workers (one BLAS thread each), except MALLOC_TRIM_THRESHOLD_ (see kernel.tune_malloc). It
-exits with this process. Only for the embedded LocalCluster: a remote cluster's workers are
-started by `dask worker`.
+each worker loads numba and the kernels in its first task, in series with the work
+(docs/benchmarks.md § Campaigns has the cost). The forkserver is started with the environment
+Dask's nanny gives workers (one BLAS thread each), except MALLOC_TRIM_THRESHOLD_ (see
+kernel.tune_malloc). It exits with this process. Only for the embedded LocalCluster: a remote
+cluster's workers are started by `dask worker`.
 """
 
 from __future__ import annotations

@@ -245,9 +245,9 @@ def tune_malloc() -> None:
     """Once per process: let glibc keep freed memory up to a bound instead of returning it at
     once. Dask's nanny starts workers with MALLOC_TRIM_THRESHOLD_=65536, which also fixes the
     mmap threshold at 128 KiB: every chunk-sized numpy temporary (megabytes) is then a fresh
-    mmap, page-faulted and zeroed by the kernel: 1.4-1.7 s of system time per worker on 5,000
-    FKPs of the default grid, 0.3 s with fixed thresholds of 32 MiB (mmap) and 64 MiB (trim),
-    which keep memory bounded and flat."""
+    mmap, page-faulted and zeroed by the kernel, several times the system time of fixed
+    thresholds of 32 MiB (mmap) and 64 MiB (trim), which keep memory bounded and flat
+    (docs/benchmarks.md § Campaigns)."""
     if _MALLOC_TUNED:
         return
     _MALLOC_TUNED.append(True)

@@ -1,8 +1,8 @@
 """numba kernels of the campaign certificates (batch_certify.py): Newton refinement and the Krawczyk
 bound of the closure system, one solution at a time inside one compiled loop over all rows.
 
-The numpy formulation spent ~0.45 ms an FKP walking (n, 9, 9) complex temporaries through
-memory; here every row's 9×9 work stays in registers and L1. Each row does what batch_certify.py's
+A numpy formulation walks (n, 9, 9) complex temporaries through memory; here every row's
+9×9 work stays in registers and L1. Each row does what batch_certify.py's
 docstring describes; the linear algebra is Gaussian elimination with partial pivoting (an
 exactly zero pivot means a singular J: no step, no certificate). Y = J⁻¹ is only an approximate
 inverse used as an exact matrix, so its own rounding needs no bound; every other quantity is

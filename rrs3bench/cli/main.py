@@ -40,8 +40,9 @@ def _version() -> str:
 def build_parser() -> argparse.ArgumentParser:
     from .options import Parser
 
-    p = Parser(prog="rrs3bench", description="Cross-validate solvers of the 3-RRS forward "
-                "kinematic problem (and of any square polynomial system).")
+    p = Parser(prog="rrs3bench", description="Cross-validate solvers of the forward kinematic "
+                "problem of 2R1T parallel manipulators (3-RRS, 3-RPS, 3-PRS) and of any square "
+                "polynomial system.")
     p.add_argument("--version", action="version", version=f"rrs3bench {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
 
@@ -95,8 +96,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _leave(code: int) -> NoReturn:
     """Exit with `code` once stdout, stderr and the atexit handlers (temporary folders,
     Dask's clients) are done, without the interpreter's teardown of every module and of the
-    libraries' thread pools (pyarrow, distributed, SymPy): ~0.3 s of every command here, and
-    of a campaign's wall clock (docs/benchmarks.md). Every file the command writes is closed
+    libraries' thread pools (pyarrow, distributed, SymPy), a noticeable part of a short
+    command's wall clock (docs/benchmarks.md). Every file the command writes is closed
     (and renamed into place) before its function returns."""
     for stream in (sys.stdout, sys.stderr):
         try:
@@ -109,7 +110,7 @@ def _leave(code: int) -> NoReturn:
 
 def _start_campaign_workers_early(args: list[str]) -> None:
     """`campaign run` without --scheduler: start the forkserver its workers fork from before
-    the parser's imports, so that its ~1 s of imports overlaps more of this process's."""
+    the parser's imports, so that its imports overlap more of this process's."""
     if args[:2] == ["campaign", "run"] and not any(a.startswith("--scheduler") for a in args):
         from ..campaign.forkserver import start_early
 

@@ -225,7 +225,7 @@ def jacobian(g: Geometry, w: np.ndarray) -> np.ndarray:
 def measure(g: Geometry, w: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(residual / scale², condition κ₂ (NaN when undefined), real flag) per row, as
     rrs3bench.solve.finalize computes them: measure_numpy's numbers, κ₂ from numba's kernel
-    (measure_kernel.py, ~2 µs a row against numpy's batched SVD ~11 µs) except on the rows it
+    (measure_kernel.py, a fraction of numpy's batched SVD's time) except on the rows it
     leaves to the SVD (κ above measure_kernel.KAPPA_INVERSE)."""
     # numba is imported where the kernels run (Dask workers), not by the main process
     from .measure_kernel import measure_rows

@@ -2,11 +2,12 @@
 κ₂ of the 9×9 Jacobian and real flag, one row at a time inside one compiled loop (the residual
 stays numpy's: it is a cancellation, and numpy's complex products round differently).
 
-numpy's batched SVD cost ~11.5 µs a row. Here κ₂ = sqrt(λmax / λmin) of the Gram matrix JᴴJ
-(built from J's sparsity, J first scaled by a power of two so nothing over- or underflows):
-a Householder reduction to a real symmetric tridiagonal T, then each extreme eigenvalue by
-Laguerre's iteration on det(T − x I) from a Gershgorin bound (monotone and cubically convergent
-for a real-rooted polynomial: 3-5 steps). Rows whose w is exactly real run in real arithmetic.
+numpy's batched SVD costs several times more a row (docs/benchmarks.md). Here κ₂ = sqrt(λmax /
+λmin) of the Gram matrix JᴴJ (built from J's sparsity, J first scaled by a power of two so
+nothing over- or underflows): a Householder reduction to a real symmetric tridiagonal T, then
+each extreme eigenvalue by Laguerre's iteration on det(T − x I) from a Gershgorin bound
+(monotone and cubically convergent for a real-rooted polynomial: 3-5 steps). Rows whose w is
+exactly real run in real arithmetic.
 Squaring costs accuracy: λmin carries an absolute error of a small multiple of eps·λmax, i.e.
 a relative error of about eps·κ² in κ (measured: ≤ 1.7 eps·κ² on the default grid), so above
 KAPPA_MAX (there ≤ 4e-10) σmin is 1 / ‖J⁻¹‖₂ instead: the same Gram route on X = J⁻¹ from

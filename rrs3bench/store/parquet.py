@@ -244,7 +244,7 @@ def _write_atomic(path: Path, data: bytes) -> None:
 def _write_table(path: Path, table: pa.Table) -> None:
     """One part. Dictionary encoding only for the string columns (labels, statuses,
     messages): on the float columns it costs more than half the encoding time of a solutions
-    part and makes the file larger (8,000 solutions: 8.6 -> 3.4 ms, 1038 -> 860 KiB)."""
+    part and makes the file larger."""
     strings = [f.name for f in table.schema if pa.types.is_string(f.type)]
     write_atomic(path, lambda tmp: pq.write_table(table, tmp, use_dictionary=strings),
                  fsync=True, suffix=TMP)
