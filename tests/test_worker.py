@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from helpers import ROOT
@@ -173,3 +174,29 @@ def test_report_writes_each_case_when_done_and_ctrl_c_keeps_them(tmp_path):
     assert "default: test-hang: timeout" in err
     assert sorted(p.name for p in out.iterdir()) == [
         "default-poses.png", "default-w9.png", "default.json", "default.md"]
+
+
+def test_ctrl_c_stops_every_solver_running_side_by_side(tmp_path):
+    """Two hanging solves at once (one worker each): Ctrl-C kills both and exits 130."""
+    proc = _start(["solve", "t3", "--solver", "a=test-hang", "--solver", "b=test-hang",
+                   "--json", "out.json"], tmp_path)
+    workers = _interrupt(proc, lambda: len(_children(proc.pid)) >= 2)
+    err = proc.stderr.read()
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err
+    assert len(workers) >= 2 and not any(_alive(w) for w in workers)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_solvers_side_by_side_give_the_runs_of_one_after_the_other():
+    """The same seeded runs whether the solvers of a case run at once or in turn."""
+    case = load_case("default")
+    specs = [SolverSpec("sylvester", "sylvester"), SolverSpec("homotopy", "homotopy")]
+    both = solve_cases([case], specs, jobs=2)[0]
+    turn = solve_cases([case], specs, jobs=1)[0]
+    assert [r.label for r in both.runs] == ["sylvester", "homotopy"]
+    for a, b in zip(both.runs, turn.runs, strict=True):
+        assert a.status == b.status == "ok" and len(a.solutions) == len(b.solutions) == 16
+        wa = sorted((tuple(np.round(s.w, 9)) for s in a.solutions), key=str)
+        wb = sorted((tuple(np.round(s.w, 9)) for s in b.solutions), key=str)
+        assert wa == wb

@@ -14,6 +14,7 @@ import socket
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import asdict, dataclass, field
@@ -97,9 +98,12 @@ class Worker:
     def is_alive(self) -> bool:
         return self.proc.poll() is None
 
-    def wait(self, deadline: float) -> tuple[str, Any]:
-        """('msg', payload) | ('died', why) | ('timeout', None)."""
+    def wait(self, deadline: float, cancel: threading.Event | None = None) -> tuple[str, Any]:
+        """('msg', payload) | ('died', why) | ('timeout', None); KeyboardInterrupt when `cancel`
+        is set (the caller's Ctrl-C, seen from another thread)."""
         while True:
+            if cancel is not None and cancel.is_set():
+                raise KeyboardInterrupt
             try:
                 if self.conn.poll(0.02):
                     return "msg", self.conn.recv()
@@ -140,8 +144,10 @@ class Worker:
 
 
 def run_batch(solver_name: str, jobs: Iterable[Job],
-              on_done: Callable[[Run], None] | None = None) -> list[Run]:
-    """Solve every job with one solver, through as few workers as failures allow."""
+              on_done: Callable[[Run], None] | None = None,
+              cancel: threading.Event | None = None) -> list[Run]:
+    """Solve every job with one solver, through as few workers as failures allow. `cancel`
+    set (from another thread) kills the worker and raises KeyboardInterrupt here."""
     from .registry import get
 
     jobs = list(jobs)
@@ -166,7 +172,7 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                 t0 = time.monotonic()
                 if worker is None:
                     worker = Worker(solver_name, tmp, k)
-                    kind, payload = worker.wait(t0 + START_TIMEOUT)
+                    kind, payload = worker.wait(t0 + START_TIMEOUT, cancel)
                     if kind != "msg":
                         why = "did not start in time" if kind == "timeout" else payload
                         emit(Run(solver_name, job.label, RunStatus.ERROR,
@@ -177,7 +183,7 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                         continue
                     worker.version = payload[1]
                 worker.conn.send(asdict(job))
-                kind, payload = worker.wait(time.monotonic() + job.timeout)
+                kind, payload = worker.wait(time.monotonic() + job.timeout, cancel)
                 wall = time.monotonic() - t0
                 if kind == "msg":
                     run = Run.from_json(payload[1])

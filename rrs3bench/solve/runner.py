@@ -5,7 +5,10 @@ runs, so that bad names or options are input errors (exit 2), not failed runs.
 
 from __future__ import annotations
 
+import os
+import threading
 from collections.abc import Callable, Sequence
+from concurrent.futures import FIRST_EXCEPTION, ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -69,10 +72,23 @@ def parse_specs(solvers: Sequence[str], option_args: Sequence[str],
 
 def solve_cases(cases: Sequence[Case], specs: Sequence[SolverSpec], seed: int = 1,
                 timeout: float = DEFAULT_TIMEOUT,
-                on_done: Callable[[Case, Run], None] | None = None) -> list[ResultFile]:
-    """Every case with every solver; runs per case keep the order of `specs`."""
+                on_done: Callable[[Case, Run], None] | None = None,
+                jobs: int | None = None) -> list[ResultFile]:
+    """Every case with every solver; runs per case keep the order of `specs`. The solvers run
+    side by side, each in its own worker process (at most `jobs` at once; default: one per
+    core): each run is seeded and alone in its process, so the runs are the same as one after
+    the other, only sooner. on_done is called from one thread at a time."""
     entries = registry.entries()
     runs: dict[int, dict[str, Run]] = {k: {} for k in range(len(cases))}
+    lock = threading.Lock()
+
+    def record(case: Case, k: int, run: Run) -> None:
+        with lock:
+            runs[k][run.label] = run
+            if on_done:
+                on_done(case, run)
+
+    batches: list[tuple[str, list[Job], list[int]]] = []
     for spec in specs:
         entry = entries[spec.name]
         opts = resolved_options(entry.cls, spec.options) if entry.cls else dict(spec.options)
@@ -82,28 +98,62 @@ def solve_cases(cases: Sequence[Case], specs: Sequence[SolverSpec], seed: int = 
                 try:
                     entry.cls().check_applicable(case)
                 except NotApplicable as exc:
-                    run = Run(spec.name, spec.label, RunStatus.NOT_APPLICABLE, str(exc), seed, opts)
-                    runs[k][spec.label] = run
-                    if on_done:
-                        on_done(case, run)
+                    record(case, k, Run(spec.name, spec.label, RunStatus.NOT_APPLICABLE,
+                                        str(exc), seed, opts))
                     continue
             todo.append(k)
-        jobs = [Job.of(cases[k], spec.label, opts, seed, timeout) for k in todo]
-        it = iter(todo)
-
-        def done(run: Run, it=it) -> None:
-            k = next(it)
-            runs[k][run.label] = run
-            if on_done:
-                on_done(cases[k], run)
-
-        run_batch(spec.name, jobs, done)
+        if todo:
+            batches.append((spec.name, [Job.of(cases[k], spec.label, opts, seed, timeout)
+                                        for k in todo], todo))
+    _run_side_by_side(batches, cases, record, jobs)
     meta = provenance()
     return [ResultFile(case_block(c), [runs[k][s.label] for s in specs], dict(meta, seed=seed))
             for k, c in enumerate(cases)]
 
 
+def default_jobs(n_batches: int) -> int:
+    """Workers at once: one per core, at most one per solver."""
+    return max(1, min(n_batches, os.cpu_count() or 1))
+
+
+def _run_side_by_side(batches: list[tuple[str, list[Job], list[int]]], cases: Sequence[Case],
+                      record: Callable[[Case, int, Run], None], jobs: int | None) -> None:
+    """run_batch of every (solver, jobs, case indices), `jobs` threads at a time (each thread
+    only waits on its worker process). Ctrl-C here stops every worker before it is raised."""
+    cancel = threading.Event()
+
+    def one(name: str, batch: list[Job], todo: list[int]) -> None:
+        it = iter(todo)
+
+        def done(run: Run) -> None:
+            k = next(it)
+            record(cases[k], k, run)
+
+        run_batch(name, batch, done, cancel)
+
+    n = jobs or default_jobs(len(batches))
+    if n <= 1 or len(batches) <= 1:
+        for b in batches:
+            one(*b)
+        return
+    pool = ThreadPoolExecutor(max_workers=n, thread_name_prefix="rrs3bench-solver")
+    futures = [pool.submit(one, *b) for b in batches]
+    try:
+        pending = set(futures)
+        while pending:      # in short waits, so that Ctrl-C reaches this thread at once
+            _, pending = wait(pending, timeout=0.2, return_when=FIRST_EXCEPTION)
+            for f in futures:
+                if f.done() and f.exception() is not None:
+                    raise f.exception()
+    except BaseException:
+        cancel.set()
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
+
+
 def solve_case(case: Case, specs: Sequence[SolverSpec], seed: int = 1,
                timeout: float = DEFAULT_TIMEOUT,
-               on_done: Callable[[Case, Run], None] | None = None) -> ResultFile:
-    return solve_cases([case], specs, seed, timeout, on_done)[0]
+               on_done: Callable[[Case, Run], None] | None = None,
+               jobs: int | None = None) -> ResultFile:
+    return solve_cases([case], specs, seed, timeout, on_done, jobs)[0]
