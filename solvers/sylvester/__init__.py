@@ -59,6 +59,15 @@ class SylvesterSolver(Solver):
         whatever `in_process` says; the exact one case by case."""
         return options.get("method", "exact") == "float"
 
+    def warm_up(self) -> None:
+        """Both paths solve the default case once (rrs3bench.solve.warm_instance): flint's and
+        SymPy's first calls and the polish kernel are the worker's start-up, not a time_s."""
+        from rrs3bench.solve.warm_instance import warm_instance
+
+        system, case = warm_instance()
+        for method in ("float", "exact"):
+            self.solve(system, case, {"method": method}, 1)
+
     def warm_up_batch(self) -> None:
         from .batched import warm_up
 
