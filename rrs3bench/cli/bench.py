@@ -178,7 +178,7 @@ def _families(args: argparse.Namespace) -> None:
 
     progress = Progress("bench", len(cases) * len(specs))
     try:
-        res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 900.0),
+        res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 900.0), jobs=1,
                           on_done=lambda c, r: progress.done(c.name, r))
     finally:
         progress.close()
@@ -207,7 +207,8 @@ def _corpus(args: argparse.Namespace) -> None:
 
     cases = [load_case(p) for p in sorted((CASES_DIR / "phcpack-demo").glob("*.toml"))]
     specs = [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy")]
-    res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0))
+    res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0),
+                      jobs=1)     # one at a time: the times are compared
     print()
     print("PHCpack demo corpus (homotopy: start auto, the multi-homogeneous start of the fewest "
           "paths, compiled; phcpy: blackbox)")
