@@ -20,6 +20,9 @@ def add_command(sub) -> None:
                    help="list the complex solutions too (default: the real ones)")
     s.add_argument("--csv", metavar="FILE",
                    help="write the listed solutions as CSV (one row each; '-': stdout)")
+    s.add_argument("--phc", metavar="FILE",
+                   help="write the system and every merged solution (complex ones too) in "
+                        "PHCpack's format ('-': stdout)")
     s.set_defaults(func=cmd_solve)
 
 
@@ -29,9 +32,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
 
     # Every check before the solve, and before the heavy imports (SymPy, SciPy: seconds), so
     # that bad input answers at once.
-    if args.json == "-" and args.csv == "-":
-        raise InputError("command line", "--csv", "--json and --csv cannot both go to stdout")
-    for flag, val in (("--json", args.json), ("--csv", args.csv)):
+    outputs = (("--json", args.json), ("--csv", args.csv), ("--phc", args.phc))
+    to_stdout = [flag for flag, val in outputs if val == "-"]
+    if len(to_stdout) > 1:
+        raise InputError("command line", to_stdout[-1],
+                         f"{' and '.join(to_stdout)} cannot both go to stdout")
+    for flag, val in outputs:
         if val and val != "-":
             output_file(val, flag)
     case = load_case_arg(args.case)
@@ -42,7 +48,7 @@ def cmd_solve(args: argparse.Namespace) -> int:
     from ..solve.progress import Progress
     from ..solve.runner import solve_case
 
-    table_out = sys.stderr if "-" in (args.json, args.csv) else sys.stdout
+    table_out = sys.stderr if to_stdout else sys.stdout
     progress = Progress("solve", len(specs))
     try:
         result = solve_case(case, specs, seed=args.seed, timeout=args.timeout,
@@ -51,6 +57,12 @@ def cmd_solve(args: argparse.Namespace) -> int:
         progress.close()
     cv = merged(result)               # certified: the verdict comes with it
     result.verdict = cv.verdict.to_json()
+    phc = None
+    if args.phc:
+        from ..report.phcout import phc_text
+        phc, notes = phc_text(result, cv)
+        for note in notes:
+            print(f"rrs3bench: --phc: {note}", file=sys.stderr)
     closed = None
     try:
         print(format_runs(case.name, result.runs, case.expected), file=table_out)
@@ -61,6 +73,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
         if args.json == "-":
             json.dump(result.to_json(), sys.stdout, indent=1, allow_nan=False)
             sys.stdout.write("\n")
+        if args.phc == "-":
+            sys.stdout.write(phc)
         sys.stdout.flush()
     except BrokenPipeError as exc:
         # the reader of stdout went away (`| head -3`): the files are written all the same,
@@ -70,6 +84,10 @@ def cmd_solve(args: argparse.Namespace) -> int:
         from ..store.atomic import write_text_atomic
         write_text_atomic(args.csv, csv_text(result, cv, args.all))
         print(f"wrote {args.csv}", file=sys.stderr)
+    if args.phc and args.phc != "-":
+        from ..store.atomic import write_text_atomic
+        write_text_atomic(args.phc, phc)
+        print(f"wrote {args.phc}", file=sys.stderr)
     if args.json and args.json != "-":
         result.write(args.json)
         print(f"wrote {args.json}", file=sys.stderr)

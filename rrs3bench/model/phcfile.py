@@ -17,7 +17,7 @@ Every problem is an `InputError` naming the file and the line and what was expec
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from fractions import Fraction
 from pathlib import Path
 
@@ -346,19 +346,63 @@ def _solutions(file: str, lines: list[str], start: int, names: list[str]
     k = head + 1
     while k < len(lines) and not lines[k].strip():
         k += 1
+    return _solution_list(file, lines, k, names, f"after {lines[head].strip()!r}"), \
+        generating, True
+
+
+def _solution_list(file: str, lines: list[str], k: int, names: list[str] | tuple[str, ...],
+                   after: str) -> list[PhcSolution]:
+    """The list that starts with its 'N n' line at index k (0-based)."""
     m = _INT_LINE.match(lines[k]) if k < len(lines) else None
     if not m or not m.group(2):
         got = repr(lines[k].strip()) if k < len(lines) else "the end of the file"
         raise InputError(file, f"line {min(k, len(lines) - 1) + 1}",
-                         f"expected 'N n' (the number of solutions and of variables) after "
-                         f"{lines[head].strip()!r}, got {got}")
+                         f"expected 'N n' (the number of solutions and of variables) "
+                         f"{after}, got {got}")
     count, dim = int(m.group(1)), int(m.group(2))
     if dim != len(names):
         raise InputError(file, f"line {k + 1}", f"the solutions have {dim} coordinates, the "
                                                 f"system {len(names)} variables")
-    r = _SolReader(file, lines, k + 1, names)
-    sols = [r.block(j + 1, count) for j in range(count)]
-    return sols, generating, True
+    r = _SolReader(file, lines, k + 1, list(names))
+    return [r.block(j + 1, count) for j in range(count)]
+
+
+def read_solutions(path: str | Path, names: tuple[str, ...] | list[str],
+                   label: str | None = None) -> list[PhcSolution]:
+    """The solutions listed in a PHCpack file, coordinates in the order of `names`: a whole
+    file (a system, then `THE SOLUTIONS :`, as phc and `solve --phc` write it) or a bare
+    solution list (`N n`, then the blocks, optionally after `THE SOLUTIONS :`), its lines
+    keyed by variable name."""
+    label = str(path) if label is None else label
+    try:
+        text = Path(path).read_bytes().decode("utf-8")
+    except OSError as exc:
+        raise InputError(label, None, f"cannot read file: {exc.strerror or exc}") from None
+    except UnicodeDecodeError:
+        raise InputError(label, None, "not a UTF-8 text file") from None
+    lines = text.splitlines()
+    filled = [k for k, ln in enumerate(lines) if ln.strip()]
+    if not filled:
+        raise InputError(label, None, "empty file (expected a solution list)")
+    first = filled[0]
+    if _SOL_HEAD.match(lines[first]):
+        if len(filled) < 2:
+            raise InputError(label, f"line {first + 1}", "no 'N n' line after "
+                                                         f"{lines[first].strip()!r}")
+        return _solution_list(label, lines, filled[1], names,
+                              f"after {lines[first].strip()!r}")
+    m = _INT_LINE.match(lines[first])
+    nxt = lines[filled[1]] if len(filled) > 1 else ""
+    if m and m.group(2) and (set(nxt.strip()) == {"="} or _BLOCK_HEAD.match(nxt)):
+        return _solution_list(label, lines, first, names, "on the first line")
+    pf = parse_phc(text, label)
+    if not pf.has_solutions:
+        raise InputError(label, None, "lists no solutions (no 'THE SOLUTIONS :' section)")
+    if sorted(pf.variables) != sorted(names):
+        raise InputError(label, None, f"its variables {', '.join(pf.variables)} are not "
+                                      f"{', '.join(names)}")
+    order = [pf.variables.index(n) for n in names]
+    return [replace(s, values=tuple(s.values[j] for j in order)) for s in pf.solutions]
 
 
 class _SolReader:
