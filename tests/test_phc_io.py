@@ -1,10 +1,12 @@
 """PHCpack's format both ways (issue 23): `solve --phc FILE` writes the merged solutions as a
 PHCpack file that PHCpack's own reader (phcpy's read_standard_system_and_solutions, then
-strsol2dict) and the toolkit's reader take back."""
+strsol2dict) and the toolkit's reader take back; and a PHCpack file whose listed point is not
+a solution is reported as such, not blamed on the solvers."""
 
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 import textwrap
@@ -16,6 +18,8 @@ from helpers import ROOT, cli, same_solution_set
 from rrs3bench.model.case import load_case
 from rrs3bench.model.phcfile import read_phc, read_solutions
 from rrs3bench.model.phcwrite import PhcPoint, solution_section
+from rrs3bench.report.published_solutions import flags, match_run
+from rrs3bench.solve.runner import SolverSpec, solve_case
 from rrs3bench.store.result import ResultFile
 
 PHC = ROOT / "tests" / "data" / "phc"
@@ -148,3 +152,43 @@ def test_solution_lists_alone_and_in_a_file_read_back(tmp_path):
         got = read_solutions(f, ("x", "y"))
         assert [s.values for s in got] == [(-0.5, 1 + 2j), (1e-300j, 3.0)], f.name
         assert (got[0].m, got[0].rco, got[0].err) == (2, 0.25, 1e-17)
+
+
+# ----------------------------------------------------------------------------- published points
+
+def _doctored(tmp_path: Path) -> Path:
+    """A copy of the shipped mickey with solution 3's x changed: no longer a solution."""
+    text = (PHC / "mickey").read_text()
+    head, _, tail = text.partition("solution 3 :")
+    tail = tail.replace(" x :  1.23606797749979E+00", " x :  2.23606797749979E+00", 1)
+    f = tmp_path / "mickey"
+    f.write_text(head + "solution 3 :" + tail)
+    assert f.read_text() != text
+    return f
+
+
+def test_a_published_point_that_is_not_a_solution_is_named_not_blamed(tmp_path):
+    f = _doctored(tmp_path)
+    case = load_case(f)
+    res = solve_case(case, [SolverSpec("phcpy", "phcpy")])
+    run = res.runs[0]
+    assert run.status == "ok" and len(run.solutions) == 4
+    m = match_run(case, run)
+    assert (m.required, m.matched, m.missed, m.not_solutions) == (3, 3, [], [2])
+    fl = flags(case, res.runs)
+    assert len(fl) == 1 and re.fullmatch(r"published point 3 is not a solution \(residual "
+                                         r"2\.\de-01\): left out of the comparison", fl[0]), fl
+    # the shipped file itself: nothing to say
+    clean = load_case(PHC / "mickey")
+    assert flags(clean, solve_case(clean, [SolverSpec("phcpy", "phcpy")]).runs) == []
+
+
+def test_report_says_which_published_point_is_not_a_solution(tmp_path):
+    f = _doctored(tmp_path)
+    p = cli("report", str(f), "--solver", "phcpy", "-o", str(tmp_path / "out.md"))
+    assert p.returncode == 0, p.stderr
+    assert "published point 3 is not a solution (residual 2." in p.stderr
+    assert "path failure" not in p.stderr and "missed" not in p.stderr
+    md = (tmp_path / "out.md").read_text()
+    assert "4 listed, 3 regular (rco > 1e-08), 1 not a solution of the system (point 3: " \
+           "left out)" in md

@@ -1,11 +1,15 @@
 """A generic case's published solutions (PHCpack's lists, `[published]`) matched to the runs,
 and the flags that say why a count differs from the published one (solutions with zero
-coordinates lie outside (C*)^n; singular or positive-dimensional pieces; path failures)."""
+coordinates lie outside (C*)^n; singular or positive-dimensional pieces; path failures).
+
+A published point whose relative residual on the case's system is above RESIDUAL_BAD is not
+a solution (a misprint, a doctored file): it is reported as such, once per case, and no run is
+required to find it, so that it is not blamed on the solvers as a path failure."""
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -26,6 +30,7 @@ class Match:
     matched: int             # of those, found within PUBLISHED_TOL
     digits: float | None     # worst agreement over the matched ones (significant digits)
     missed: list[int]        # indices of the required ones not found
+    not_solutions: list[int] = field(default_factory=list)   # published, not solutions
 
 
 def published_points(case: Case) -> tuple[list[np.ndarray], list[bool]]:
@@ -37,10 +42,32 @@ def published_points(case: Case) -> tuple[list[np.ndarray], list[bool]]:
     return sols, regular
 
 
+def not_solutions(case: Case) -> list[tuple[int, float]]:
+    """(index, relative residual) of each published point that does not solve the case's
+    system (relative residual above RESIDUAL_BAD)."""
+    sols, _ = published_points(case)
+    out = []
+    for k, p in enumerate(sols):
+        r = relative_residual(case, p)
+        if not r <= RESIDUAL_BAD:
+            out.append((k, r))
+    return out
+
+
+def not_solution_flags(case: Case) -> list[str]:
+    """One line per published point that is not a solution (1-based, as the report's table
+    numbers them)."""
+    return [f"published point {k + 1} is not a solution (residual {r:.1e}): left out of "
+            f"the comparison" for k, r in not_solutions(case)]
+
+
 def match_run(case: Case, run: Run) -> Match | None:
+    """How the run reproduces the published regular solutions (those that are solutions)."""
     sols, regular = published_points(case)
     if not sols or run.status != "ok":
         return None
+    bogus = [k for k, _ in not_solutions(case)]
+    regular = [reg and k not in bogus for k, reg in enumerate(regular)]
     found = [np.asarray(s.w, dtype=complex) for s in run.solutions]
     worst, matched, missed = math.inf, 0, []
     for k, (p, reg) in enumerate(zip(sols, regular, strict=True)):
@@ -53,7 +80,7 @@ def match_run(case: Case, run: Run) -> Match | None:
             worst = min(worst, 16.0 if rel == 0 else min(16.0, -math.log10(rel)))
         else:
             missed.append(k)
-    return Match(sum(regular), matched, None if matched == 0 else worst, missed)
+    return Match(sum(regular), matched, None if matched == 0 else worst, missed, bogus)
 
 
 def relative_residual(case: Case, w) -> float:
@@ -129,8 +156,9 @@ def published_count(case: Case) -> int | None:
 
 
 def flags(case: Case, runs: list[Run]) -> list[str]:
-    """Differences between the published counts and each run's, with the reasons found."""
-    out: list[str] = []
+    """Published points that are not solutions, then the differences between the published
+    counts and each run's, with the reasons found."""
+    out: list[str] = not_solution_flags(case)
     sols = published_count(case)
     for r in runs:
         if r.status != "ok":
@@ -224,8 +252,13 @@ def published_section(case: Case, runs: list[Run]) -> tuple[str, list[str]]:
                          "–" if m.digits is None else f"{m.digits:.1f}", missed or "none"])
             if m.missed:
                 warns.append(f"{r.label} missed published solution(s) {missed}")
+        bogus = not_solutions(case)
+        wrong = (f", {len(bogus)} not {'a solution' if len(bogus) == 1 else 'solutions'} "
+                 f"of the system (point{'s' if len(bogus) > 1 else ''} "
+                 f"{', '.join(str(k + 1) for k, _ in bogus)}: left out)" if bogus else "")
+        regular = [reg and k not in {j for j, _ in bogus} for k, reg in enumerate(regular)]
         parts.append(f"**Published {what}**: {len(sols)} listed, {sum(regular)} regular "
-                     f"(rco > {RCO_REGULAR:g}); matched within {PUBLISHED_TOL:g} relative "
+                     f"(rco > {RCO_REGULAR:g}){wrong}; matched within {PUBLISHED_TOL:g} relative "
                      f"(max-norm / max(1, |published|)):\n\n"
                      + table(["run", "found", "matched", "digits (worst)", "missed (index)"],
                              rows))
