@@ -5,6 +5,7 @@ takes its Dask worker down, real counts against `solve`, and `campaign diff`."""
 from __future__ import annotations
 
 import os
+import re
 import signal
 import socket
 import subprocess
@@ -290,3 +291,29 @@ def _wait_port(port: int, timeout: float = 60) -> None:
     raise TimeoutError(f"no scheduler on port {port}")
 
 
+
+
+def test_without_a_terminal_a_campaign_says_each_chunk(tmp_path):
+    """stderr a pipe (a log, CI): one line per finished chunk, then the summary."""
+    (tmp_path / "c.toml").write_text(textwrap.dedent('''\
+        name = "lines"
+        case = "default"
+        solvers = ["sylvester"]
+        options = ["sylvester.method=float"]
+        chunk = 2
+        [grid]
+        q1_deg = [10, 30, 2]
+        q2_deg = [10, 30, 2]
+        '''))
+    r = subprocess.run([sys.executable, "-m", "rrs3bench", "campaign", "run",
+                        str(tmp_path / "c.toml"), "--store", str(tmp_path / "s"),
+                        "--workers", "1"], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = [ln for ln in r.stderr.splitlines() if ": chunk " in ln]
+    pattern = re.compile(r"campaign lines: chunk ([12])/2 done \(2 points\); runs made: ok (\d)$")
+    got = [pattern.match(ln) for ln in lines]
+    assert len(lines) == 2 and all(got), r.stderr
+    assert {m.group(1) for m in got} == {"1", "2"}
+    assert [m.group(2) for m in got] == ["2", "4"]       # runs made so far, chunk by chunk
+    assert "runs in the store: ok 4" in r.stderr

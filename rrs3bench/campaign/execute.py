@@ -133,6 +133,9 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
     heads = _task_heads(camp)
     summary = Summary()
     bars = _bars(camp, done, progress)
+    # without a terminal (a log, CI, a notebook's subprocess): a line per finished chunk
+    lines = progress and not bars
+    n_total = n_chunks(camp)
     nworkers = max(1, len(client.scheduler_info().get("workers", {})))
     limit = in_flight or max(4, 3 * nworkers)
 
@@ -215,6 +218,8 @@ def run_campaign(camp: Campaign, store: Store, client, progress: bool = True,
                 if ch.pending == 0:
                     _finish_chunk(store, camp, t["chunk"], ch, pschema)
                     del chunks[t["chunk"]]
+                    if lines:
+                        _chunk_line(camp, t["chunk"], n_total, len(ch.points), summary)
             refill()
     finally:
         store.flush()
@@ -400,6 +405,14 @@ def _finish_chunk(store: Store, camp: Campaign, c: int, ch: _Chunk, pschema: pa.
                      **w_columns(v.roots[:, :9] + 1j * v.roots[:, 9:]),
                      "real": v.real, "box_radius": v.radius}, schema=CERTIFIED_SCHEMA)
     store.write_chunk(c, pa.table(cols, schema=pschema), ctab)
+
+
+def _chunk_line(camp: Campaign, chunk: int, n_total: int, n_points: int,
+                summary: Summary) -> None:
+    """`campaign NAME: chunk 3/20 done (500 points); runs made: ok 1500, timeout 2`."""
+    counts = ", ".join(f"{k} {v}" for k, v in sorted(summary.by_status.items()))
+    print(f"campaign {camp.name}: chunk {chunk + 1}/{n_total} done ({n_points} points); "
+          f"runs made: {counts or 'none'}", file=sys.stderr, flush=True)
 
 
 def _bars(camp: Campaign, done: set, progress: bool) -> dict:
