@@ -23,7 +23,7 @@ from .validate import Validator, typename
 CASES_DIR = Path(__file__).resolve().parents[2] / "cases"
 
 TOP_KEYS = ("name", "description", "source", "length_unit", "kind", "geometry", "inputs",
-            "published", "expected", "system")
+            "published", "expected", "system", "start")
 EXPECTED_KEYS = ("solutions", "real", "source")
 SYSTEM_KEYS = ("variables", "equations", "report_variable")
 MECHANISM_VARIABLES = tuple(f"w{i}" for i in range(1, 10))
@@ -55,6 +55,9 @@ class Case:
     published: dict[str, Any] | None = None
     expected: dict[str, Any] | None = None
     data: dict[str, Any] = field(default_factory=dict, compare=False)
+    #: The case's own start system for the homotopy (rrs3bench.model.startsystem): equations,
+    #: solutions, source; None when it names none.
+    start: dict[str, Any] | None = None
 
     @classmethod
     def from_canonical(cls, data: dict[str, Any], file: str) -> Case:
@@ -191,9 +194,17 @@ def case_from_data(data: Any, file: str, sha256: str | None = None) -> Case:
                             "equations": list(system.equations)}}
         if system.report_variable is not None:
             canon["system"]["report_variable"] = system.report_variable
-        _optional(canon, source=source, published=published, expected=expected)
+        start = None
+        if "start" in d:
+            from .startsystem import parse_start
+            start = parse_start(v, d["start"], system.variables)
+        _optional(canon, source=source, published=published, expected=expected, start=start)
         return Case(name, description, source, unit, file, sha256, system=system,
-                    published=published, expected=expected, data=canon)
+                    published=published, expected=expected, data=canon, start=start)
+
+    if "start" in d:
+        raise v.fail("start", "a start system is for [system] cases (a mechanism's homotopy "
+                              "starts from its own generic instance: start = structured)")
 
     mech = _mechanism(v, d)
     published = _published(v, d["published"]) if "published" in d else None

@@ -57,14 +57,15 @@ def _imaginary(tokens, local_dict, global_dict):
     return out
 
 
-def parse_equations(names: Sequence[str], equations: Sequence[str],
-                    file: str) -> tuple[tuple[sp.Symbol, ...], list[sp.Expr]]:
+def parse_equations(names: Sequence[str], equations: Sequence[str], file: str,
+                    table_name: str = "system") -> tuple[tuple[sp.Symbol, ...], list[sp.Expr]]:
     """Parse equations (SymPy syntax, ^ as power) in the named variables; any name is allowed.
     Complex constants are Python imaginary literals: `(1 - 0.5j)*x`.
 
     Errors name the equation: a syntax error, an unknown symbol or function, a non-polynomial
     expression, an equation that is identically zero or a non-zero constant; or the variable
-    that appears in no equation.
+    that appears in no equation. `table_name`: the case table the fields are in (`system`;
+    `start` for a start system's equations).
     """
     syms = tuple(sp.Symbol(n) for n in names)
     table = _placeholders(names)
@@ -72,7 +73,7 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
     transforms = (_renamer(table), _imaginary) + _BASE_TRANSFORMS
     out: list[sp.Expr] = []
     for k, text in enumerate(equations):
-        fld = f"system.equations[{k}]"
+        fld = f"{table_name}.equations[{k}]"
         if not text.strip():
             raise InputError(file, fld, "empty equation")
         try:
@@ -108,7 +109,9 @@ def parse_equations(names: Sequence[str], equations: Sequence[str],
     used = set().union(*(e.free_symbols for e in out)) if out else set()
     for k, s in enumerate(syms):
         if s not in used:
-            raise InputError(file, f"system.variables[{k}]",
+            where = (f"system.variables[{k}]" if table_name == "system"
+                     else f"{table_name}.equations")
+            raise InputError(file, where,
                              f"variable {s.name!r} appears in no equation (its solutions would "
                              f"not be isolated)")
     return syms, out

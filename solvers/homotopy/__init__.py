@@ -9,7 +9,9 @@ equations (64 paths) in projective coordinates. Generic systems: the multi-homog
 else total degree, projective (start `default`); `auto` also weighs the polyhedral start
 (polyhedral_homotopy.py: mixed volume of the supports with the origin added, toric homotopies
 from the mixed cells of a random lifting, then a coefficient-parameter homotopy) and takes it
-when it needs strictly fewer paths; `polyhedral` forces it.
+when it needs strictly fewer paths; `polyhedral` forces it. A case that names its own start
+system (`[start]`) is solved from it (start `user`, user_start.py: γ(1 − t)G + tF from the
+given solutions of G) unless another start is asked for.
 All paths advance together (tracker.py); endgame.py handles singular and infinite endpoints.
 """
 
@@ -23,7 +25,7 @@ import numpy as np
 from rrs3bench.solve.solver import Option, PathStats, RawSolution, SolveOutput, Solver
 
 START_CHOICES = ("default", "auto", "structured", "linear-product", "total-degree",
-                 "multihomogeneous", "polyhedral")
+                 "multihomogeneous", "polyhedral", "user")
 
 
 
@@ -35,7 +37,8 @@ class HomotopySolver(Solver):
         "start": Option("default", "start system: default (structured for mechanisms; "
                                    "otherwise multihomogeneous: the partition with the "
                                    "fewest paths, one group — total degree, compiled — when "
-                                   "none has fewer), auto (as default, but polyhedral when "
+                                   "none has fewer; user when the case names a start "
+                                   "system), auto (as default, but polyhedral when "
                                    "the mixed volume needs fewer paths), "
                                    "polyhedral (any system: mixed volume of the supports "
                                    "with the origin added; toric homotopies, then a "
@@ -43,7 +46,9 @@ class HomotopySolver(Solver):
                                    "structured, linear-product, total-degree (numpy, "
                                    "x^d − 1), multihomogeneous (any system: the partition "
                                    "of the variables with the fewest paths, or the option "
-                                   "partition; compiled)",
+                                   "partition; compiled), user (the case's [start]: one "
+                                   "path from each given solution of its start system G, "
+                                   "gamma (1 - t) G + t F; compiled)",
                         START_CHOICES),
         "partition": Option("", "variable groups of the multi-homogeneous start, e.g. "
                                 "'x y | z' (empty: the fewest paths by rrs3bench.model.bezout)"),
@@ -107,6 +112,12 @@ class HomotopySolver(Solver):
         from .tracker import TrackOptions
 
         start = options.get("start", "default")
+        own = getattr(case, "start", None)
+        if start == "user" and own is None:
+            raise ValueError("start user: the case names no start system ([start] in its "
+                             "file, docs/cases.md)")
+        if own is not None and start in ("default", "auto"):
+            start = "user"
         if start == "default":      # auto without the polyhedral start
             start = "multihomogeneous" if not case.is_mechanism else "structured"
         groups = None
@@ -128,7 +139,7 @@ class HomotopySolver(Solver):
                     start = "multihomogeneous"
         if start == "auto":
             start = "structured"
-        generic = ("total-degree", "multihomogeneous", "polyhedral")
+        generic = ("total-degree", "multihomogeneous", "polyhedral", "user")
         if start not in generic and not case.is_mechanism:
             raise ValueError(f"start {start!r} needs a mechanism case")
         fast = start not in generic
@@ -149,6 +160,9 @@ class HomotopySolver(Solver):
         try:
             if start == "total-degree":
                 return _total_degree(system, rng, opts, radius, seed)
+            if start == "user":
+                from .user_start import solve_user
+                return solve_user(system, case, rng, opts, radius, seed)
             if start == "multihomogeneous":
                 from .multihomogeneous import solve_multihomogeneous
                 return solve_multihomogeneous(system, rng, opts, radius, seed, groups)

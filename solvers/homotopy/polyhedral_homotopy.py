@@ -295,24 +295,19 @@ def parameter_homotopy(polys, start: PolyhedralStart, gamma: complex, rng: np.ra
     return hom, x
 
 
-def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radius: float,
-                     seed: int, compiled: bool = True, sub=None, why: str = ""):
-    """The two-stage polyhedral homotopy; the solver's SolveOutput. `sub`: the subdivision
-    (`subdivision`) when already computed; `why`: appended to the run's message."""
-    import time
-
-    from rrs3bench.model.mixedvolume import supports_of
-    from rrs3bench.solve.solver import PathStats, RawSolution, SolveOutput
-
+def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
+                    radius: float, compiled: bool = True):
+    """gamma (1 - t) G + t F from the roots of G (`st`: supports, coefficients, roots) to
+    the target polys F, with run_paths' tracker and endgame; a few failed paths again with
+    careful steps, then (still failed) all paths with another gamma and chart. Returns the
+    PathResults, the start points on the chart, gamma and the number of paths tracked
+    again."""
     from .path_result import PathCode
     from .run import run_paths
     from .start_systems import random_gamma
 
-    t0 = time.perf_counter()
-    st = solve_start(supports_of(system), rng, opts, compiled, sub)
-    t1 = time.perf_counter()
     gamma = random_gamma(rng)
-    hom, x0 = parameter_homotopy(system.polys, st, gamma, rng, compiled)
+    hom, x0 = parameter_homotopy(polys, st, gamma, rng, compiled)
     usable = np.all(np.isfinite(x0), axis=1)
 
     def to_affine(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -340,7 +335,7 @@ def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radiu
         if not again.size or again.size > few:
             break
         g2 = random_gamma(rng)
-        hom2, x2 = parameter_homotopy(system.polys, st, g2, rng, compiled)
+        hom2, x2 = parameter_homotopy(polys, st, g2, rng, compiled)
         live = np.flatnonzero(usable)
         retracked += int(live.size)
         r2 = run_paths(hom2, x2[live], opts, endgame_radius=radius, to_affine=to_affine)
@@ -357,6 +352,24 @@ def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radiu
             res.replace(np.array([k]), _one(r2, j))
             res.reason[k] = (f"found by path {int(live[j])} with another gamma "
                              f"({g2.real:.3f}{g2.imag:+.3f}i)")
+    return res, x0, gamma, retracked
+
+
+def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radius: float,
+                     seed: int, compiled: bool = True, sub=None, why: str = ""):
+    """The two-stage polyhedral homotopy; the solver's SolveOutput. `sub`: the subdivision
+    (`subdivision`) when already computed; `why`: appended to the run's message."""
+    import time
+
+    from rrs3bench.model.mixedvolume import supports_of
+    from rrs3bench.solve.solver import PathStats, RawSolution, SolveOutput
+
+    from .path_result import PathCode
+
+    t0 = time.perf_counter()
+    st = solve_start(supports_of(system), rng, opts, compiled, sub)
+    t1 = time.perf_counter()
+    res, x0, gamma, retracked = track_to_target(system.polys, st, rng, opts, radius, compiled)
     fin = res.finite()
     sing = res.code == PathCode.SINGULAR
     sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if sing[k] else 1,
