@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
-# One-command set-up, idempotent: Debian's phcpy and phc, a virtual environment with the Python
-# dependencies (Bertini 2 included), and phcpy made importable inside it.
+# One-command set-up, idempotent: Debian's phcpy and phc, Debian's chromium (the headless browser
+# that tests/test_campaign_page.py loads campaign pages in), a virtual environment with the
+# Python dependencies (Bertini 2 included), and phcpy made importable inside it.
 set -euo pipefail
 
 VENV="${VENV:-.venv}"
 PYTHON="${PYTHON:-python3}"
-DEB_PACKAGES="python3-phcpy phcpack"
+DEB_PACKAGES="python3-phcpy phcpack chromium"
 PHCPY_DIR=/usr/lib/python3/dist-packages/phcpy
 
 as_root() { if [ "$(id -u)" = 0 ]; then "$@"; else sudo "$@"; fi; }
@@ -45,7 +46,7 @@ echo "$LINKDIR" > "$SITE/debian_phcpy.pth"
 
 "$VENV/bin/python" - <<'PY'
 import importlib.util, sys
-for mod in ("numpy", "sympy", "flint", "phcpy", "bertini", "rrs3bench", "solvers"):
+for mod in ("numpy", "sympy", "flint", "phcpy", "bertini", "plotly", "rrs3bench", "solvers"):
     if importlib.util.find_spec(mod) is None:
         sys.exit(f"setup: {mod} is not importable in the virtual environment")
 print("setup: ok")
