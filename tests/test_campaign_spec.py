@@ -53,7 +53,7 @@ def test_errors_name_file_and_field(tmp_path, extra, field):
 
 
 def test_bad_solver_and_option_and_case(tmp_path):
-    for text, field in (('name = "c"\ncase = "default"\nsolvers = ["nosuch"]\n', "solvers"),
+    for text, field in (('name = "c"\ncase = "default"\nsolvers = ["nosuch"]\n', "solvers[0]"),
                         (GOOD + 'options = ["sf.nokey=1"]\n', "options"),
                         ('name = "c"\ncase = "nosuchcase"\nsolvers = ["sylvester"]\n', "case"),
                         ('name = "c"\ncase = "cases/benchmarks/noon-3.toml"\n'
@@ -63,6 +63,23 @@ def test_bad_solver_and_option_and_case(tmp_path):
         with pytest.raises(InputError) as exc:
             load_campaign(_write(tmp_path, text))
         assert exc.value.field == field, text
+
+
+def test_unknown_solver_gets_a_did_you_mean_and_the_valid_names(tmp_path):
+    """As `solve --solver phcpi` does (issue 23): the nearest name, the production solvers
+    (the test-only ones are never offered), the entry named by its index."""
+    p = _write(tmp_path, 'name = "c"\ncase = "default"\nsolvers = ["sylvester", "h=phcpi"]\n')
+    r = cli("campaign", "run", str(p), "--store", str(tmp_path / "s"), "--no-progress")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    line = r.stderr.strip()
+    assert "\n" not in line and line.startswith(f"rrs3bench: error: {p}: solvers[1]: "
+                                                 "unknown solver 'phcpi' (did you mean phcpy?); "
+                                                 "solvers: "), line
+    assert "homotopy" in line and "sylvester" in line and "test-hang" not in line
+    assert not (tmp_path / "s").exists()
+    with pytest.raises(InputError, match="unknown solver 'zzz'; solvers: ") as exc:
+        load_campaign(_write(tmp_path, 'name = "c"\ncase = "default"\nsolvers = ["zzz"]\n'))
+    assert exc.value.field == "solvers[0]" and "did you mean" not in exc.value.message
 
 
 def test_cli_bad_file_one_line_exit_2(tmp_path):

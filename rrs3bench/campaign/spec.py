@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any
 from ..errors import InputError
 from ..mechanisms import DEFAULT_KIND
 from ..model.case import case_from_data, resolve_case_path
+from ..solve import registry
 from ..solve.runner import SolverSpec, parse_specs
 from .fields import Field, base_form, current, kinds_with, parse_field, rules_of
 
@@ -151,6 +152,11 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
     if not solvers:
         raise fail("solvers", "missing or empty: name at least one solver")
     options = _str_list(d.get("options", []), "options", fail)
+    known = registry.entries()
+    for i, item in enumerate(solvers):
+        name = item.partition("=")[2] if "=" in item else item
+        if name not in known:
+            raise fail(f"solvers[{i}]", registry.unknown_solver_message(name, known))
     try:
         specs = parse_specs(solvers, options, where=f)
     except InputError as exc:

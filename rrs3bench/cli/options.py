@@ -6,7 +6,6 @@ that runs solvers (solve, report, golden, bench), declared once and checked once
 from __future__ import annotations
 
 import argparse
-import difflib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -95,14 +94,8 @@ def check_solver_names(names: Sequence[str], where: str = "command line") -> Non
     entries = registry.entries()
     for item in names:
         name = item.partition("=")[2] if "=" in item else item
-        if name in entries:
-            continue
-        shown = [n for n, e in entries.items() if not (e.cls is not None and e.cls.test_only)]
-        near = difflib.get_close_matches(name, shown, n=1, cutoff=0.6)
-        hint = f" (did you mean {near[0]}?)" if near else ""
-        raise InputError(where, "--solver", f"unknown solver {name!r}{hint}; solvers: "
-                         f"{', '.join(shown) or 'none'} (`rrs3bench solvers` says which are "
-                         "available here)")
+        if name not in entries:
+            raise InputError(where, "--solver", registry.unknown_solver_message(name, entries))
 
 
 def solver_specs(args: argparse.Namespace, names: Sequence[str] | None = None

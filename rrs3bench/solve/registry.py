@@ -10,6 +10,7 @@ comma-separated list of modules whose Solver classes are registered by their `na
 
 from __future__ import annotations
 
+import difflib
 import importlib
 import os
 from dataclasses import dataclass
@@ -91,3 +92,15 @@ def get(name: str) -> Entry | None:
 def default_names() -> list[str]:
     """The solvers `solve` runs when none is named: the default ones that are available."""
     return [e.name for e in entries().values() if e.default and e.availability() is None]
+
+
+def unknown_solver_message(name: str, known: dict[str, Entry] | None = None) -> str:
+    """What to say of a solver name that is not registered: the nearest production name
+    ("did you mean phcpy?") and the list of them (the test-only solvers are accepted when
+    named, never offered)."""
+    known = entries() if known is None else known
+    shown = [n for n, e in known.items() if not (e.cls is not None and e.cls.test_only)]
+    near = difflib.get_close_matches(name, shown, n=1, cutoff=0.6)
+    hint = f" (did you mean {near[0]}?)" if near else ""
+    return (f"unknown solver {name!r}{hint}; solvers: {', '.join(shown) or 'none'} "
+            "(`rrs3bench solvers` says which are available here)")
