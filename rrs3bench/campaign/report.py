@@ -2,10 +2,11 @@
 
 Per label: runs and statuses, solutions found, missed and spurious solutions against the
 per-point union of certified solutions (verified points only; rates with 95% Wilson intervals),
-median and p90 time per FKP; how often a label's solution set changes with the seed; a heatmap
-of the certified real count over a 2-D grid and one map per label of where it missed solutions;
-the points where the Jacobian is nearest singular; the points where solvers disagree, each with
-the commands that reproduce it.
+median and p90 time per FKP; how often a label's solution set changes with the seed; over a 2-D
+grid a map of the certified real count and, per label, maps of where it missed certified roots
+and where it reported spurious solutions (rrs3bench.campaign.maps); the points where the
+Jacobian is nearest singular; the points where solvers disagree, each with the commands that
+reproduce it.
 """
 
 from __future__ import annotations
@@ -17,10 +18,15 @@ from pathlib import Path
 import numpy as np
 
 from ..mechanisms import DEFAULT_KIND
+from ..store.atomic import write_atomic, write_text_atomic
 from ..tolerance import DISTINCT_TOL
-from .tables import certified_roots, grouped_solutions, load_store, match_roots
+from .maps import Grid, count_maps, draw_grid_map, grid_fields, layout_of
+from .summary import Summary, summarise
 
 Z95 = 1.959963984540054
+#: rows of the near-singular and disagreement tables
+NEAR_SINGULAR_ROWS = 10
+DISAGREEMENT_ROWS = 30
 
 
 def wilson(k: int, n: int) -> tuple[float, float]:
@@ -41,206 +47,169 @@ def _rate(k: int, n: int) -> str:
     return f"{k}/{n} = {100 * k / n:.2f}% [{100 * lo:.2f}, {100 * hi:.2f}]"
 
 
+def _ms(t: list[float], q: float) -> str:
+    return f"{np.percentile(t, q) * 1e3:.2f} ms" if t else "–"
+
+
+def solver_table(s: Summary) -> tuple[list[str], list[list[str]]]:
+    """The per-solver table: header and rows."""
+    head = ["label", "solver", "runs", "ok", "error", "timeout", "other", "solutions",
+            "missed (of certified roots)", "spurious (of solutions)", "median time",
+            "p90 time"]
+    rows = []
+    for lab, d in s.totals.items():
+        st = d.status
+        other = d.runs - st.get("ok", 0) - st.get("error", 0) - st.get("timeout", 0)
+        solver = s.manifest.get("labels", {}).get(lab, {}).get("solver", "?")
+        rows.append([lab, solver, str(d.runs), str(st.get("ok", 0)), str(st.get("error", 0)),
+                     str(st.get("timeout", 0)), str(other), str(d.solutions),
+                     _rate(d.missed, d.roots), _rate(d.spurious, d.solutions_verified),
+                     _ms(d.times, 50), _ms(d.times, 90)])
+    return head, rows
+
+
+def near_singular_table(s: Summary) -> tuple[list[str], list[list[str]]]:
+    """The points of largest Jacobian condition (κ₂ of the worst solution found there)."""
+    cond = sorted(((c, p) for p, c in zip(s.point_ids, s.max_condition, strict=True)
+                   if c is not None), reverse=True)
+    head = ["point", *s.fields, "largest κ₂", "verdict"]
+    rows = []
+    for c, p in cond[:NEAR_SINGULAR_ROWS]:
+        k = s.index(p)
+        rows.append([str(p), *(f"{s.values[f][k]:.6g}" for f in s.fields), f"{c:.3g}",
+                     str(s.verdict[k])])
+    return head, rows
+
+
+def disagreement_table(s: Summary) -> tuple[list[str], list[list[str]], int]:
+    """The first disagreement points: header, rows (the last cell the commands that reproduce
+    the point), and how many there are in all."""
+    dis = s.disagreements()
+    head = ["point", *s.fields, "(solutions, real) per run", "verdict", "reproduce"]
+    rows = []
+    for p in dis[:DISAGREEMENT_ROWS]:
+        k = s.index(p)
+        counts = ", ".join(f"{lab}/{r['seed']}: ({r['n_solutions']}, {r['n_real']})"
+                           for lab in s.labels for r in s.runs_at(lab, p)
+                           if r["status"] == "ok")
+        cmd = (f"rrs3bench campaign export {s.store} {p} -o p{p}.toml && "
+               f"rrs3bench report p{p}.toml")
+        rows.append([str(p), *(f"{s.values[f][k]:.6g}" for f in s.fields), counts,
+                     f"{s.verdict[k]} ({s.n_real[k]} real)", cmd])
+    return head, rows, len(dis)
+
+
+def _md_table(head: list[str], rows: list[list[str]], align: str) -> list[str]:
+    """A Markdown table; `align` has one letter a column, l (left) or r (right)."""
+    rule = ["---:" if a == "r" else "---" for a in align]
+    return (["| " + " | ".join(head) + " |", "|" + "|".join(rule) + "|"]
+            + ["| " + " | ".join(r) + " |" for r in rows])
+
+
 def write_report(store: str, output: str | None) -> int:
-    data = load_store(store)
-    man = data.manifest
-    pts = data.points
-    status = pts["status"].to_pylist()
-    verdict = pts["verdict"].to_pylist()
-    point_ids = pts["point"].to_pylist()
-    n_real = dict(zip(point_ids, pts["n_real"].to_pylist(), strict=True))
-    verified = {p for p, v in zip(point_ids, verdict, strict=True) if v == "verified"}
-    scale, origin = data.scale(), data.origin()
-    roots = certified_roots(data.certified)
-    sols = grouped_solutions(data.solutions)
-    known = set(point_ids)
-    all_runs = data.runs.to_pylist()
-    runs = [r for r in all_runs if r["point"] in known]
-    labels = list(man.get("labels", {}))
-    empty = np.zeros((0, 9), dtype=complex)
-    lines = [f"# Campaign {man.get('name')}", "",
-             f"Store `{Path(store).as_posix()}`, campaign file `{man.get('campaign_file')}` "
-             f"(SHA-256 `{str(man.get('campaign_sha256'))[:16]}…`), created "
-             f"{man.get('created')}; seeds {man.get('seeds')}; versions "
-             f"{', '.join(f'{k} {v}' for k, v in man.get('versions', {}).items())}.", "",
-             f"- points: {len(point_ids)} ({status.count('valid')} valid, "
-             f"{status.count('invalid')} invalid geometries)",
-             f"- verdicts (union of every run's Krawczyk-certified solutions): "
-             f"{verdict.count('verified')} verified, {verdict.count('unverified')} unverified",
-             ""]
-    if data.kind != DEFAULT_KIND:
-        lines[-1:-1] = [f"- mechanism kind: {data.kind} (the base case `{man.get('case')}`)"]
-    if len(runs) < len(all_runs):
-        lines += [f"{len(all_runs) - len(runs)} runs of points whose chunk is not finished "
-                  f"are left out (the store is partial: `campaign run` resumes it).", ""]
-    inv = [(p, r) for p, s, r in zip(point_ids, status, pts["reason"].to_pylist(), strict=True)
-           if s == "invalid"]
-    if inv:
-        lines += [f"Invalid points (first of {len(inv)}): point {inv[0][0]}: {inv[0][1]}", ""]
-    # ---------------------------------------------------------------- per label
-    missed_at: dict[str, dict[int, int]] = {lab: {} for lab in labels}
-    sig: dict[tuple[str, int], dict[int, tuple]] = {}
-    per: dict[str, dict] = {lab: {"runs": 0, "st": {}, "sol": 0, "miss": 0, "roots": 0,
-                                  "spur": 0, "nsol_v": 0, "t": []} for lab in labels}
-    nsol_at: dict[int, set] = {}
-    for r in runs:
-        lab, p = r["label"], r["point"]
-        d = per.setdefault(lab, {"runs": 0, "st": {}, "sol": 0, "miss": 0, "roots": 0,
-                                 "spur": 0, "nsol_v": 0, "t": []})
-        d["runs"] += 1
-        d["st"][r["status"]] = d["st"].get(r["status"], 0) + 1
-        if r["status"] != "ok":
-            continue
-        d["sol"] += r["n_solutions"] or 0
-        if r["time_s"] is not None:
-            d["t"].append(r["time_s"])
-        nsol_at.setdefault(p, set()).add((r["n_solutions"], r["n_real"]))
-        w = sols.get((p, lab, r["seed"]), empty)
-        if p in verified:
-            rw, _ = roots[p]
-            found, genuine = match_roots(rw, w, scale[p], DISTINCT_TOL, origin=origin[p])
-            miss = int(np.sum(~found))
-            d["miss"] += miss
-            d["roots"] += len(rw)
-            d["spur"] += int(np.sum(~genuine))
-            d["nsol_v"] += len(w)
-            if miss:
-                missed_at.setdefault(lab, {})[p] = max(miss, missed_at[lab].get(p, 0))
-            sig.setdefault((lab, p), {})[r["seed"]] = tuple(np.flatnonzero(found)) + (
-                int(np.sum(~genuine)),)
-        else:
-            sig.setdefault((lab, p), {})[r["seed"]] = (len(w), int(np.sum(np.abs(w.imag).max(
-                axis=1) <= 1e-8 * scale[p])) if len(w) else 0)
-    lines += ["## Per solver", "",
-              "| label | solver | runs | ok | error | timeout | other | solutions | "
-              "missed (of certified roots) | spurious (of solutions) | median time | p90 time |",
-              "|---|---|---:|---:|---:|---:|---:|---:|---|---|---:|---:|"]
-    for lab, d in per.items():
-        st = d["st"]
-        other = d["runs"] - st.get("ok", 0) - st.get("error", 0) - st.get("timeout", 0)
-        t = np.array(d["t"]) if d["t"] else np.array([np.nan])
-        solver = man.get("labels", {}).get(lab, {}).get("solver", "?")
-        lines.append(f"| {lab} | {solver} | {d['runs']} | {st.get('ok', 0)} | "
-                     f"{st.get('error', 0)} | {st.get('timeout', 0)} | {other} | {d['sol']} | "
-                     f"{_rate(d['miss'], d['roots'])} | {_rate(d['spur'], d['nsol_v'])} | "
-                     f"{np.nanmedian(t) * 1e3:.2f} ms | {np.nanpercentile(t, 90) * 1e3:.2f} ms |")
-    lines += ["", "Missed and spurious count over verified points only; rates with 95% Wilson "
-                  "score intervals. A solution matches a certified root within "
-                  f"{DISTINCT_TOL:g}·max(scale, |root − base centroid|) (max-norm) when the next "
-                  "root is at "
-                  "least 3 times farther (rrs3bench.check.verdict's rule).", ""]
-    # ---------------------------------------------------------------- seeds
-    if len(man.get("seeds", [])) > 1:
-        lines += ["## Seed sensitivity", "",
-                  "| label | points run with several seeds | solution set changes with the "
-                  "seed |", "|---|---:|---|"]
-        for lab in per:
-            multi = [s for (lb, _), s in sig.items() if lb == lab and len(s) > 1]
-            changed = sum(1 for s in multi if len(set(s.values())) > 1)
-            lines.append(f"| {lab} | {len(multi)} | {_rate(changed, len(multi))} |")
-        lines.append("")
-    # ---------------------------------------------------------------- figures
-    fields = man.get("fields", [])
-    grid_fields = _grid_fields(man)
+    """The Markdown report to `output`, with its PNG maps beside it (to stdout, without maps,
+    when `output` is None)."""
+    s = summarise(store)
+    text = markdown(s, Path(output) if output else None)
     if output:
-        Path(output).parent.mkdir(parents=True, exist_ok=True)
-    if output and len(grid_fields) == 2 and len(fields) == 2:
-        lines += _figures(Path(output), pts, grid_fields, n_real, missed_at, labels)
-    # ---------------------------------------------------------------- near singular
-    cond = sorted(((c, p) for p, c in zip(point_ids, pts["max_condition"].to_pylist(),
-                                              strict=True) if c is not None), reverse=True)
-    if cond:
-        lines += ["## Near-singular points", "",
-                  "The points with the largest Jacobian condition number κ₂ among the solutions "
-                  "found there (near the assembly-mode boundaries, where real solutions meet):",
-                  "", "| point | " + " | ".join(fields) + " | largest κ₂ | verdict |",
-                  "|---:|" + "---:|" * len(fields) + "---:|---|"]
-        for c, p in cond[:10]:
-            k = point_ids.index(p)
-            vals = " | ".join(f"{pts[f][k].as_py():.6g}" for f in fields)
-            lines.append(f"| {p} | {vals} | {c:.3g} | {verdict[k]} |")
-        lines.append("")
-    # ---------------------------------------------------------------- disagreements
-    dis = sorted(p for p, s in nsol_at.items() if len(s) > 1)
-    dis_set = set(dis) | {p for m in missed_at.values() for p in m}
-    lines += ["## Disagreements", "",
-              f"{len(dis_set)} points where ok runs differ in their solution or real counts, "
-              f"or a run missed a certified root."]
-    if dis_set:
-        lines += ["", "| point | " + " | ".join(fields) + " | (solutions, real) per run | "
-                  "verdict | reproduce |", "|---:|" + "---:|" * len(fields) + "---|---|---|"]
-        for p in sorted(dis_set)[:30]:
-            k = point_ids.index(p)
-            vals = " | ".join(f"{pts[f][k].as_py():.6g}" for f in fields)
-            counts = ", ".join(f"{r['label']}/{r['seed']}: ({r['n_solutions']}, {r['n_real']})"
-                               for r in runs if r["point"] == p and r["status"] == "ok")
-            cmd = (f"`rrs3bench campaign export {Path(store).as_posix()} {p} -o p{p}.toml && "
-                   f"rrs3bench report p{p}.toml`")
-            lines.append(f"| {p} | {vals} | {counts} | {verdict[k]} "
-                         f"({n_real.get(p)} real) | {cmd} |")
-        if len(dis_set) > 30:
-            lines.append(f"\n… and {len(dis_set) - 30} more.")
-    lines.append("")
-    text = "\n".join(lines)
-    if output:
-        Path(output).write_text(text, encoding="utf-8")
+        write_text_atomic(output, text)
         print(f"wrote {output}", file=sys.stderr)
     else:
         sys.stdout.write(text)
     return 0
 
 
-def _grid_fields(man: dict) -> list[str]:
-    import tomllib
+def markdown(s: Summary, output: Path | None) -> str:
+    """The Markdown report; with `output`, the PNG maps are written beside it."""
+    man = s.manifest
+    status, verdict = s.status, s.verdict
+    lines = [f"# Campaign {man.get('name')}", "",
+             f"Store `{s.store}`, campaign file `{man.get('campaign_file')}` "
+             f"(SHA-256 `{str(man.get('campaign_sha256'))[:16]}…`), created "
+             f"{man.get('created')}; seeds {man.get('seeds')}; versions "
+             f"{', '.join(f'{k} {v}' for k, v in man.get('versions', {}).items())}.", "",
+             f"- points: {len(s.point_ids)} ({status.count('valid')} valid, "
+             f"{status.count('invalid')} invalid geometries)",
+             f"- verdicts (union of every run's Krawczyk-certified solutions): "
+             f"{verdict.count('verified')} verified, {verdict.count('unverified')} unverified",
+             ""]
+    if s.data.kind != DEFAULT_KIND:
+        lines[-1:-1] = [f"- mechanism kind: {s.data.kind} (the base case `{man.get('case')}`)"]
+    if s.runs_left_out:
+        lines += [f"{s.runs_left_out} runs of points whose chunk is not finished "
+                  f"are left out (the store is partial: `campaign run` resumes it).", ""]
+    inv = [(p, r) for p, st, r in zip(s.point_ids, status, s.reason, strict=True)
+           if st == "invalid"]
+    if inv:
+        lines += [f"Invalid points (first of {len(inv)}): point {inv[0][0]}: {inv[0][1]}", ""]
+    # ---------------------------------------------------------------- per label
+    head, rows = solver_table(s)
+    lines += ["## Per solver", "", *_md_table(head, rows, "llrrrrrrllrr"), ""]
+    lines += ["Missed and spurious count over verified points only; rates with 95% Wilson "
+              "score intervals. A solution matches a certified root within "
+              f"{DISTINCT_TOL:g}·max(scale, |root − base centroid|) (max-norm) when the next "
+              "root is at "
+              "least 3 times farther (rrs3bench.check.verdict's rule).", ""]
+    # ---------------------------------------------------------------- seeds
+    if len(man.get("seeds", [])) > 1:
+        lines += ["## Seed sensitivity", "",
+                  "| label | points run with several seeds | solution set changes with the "
+                  "seed |", "|---|---:|---|"]
+        for lab in s.totals:
+            multi = [v for (lb, _), v in s.seed_signatures.items() if lb == lab and len(v) > 1]
+            changed = sum(1 for v in multi if len(set(v.values())) > 1)
+            lines.append(f"| {lab} | {len(multi)} | {_rate(changed, len(multi))} |")
+        lines.append("")
+    # ---------------------------------------------------------------- figures
+    if output is not None:
+        if layout_of(s) == "grid":
+            lines += _figures(s, output)
+        else:
+            lines += ["No PNG maps: the points are not a 2-D grid.", ""]
+    # ---------------------------------------------------------------- near singular
+    head, rows = near_singular_table(s)
+    if rows:
+        lines += ["## Near-singular points", "",
+                  "The points with the largest Jacobian condition number κ₂ among the solutions "
+                  "found there (near the assembly-mode boundaries, where real solutions meet):",
+                  "", *_md_table(head, rows, "r" * (len(head) - 1) + "l"), ""]
+    # ---------------------------------------------------------------- disagreements
+    head, rows, n_dis = disagreement_table(s)
+    lines += ["## Disagreements", "",
+              f"{n_dis} points where ok runs differ in their solution or real counts, "
+              f"or a run missed a certified root."]
+    if rows:
+        rows = [[*r[:-1], f"`{r[-1]}`"] for r in rows]
+        lines += ["", *_md_table(head, rows, "r" * (1 + len(s.fields)) + "lll")]
+        if n_dis > DISAGREEMENT_ROWS:
+            lines.append(f"\n… and {n_dis - DISAGREEMENT_ROWS} more.")
+    lines.append("")
+    return "\n".join(lines)
 
-    try:
-        camp = tomllib.loads(man.get("campaign", ""))
-    except tomllib.TOMLDecodeError:
-        return []
-    return list(camp.get("grid", {}))
 
-
-def _figures(out: Path, pts, grid_fields: list[str], n_real: dict, missed_at: dict,
-             labels: list[str]) -> list[str]:
-    import matplotlib
-
-    matplotlib.use("Agg")
+def _figures(s: Summary, out: Path) -> list[str]:
+    """The PNG maps of a 2-D grid beside the report (each written whole or not at all), and
+    their Markdown: an image per map, a sentence where a map would paint nothing."""
     import matplotlib.pyplot as plt
 
-    fx, fy = grid_fields
-    x = np.array(pts[fx].to_pylist(), dtype=float)
-    y = np.array(pts[fy].to_pylist(), dtype=float)
-    xs, ys = np.unique(x), np.unique(y)
-    ix, iy = np.searchsorted(xs, x), np.searchsorted(ys, y)
-    ids = pts["point"].to_pylist()
-    lines = ["## Maps", ""]
+    fx, fy = grid_fields(s.manifest)
+    grid = Grid.of(s, fx, fy)
+    lines = ["## Maps", "",
+             "Each cell is centred on its grid values; one colour per whole count. A "
+             "label's maps are painted only where one of its ok runs met a verified point; a "
+             "cross marks where it ran but could not be judged (no ok run, or the point is not "
+             "verified).", ""]
     stem = out.with_suffix("")
-
-    def save(grid: np.ndarray, title: str, name: str, cmap: str, label: str) -> str:
-        fig, ax = plt.subplots(figsize=(5.2, 4.2), dpi=110)
-        im = ax.imshow(grid.T, origin="lower", aspect="auto", cmap=cmap, interpolation="nearest",
-                       extent=(xs[0], xs[-1], ys[0], ys[-1]))
-        ax.set_xlabel(fx)
-        ax.set_ylabel(fy)
-        ax.set_title(title)
-        fig.colorbar(im, ax=ax, label=label)
-        fig.tight_layout()
-        path = Path(f"{stem}-{name}.png")
-        fig.savefig(path)
-        plt.close(fig)
-        return path.name
-
-    real = np.full((len(xs), len(ys)), np.nan)
-    for k, p in enumerate(ids):
-        if n_real.get(p) is not None:
-            real[ix[k], iy[k]] = n_real[p]
-    name = save(real, "certified real solutions (blank: unverified)", "real-count", "viridis",
-                "real solutions")
-    lines += [f"![real count]({name})", ""]
-    for lab in labels:
-        miss = np.zeros((len(xs), len(ys)))
-        for k, p in enumerate(ids):
-            miss[ix[k], iy[k]] = missed_at.get(lab, {}).get(p, 0)
-        name = save(miss, f"{lab}: certified roots missed", f"missed-{lab}", "Reds", "missed")
-        lines += [f"![{lab} missed]({name})", ""]
+    for m in count_maps(s):
+        if m.empty is not None:
+            lines += [m.empty, ""] if m.empty else []
+            continue
+        drawn = draw_grid_map(grid, s, m)
+        path = Path(f"{stem}-{m.name}.png")
+        try:
+            write_atomic(path, lambda tmp, f=drawn.figure: f.savefig(tmp, format="png"),
+                         suffix=".png")
+        finally:
+            plt.close(drawn.figure)
+        lines += [f"![{m.title}]({path.name})", ""]
     return lines
