@@ -164,8 +164,10 @@ def test_ctrl_c_exits_fast_and_leaves_nothing(tmp_path):
 
 
 def test_report_writes_each_case_when_done_and_ctrl_c_keeps_them(tmp_path):
+    """Ctrl-C while t2's hanging solve runs (its 8 s limit: room for a loaded machine to see
+    default.md and send the signal) keeps default's report whole and writes nothing of t2."""
     proc = _start(["report", "default", "t2", "--solver", "sylvester", "--solver",
-                   "test-hang", "--timeout", "2", "-o", "out"], tmp_path)
+                   "test-hang", "--timeout", "8", "-o", "out"], tmp_path)
     out = tmp_path / "out"
     _interrupt(proc, lambda: (out / "default.md").exists(), limit=300)
     err = proc.stderr.read()

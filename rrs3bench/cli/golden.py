@@ -84,7 +84,8 @@ def cmd_golden(args: argparse.Namespace) -> int:
     progress = Progress("golden", len(cases) * len(specs))
     try:
         results = solve_cases(cases, specs, seed=args.seed, timeout=args.timeout,
-                              on_done=lambda c, r: progress.done(c.name, r))
+                              on_done=lambda c, r: progress.done(c.name, r),
+                              on_start=lambda c, label: progress.started(c.name, label))
     finally:
         progress.close()
     out.mkdir(exist_ok=True)

@@ -122,7 +122,8 @@ def cmd_report(args: argparse.Namespace) -> int:
                 _write_one(res, targets[case.name], None, tol)
 
         try:
-            solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=done)
+            solve_cases(cases, specs, seed=args.seed, timeout=args.timeout, on_done=done,
+                        on_start=lambda c, label: progress.started(c.name, label))
         finally:
             progress.close()
         return 0

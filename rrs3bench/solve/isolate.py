@@ -145,9 +145,11 @@ class Worker:
 
 def run_batch(solver_name: str, jobs: Iterable[Job],
               on_done: Callable[[Run], None] | None = None,
-              cancel: threading.Event | None = None) -> list[Run]:
+              cancel: threading.Event | None = None,
+              on_start: Callable[[int], None] | None = None) -> list[Run]:
     """Solve every job with one solver, through as few workers as failures allow. `cancel`
-    set (from another thread) kills the worker and raises KeyboardInterrupt here."""
+    set (from another thread) kills the worker and raises KeyboardInterrupt here; on_start(k)
+    is called as job k goes to its worker."""
     from .registry import get
 
     jobs = list(jobs)
@@ -182,6 +184,8 @@ def run_batch(solver_name: str, jobs: Iterable[Job],
                         worker = None
                         continue
                     worker.version = payload[1]
+                if on_start:
+                    on_start(k)
                 worker.conn.send(asdict(job))
                 kind, payload = worker.wait(time.monotonic() + job.timeout, cancel)
                 wall = time.monotonic() - t0

@@ -1,5 +1,6 @@
-"""Progress on stderr while solvers run: one line per finished run when stderr is not a terminal
-(logs, CI), a single updated status line on a terminal. Stdout is left to the command's output.
+"""Progress on stderr while solvers run: a line as each run starts and one as it finishes when
+stderr is not a terminal (logs, CI), a single updated status line on a terminal. Stdout is left
+to the command's output.
 """
 
 from __future__ import annotations
@@ -30,6 +31,18 @@ class Progress:
         self.stream = stream or sys.stderr
         self.tty = bool(getattr(self.stream, "isatty", lambda: False)())
         self._width = 0
+
+    def started(self, case_name: str, label: str) -> None:
+        """A run was handed to its worker (the solvers of a case run side by side)."""
+        text = f"{self.command}: {case_name}: {label}: started"
+        if self.tty:
+            line = text
+            pad = max(0, self._width - len(line))
+            self.stream.write("\r" + line + " " * pad)
+            self._width = len(line)
+        else:
+            self.stream.write(text + "\n")
+        self.stream.flush()
 
     def done(self, case_name: str, run: Run) -> None:
         self.count += 1

@@ -73,11 +73,13 @@ def parse_specs(solvers: Sequence[str], option_args: Sequence[str],
 def solve_cases(cases: Sequence[Case], specs: Sequence[SolverSpec], seed: int = 1,
                 timeout: float = DEFAULT_TIMEOUT,
                 on_done: Callable[[Case, Run], None] | None = None,
-                jobs: int | None = None) -> list[ResultFile]:
+                jobs: int | None = None,
+                on_start: Callable[[Case, str], None] | None = None) -> list[ResultFile]:
     """Every case with every solver; runs per case keep the order of `specs`. The solvers run
     side by side, each in its own worker process (at most `jobs` at once; default: one per
     core): each run is seeded and alone in its process, so the runs are the same as one after
-    the other, only sooner. on_done is called from one thread at a time."""
+    the other, only sooner. on_start(case, label) as a run begins and on_done(case, run) as it
+    ends are called from one thread at a time."""
     entries = registry.entries()
     runs: dict[int, dict[str, Run]] = {k: {} for k in range(len(cases))}
     lock = threading.Lock()
@@ -87,6 +89,11 @@ def solve_cases(cases: Sequence[Case], specs: Sequence[SolverSpec], seed: int = 
             runs[k][run.label] = run
             if on_done:
                 on_done(case, run)
+
+    def begin(k: int, label: str) -> None:
+        if on_start:
+            with lock:
+                on_start(cases[k], label)
 
     batches: list[tuple[str, list[Job], list[int]]] = []
     for spec in specs:
@@ -105,7 +112,7 @@ def solve_cases(cases: Sequence[Case], specs: Sequence[SolverSpec], seed: int = 
         if todo:
             batches.append((spec.name, [Job.of(cases[k], spec.label, opts, seed, timeout)
                                         for k in todo], todo))
-    _run_side_by_side(batches, cases, record, jobs)
+    _run_side_by_side(batches, cases, record, begin, jobs)
     meta = provenance()
     return [ResultFile(case_block(c), [runs[k][s.label] for s in specs], dict(meta, seed=seed))
             for k, c in enumerate(cases)]
@@ -117,7 +124,8 @@ def default_jobs(n_batches: int) -> int:
 
 
 def _run_side_by_side(batches: list[tuple[str, list[Job], list[int]]], cases: Sequence[Case],
-                      record: Callable[[Case, int, Run], None], jobs: int | None) -> None:
+                      record: Callable[[Case, int, Run], None],
+                      begin: Callable[[int, str], None], jobs: int | None) -> None:
     """run_batch of every (solver, jobs, case indices), `jobs` threads at a time (each thread
     only waits on its worker process). Ctrl-C here stops every worker before it is raised."""
     cancel = threading.Event()
@@ -129,7 +137,7 @@ def _run_side_by_side(batches: list[tuple[str, list[Job], list[int]]], cases: Se
             k = next(it)
             record(cases[k], k, run)
 
-        run_batch(name, batch, done, cancel)
+        run_batch(name, batch, done, cancel, lambda j: begin(todo[j], batch[j].label))
 
     n = jobs or default_jobs(len(batches))
     if n <= 1 or len(batches) <= 1:
@@ -155,5 +163,6 @@ def _run_side_by_side(batches: list[tuple[str, list[Job], list[int]]], cases: Se
 def solve_case(case: Case, specs: Sequence[SolverSpec], seed: int = 1,
                timeout: float = DEFAULT_TIMEOUT,
                on_done: Callable[[Case, Run], None] | None = None,
-               jobs: int | None = None) -> ResultFile:
-    return solve_cases([case], specs, seed, timeout, on_done, jobs)[0]
+               jobs: int | None = None,
+               on_start: Callable[[Case, str], None] | None = None) -> ResultFile:
+    return solve_cases([case], specs, seed, timeout, on_done, jobs, on_start)[0]
