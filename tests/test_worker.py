@@ -6,6 +6,7 @@ the time limits are margins that hold on a machine four times slower than this o
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -202,3 +203,17 @@ def test_solvers_side_by_side_give_the_runs_of_one_after_the_other():
         wa = sorted((tuple(np.round(s.w, 9)) for s in a.solutions), key=str)
         wb = sorted((tuple(np.round(s.w, 9)) for s in b.solutions), key=str)
         assert wa == wb
+
+
+def test_without_a_terminal_each_run_says_when_it_starts_and_ends(tmp_path):
+    r = subprocess.run([sys.executable, "-m", "rrs3bench", "report", "default", "--solver",
+                        "sylvester", "--solver", "homotopy", "-o", "out"], cwd=tmp_path,
+                       env=dict(os.environ, PYTHONPATH=str(ROOT)), capture_output=True,
+                       text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.splitlines()
+    for label in ("sylvester", "homotopy"):
+        start = lines.index(f"report: default: {label}: started")
+        end = next(k for k, ln in enumerate(lines)
+                   if re.match(rf"report: \[\d/2\] default: {label}: 16 solutions \(6 real\)", ln))
+        assert start < end
