@@ -1,6 +1,6 @@
-"""The maps of a campaign report (matplotlib PNGs beside the Markdown): how the points lie (a
-2-D grid, a line, or scattered samples), the cells of a 2-D grid centred on their grid values,
-and discrete colours, one per whole count present.
+"""The maps of a campaign report, shared by the Markdown report (matplotlib PNGs) and the HTML
+page (plotly): how the points lie (a 2-D grid, a line, or scattered samples), the cells of a
+2-D grid centred on their grid values, and discrete colours, one per whole count present.
 
 A count map paints only the points where it means something: the certified real count where
 the point is verified, a label's missed or spurious count where one of its ok runs was compared

@@ -1,4 +1,5 @@
-"""`campaign report STORE [-o FILE.md]`: Markdown (and PNG figures beside it) about a store.
+"""`campaign report STORE [-o FILE.md] [--html FILE.html]`: Markdown (and PNG figures beside it)
+about a store, and an interactive HTML page of the same (rrs3bench.campaign.page).
 
 Per label: runs and statuses, solutions found, missed and spurious solutions against the
 per-point union of certified solutions (verified points only; rates with 95% Wilson intervals),
@@ -106,10 +107,21 @@ def _md_table(head: list[str], rows: list[list[str]], align: str) -> list[str]:
             + ["| " + " | ".join(r) + " |" for r in rows])
 
 
-def write_report(store: str, output: str | None) -> int:
-    """The Markdown report to `output`, with its PNG maps beside it (to stdout, without maps,
-    when `output` is None)."""
+def write_report(store: str, output: str | None, html: str | None = None) -> int:
+    """The Markdown report to `output` (with its PNG maps beside it; to stdout, without maps,
+    when neither `output` nor `html` is given) and the HTML page to `html`."""
+    if html is not None:
+        from .page import require_plotly
+
+        require_plotly()
     s = summarise(store)
+    if html is not None:
+        from .page import write_page
+
+        write_page(s, html)
+        print(f"wrote {html}", file=sys.stderr)
+    if output is None and html is not None:
+        return 0
     text = markdown(s, Path(output) if output else None)
     if output:
         write_text_atomic(output, text)
@@ -165,7 +177,8 @@ def markdown(s: Summary, output: Path | None) -> str:
         if layout_of(s) == "grid":
             lines += _figures(s, output)
         else:
-            lines += ["No PNG maps: the points are not a 2-D grid.", ""]
+            lines += ["No PNG maps: the points are not a 2-D grid (`campaign report --html` "
+                      "draws them as a line or a scatter).", ""]
     # ---------------------------------------------------------------- near singular
     head, rows = near_singular_table(s)
     if rows:

@@ -27,9 +27,13 @@ def add_command(sub) -> None:
     r.add_argument("--no-progress", action="store_true", help="no progress bars")
     r.set_defaults(func=cmd_run)
 
-    p = cs.add_parser("report", help="Markdown report (and PNG figures) of a store")
+    p = cs.add_parser("report", help="Markdown report (and PNG figures) of a store, or an "
+                                     "HTML page to explore it")
     p.add_argument("store", help="a campaign store (the --store of campaign run)")
-    p.add_argument("-o", "--output", metavar="FILE.md", help="default: stdout, no figures")
+    p.add_argument("-o", "--output", metavar="FILE.md",
+                   help="default: stdout, no figures (none with --html alone)")
+    p.add_argument("--html", metavar="FILE.html",
+                   help="also (or only) one self-contained HTML page with interactive maps")
     p.set_defaults(func=cmd_report)
 
     d = cs.add_parser("diff", help="compare two stores point by point (exit 1 on changes)")
@@ -143,7 +147,12 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     if args.output:
         output_file(args.output, "-o")
-    return write_report(args.store, args.output)
+    if args.html:
+        html = output_file(args.html, "--html")
+        if args.output and html.resolve() == Path(args.output).resolve():
+            raise InputError("command line", "--html", f"{args.html!r} is also the -o file; "
+                             "give the page another name")
+    return write_report(args.store, args.output, args.html)
 
 
 def cmd_diff(args: argparse.Namespace) -> int:
