@@ -15,14 +15,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from rrs3bench.mechanisms import Mechanism
-from rrs3bench.mechanisms.base import PAIRS
+from rrs3bench.mechanisms.halfangle import PAIRS_I, PAIRS_J, side_coefficients, turned_bases
 from rrs3bench.mechanisms.kinematics import elbow_points, limb_frames
 
 #: Equation k couples variables PAIRS_I[k] and PAIRS_J[k]: sides C1C2, C2C3, C3C1.
-PAIRS_I = np.array([i for i, _ in PAIRS])
-PAIRS_J = np.array([j for _, j in PAIRS])
-#: [1+t², 1−t², 2t] = R · [1, t, t²]
-_R = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
+__all__ = ["PAIRS_I", "PAIRS_J", "HalfAngle", "random_turns"]
 
 
 @dataclass(frozen=True)
@@ -34,29 +31,18 @@ class HalfAngle:
     v: np.ndarray      # (3, 3) l2_i f'_i
     sides: np.ndarray  # (3,)
     scale: float
+    radii: np.ndarray  # (3,) l2_i
 
     @classmethod
     def of(cls, mech: Mechanism, alpha: np.ndarray) -> HalfAngle:
         e, f = limb_frames(mech)
-        ca, sa = np.cos(alpha)[:, None], np.sin(alpha)[:, None]
-        e2, f2 = ca * e + sa * f, -sa * e + ca * f
-        l2 = np.asarray(mech.kind_object.radii(mech), dtype=float)[:, None]
-        return cls(elbow_points(mech), l2 * e2, l2 * f2, np.asarray(mech.platform_sides),
-                   mech.scale)
+        l2 = np.asarray(mech.kind_object.radii(mech), dtype=float)
+        u, v = turned_bases(e, f, l2, np.cos(alpha), np.sin(alpha))
+        return cls(elbow_points(mech), u, v, np.asarray(mech.platform_sides), mech.scale, l2)
 
     def coefficients(self) -> np.ndarray:
         """M (3 equations, 3, 3), real, divided by scale² so that entries are O(1)."""
-        out = np.empty((3, 3, 3))
-        l2sq = np.einsum("ij,ij->i", self.u, self.u)
-        for k, (i, j) in enumerate(zip(PAIRS_I, PAIRS_J, strict=True)):
-            d = self.b[i] - self.b[j]
-            q = np.array([
-                [d @ d + l2sq[i] + l2sq[j] - self.sides[k] ** 2,
-                 -2 * d @ self.u[j], -2 * d @ self.v[j]],
-                [2 * d @ self.u[i], -2 * self.u[i] @ self.u[j], -2 * self.u[i] @ self.v[j]],
-                [2 * d @ self.v[i], -2 * self.v[i] @ self.u[j], -2 * self.v[i] @ self.v[j]]])
-            out[k] = _R.T @ q @ _R
-        return out / self.scale ** 2
+        return side_coefficients(self.b, self.u, self.v, self.radii, self.sides) / self.scale ** 2
 
     def lift(self, t: np.ndarray) -> np.ndarray:
         """Half-angle points t (P, 3) complex to w1..w9 (P, 9)."""

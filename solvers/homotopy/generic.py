@@ -30,11 +30,6 @@ CAREFUL = TrackOptions(step_target=1e-6, step_max_error=1e-4, h_max=0.1, h_init=
                        max_norm=1e8)
 
 
-def normalised(m: np.ndarray) -> np.ndarray:
-    """Each equation divided by its largest coefficient (same solutions, O(1) coefficients)."""
-    return m / np.abs(m).max(axis=(1, 2), keepdims=True)
-
-
 @lru_cache(maxsize=1)
 def generic_instance() -> tuple[np.ndarray, np.ndarray]:
     """(coefficients (3, 3, 3) complex, its 16 solutions (16, 3)): a random complex instance

@@ -21,11 +21,12 @@ from typing import Any
 import numpy as np
 
 from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
+from rrs3bench.mechanisms.halfangle import normalised
 from rrs3bench.model.case import Mechanism
 
 from .closure import Closure, split_starts
 from .formulation import HalfAngle, random_turns
-from .generic import CAREFUL, FAST, generic_instance, normalised
+from .generic import CAREFUL, FAST, generic_instance
 from .homotopy import CoefficientHomotopy
 from .path_result import PathCode, PathResults
 from .run import run_paths

@@ -16,10 +16,11 @@ from dataclasses import replace
 
 import numpy as np
 
+from rrs3bench.mechanisms.halfangle import normalised
 from rrs3bench.model.case import Mechanism
 
 from .formulation import HalfAngle, random_turns
-from .generic import CAREFUL, FAST, RECHART, distinct, normalised
+from .generic import CAREFUL, FAST, RECHART, distinct
 from .homotopy import CoefficientHomotopy
 from .path_result import PathCode, PathResults
 from .run import run_paths

@@ -31,7 +31,8 @@ from typing import Any
 import numpy as np
 
 from rrs3bench.mechanisms import DEFAULT_KIND, Mechanism, kind_named
-from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS, PAIRS, K
+from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS, K
+from rrs3bench.mechanisms.halfangle import normalised, side_coefficients, turned_bases
 from rrs3bench.store.status import RunStatus
 
 from .formulation import random_turns
@@ -47,7 +48,6 @@ AT_INF = 1e-6          # |1 + t²| / (1 + |t|²) below this: an endpoint at (or 
 #: distinct test)
 NEAR = TrackOptions(step_target=FAST.step_target, step_max_error=FAST.step_max_error,
                     h_max=1.0, h_init=1.0, max_norm=FAST.max_norm)
-_R = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
 
 
 @dataclass
@@ -107,31 +107,15 @@ class Geometries:
 
     def basis(self, idx: np.ndarray, alpha: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The turned, radius-scaled bases (u', v') (len(idx), 3, 3) of formulation.HalfAngle."""
-        ca, sa = np.cos(alpha)[None, :, None], np.sin(alpha)[None, :, None]
-        e, f, l2 = self.e[idx], self.f[idx], self.r[idx][..., None]
-        return l2 * (ca * e + sa * f), l2 * (-sa * e + ca * f)
+        return turned_bases(self.e[idx], self.f[idx], self.r[idx], np.cos(alpha)[None, :],
+                            np.sin(alpha)[None, :])
 
     def coefficients(self, idx: np.ndarray, alpha: np.ndarray) -> np.ndarray:
         """Normalised half-angle coefficients (len(idx), 3, 3, 3) complex: HalfAngle's M / scale²,
-        each equation divided by its largest entry (parameter.normalised)."""
+        each equation divided by its largest entry (halfangle.normalised)."""
         u, v = self.basis(idx, alpha)
-        b, sides = self.b[idx], self.s[idx]
-        l2sq = np.einsum("nij,nij->ni", u, u)
-        q = np.empty((len(idx), 3, 3, 3))
-        for k, (i, j) in enumerate(PAIRS):
-            d = b[:, i] - b[:, j]
-            q[:, k, 0, 0] = np.einsum("nk,nk->n", d, d) + l2sq[:, i] + l2sq[:, j] \
-                - sides[:, k] ** 2
-            q[:, k, 0, 1] = -2 * np.einsum("nk,nk->n", d, u[:, j])
-            q[:, k, 0, 2] = -2 * np.einsum("nk,nk->n", d, v[:, j])
-            q[:, k, 1, 0] = 2 * np.einsum("nk,nk->n", d, u[:, i])
-            q[:, k, 2, 0] = 2 * np.einsum("nk,nk->n", d, v[:, i])
-            for r, p_ in ((1, u[:, i]), (2, v[:, i])):
-                q[:, k, r, 1] = -2 * np.einsum("nk,nk->n", p_, u[:, j])
-                q[:, k, r, 2] = -2 * np.einsum("nk,nk->n", p_, v[:, j])
-        m = np.einsum("ab,nkbc,cd->nkad", _R.T, q, _R)
-        m /= np.abs(m).max(axis=(2, 3), keepdims=True)
-        return m.astype(complex)
+        m = side_coefficients(self.b[idx], u, v, self.r[idx], self.s[idx])
+        return normalised(m).astype(complex)
 
     def lift(self, k: int, u: np.ndarray, v: np.ndarray, t: np.ndarray) -> np.ndarray:
         """Half-angle points t (P, 3) of point k to w1..w9 (P, 9) (formulation.HalfAngle.lift)."""

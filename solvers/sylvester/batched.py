@@ -20,6 +20,13 @@ from __future__ import annotations
 import numpy as np
 
 from rrs3bench.mechanisms.base import GENERIC_SOLUTIONS
+from rrs3bench.mechanisms.halfangle import (
+    PAIRS_I,
+    PAIRS_J,
+    normalised,
+    side_coefficients,
+    turned_bases,
+)
 from rrs3bench.store.status import RunStatus
 from rrs3bench.tolerance import REAL_TOL
 
@@ -29,17 +36,14 @@ from .fast import (
     ACCEPT_TOL,
     CLUSTER_TOL,
     COEFF_ETA,
-    HALF_ANGLE_BASIS,
     MAX_COND,
     N_POINTS,
     NEAR_REAL,
     SEPARATION,
 )
-from .halfangle import PAIRS, draw_shifts
+from .halfangle import draw_shifts
 from .resultant import elimination_order, side_index
 
-_I = np.array([i for i, _ in PAIRS])
-_J = np.array([j for _, j in PAIRS])
 NEWTON_ITERATIONS = 6
 NEWTON_TOL = 1e-9
 #: The rescue polishes a back-substituted triple whose relative value of F_ca is below this.
@@ -105,24 +109,8 @@ class Batch:
             self.scale = np.array([m.scale for m in mechs], dtype=float)
         ca = (1 - shifts ** 2) / (1 + shifts ** 2)
         sa = 2 * shifts / (1 + shifts ** 2)
-        av = self.l2[..., None] * (ca[None, :, None] * self.e + sa[None, :, None] * self.f)
-        bv = self.l2[..., None] * (-sa[None, :, None] * self.e + ca[None, :, None] * self.f)
-        bij = self.b[:, _I] - self.b[:, _J]
-        ai, bi, aj, bj = av[:, _I], bv[:, _I], av[:, _J], bv[:, _J]
-        n = self.a.shape[0]
-        m = np.empty((n, 3, 3, 3))
-        m[:, :, 0, 0] = (self.l2[:, _I] ** 2 + self.l2[:, _J] ** 2 + np.sum(bij * bij, axis=2)
-                         - self.s ** 2)
-        m[:, :, 0, 1] = -2 * np.sum(aj * bij, axis=2)
-        m[:, :, 0, 2] = -2 * np.sum(bj * bij, axis=2)
-        m[:, :, 1, 0] = 2 * np.sum(ai * bij, axis=2)
-        m[:, :, 2, 0] = 2 * np.sum(bi * bij, axis=2)
-        m[:, :, 1, 1] = -2 * np.sum(ai * aj, axis=2)
-        m[:, :, 1, 2] = -2 * np.sum(ai * bj, axis=2)
-        m[:, :, 2, 1] = -2 * np.sum(bi * aj, axis=2)
-        m[:, :, 2, 2] = -2 * np.sum(bi * bj, axis=2)
-        c = HALF_ANGLE_BASIS.T @ m @ HALF_ANGLE_BASIS
-        self.fc = c / np.max(np.abs(c), axis=(2, 3))[..., None, None]
+        av, bv = turned_bases(self.e, self.f, self.l2, ca[None, :], sa[None, :])
+        self.fc = normalised(side_coefficients(self.b, av, bv, self.l2, self.s))
         self.alpha = 2 * np.arctan(shifts)
 
     def side(self, first: int, second: int) -> np.ndarray:
@@ -393,7 +381,7 @@ def _closure(bt: Batch, w: np.ndarray, rows: np.ndarray | slice = slice(None)) -
     lin = np.abs(np.sum((c - a[:, None]) * u[:, None], axis=3))
     d = c - b[:, None]
     leg = np.abs(np.sum(d * d, axis=3) - l2[:, None] ** 2)
-    e = c[:, :, _I] - c[:, :, _J]
+    e = c[:, :, PAIRS_I] - c[:, :, PAIRS_J]
     side = np.abs(np.sum(e * e, axis=3) - s[:, None] ** 2)
     worst = np.maximum(np.max(lin, axis=2), np.maximum(np.max(leg, axis=2),
                                                       np.max(side, axis=2)))

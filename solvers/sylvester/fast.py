@@ -15,12 +15,13 @@ from __future__ import annotations
 
 import numpy as np
 
+from rrs3bench.mechanisms.halfangle import normalised, side_coefficients, turned_bases
 from rrs3bench.solve.solver import RawSolution, SolveOutput
 from rrs3bench.tolerance import REAL_TOL
 
 from .backsub import PAIR_TOL, side_matrix
 from .closure import CLOSURE_TOL, closure_residuals, worst_failure
-from .halfangle import PAIRS, draw_shifts
+from .halfangle import draw_shifts
 from .polish import Circles, newton, to_w
 from .resultant import NAMES, elimination_order
 
@@ -40,10 +41,6 @@ SEPARATION = 100.0
 NEAR_REAL = 1e-6
 #: A polished solution whose Jacobian (in the angles) has κ above this is near a fold.
 MAX_COND = 1e8
-#: (1 + t², 1 − t², 2t) in the monomial basis (1, t, t²), as rows (halfangle's exact T).
-HALF_ANGLE_BASIS = np.array([[1.0, 0.0, 1.0], [1.0, 0.0, -1.0], [0.0, 2.0, 0.0]])
-_I = np.array([i for i, _ in PAIRS])
-_J = np.array([j for _, j in PAIRS])
 
 
 def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndarray]:
@@ -55,23 +52,9 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
     l2 = np.asarray(kind.radii(mech), dtype=float)
     ca = (1 - shifts ** 2) / (1 + shifts ** 2)
     sa = 2 * shifts / (1 + shifts ** 2)
-    av = l2[:, None] * (ca[:, None] * e + sa[:, None] * f)
-    bv = l2[:, None] * (-sa[:, None] * e + ca[:, None] * f)
+    av, bv = turned_bases(e, f, l2, ca, sa)
     s = np.asarray(mech.platform_sides, dtype=float)
-    bij = b[_I] - b[_J]                                    # (3 sides, 3)
-    ai, bi, aj, bj = av[_I], bv[_I], av[_J], bv[_J]
-    m = np.empty((3, 3, 3))
-    m[:, 0, 0] = l2[_I] ** 2 + l2[_J] ** 2 + np.sum(bij * bij, axis=1) - s ** 2
-    m[:, 0, 1] = -2 * np.sum(aj * bij, axis=1)
-    m[:, 0, 2] = -2 * np.sum(bj * bij, axis=1)
-    m[:, 1, 0] = 2 * np.sum(ai * bij, axis=1)
-    m[:, 2, 0] = 2 * np.sum(bi * bij, axis=1)
-    m[:, 1, 1] = -2 * np.sum(ai * aj, axis=1)
-    m[:, 1, 2] = -2 * np.sum(ai * bj, axis=1)
-    m[:, 2, 1] = -2 * np.sum(bi * aj, axis=1)
-    m[:, 2, 2] = -2 * np.sum(bi * bj, axis=1)
-    c = HALF_ANGLE_BASIS.T @ m @ HALF_ANGLE_BASIS          # (3, 3, 3), batched
-    fc = c / np.max(np.abs(c), axis=(1, 2))[:, None, None]
+    fc = normalised(side_coefficients(b, av, bv, l2, s))    # (3 sides, 3, 3)
     return fc, Circles(b, e, f, l2, s, mech.scale), 2 * np.arctan(shifts)
 
 
