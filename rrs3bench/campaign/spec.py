@@ -154,9 +154,9 @@ def campaign_from_data(d: Any, f: str, text: str = "", sha256: str = "",
     options = _str_list(d.get("options", []), "options", fail)
     known = registry.entries()
     for i, item in enumerate(solvers):
-        name = item.partition("=")[2] if "=" in item else item
-        if name not in known:
-            raise fail(f"solvers[{i}]", registry.unknown_solver_message(name, known))
+        solver = item.partition("=")[2] if "=" in item else item
+        if solver not in known:
+            raise fail(f"solvers[{i}]", registry.unknown_solver_message(solver, known))
     try:
         specs = parse_specs(solvers, options, where=f)
     except InputError as exc:
