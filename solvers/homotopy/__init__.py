@@ -100,13 +100,18 @@ class HomotopySolver(Solver):
         return sweep_report(rrs, steps, step, seed) if rrs else None
 
     def warm_up(self) -> None:
-        """numba's kernels (loaded, or compiled once) and the generic start instance, solved
-        once per process: the worker's start-up, not any one solve's."""
+        """numba's kernels (loaded, or compiled once), the generic start instance and one
+        solve of the default case (rrs3bench.solve.warm_instance: the judge's and the
+        closure's first calls), once per process: the worker's start-up, not any one solve's."""
+        from rrs3bench.solve.warm_instance import warm_instance
+
         from .generic import generic_instance
         from .parameter import track_parameter
 
         m, x = generic_instance()                 # shipped solutions, checked by Newton
         track_parameter(m, m, x[:1], 1.0 + 0j)   # loads the tracking kernels (numba's cache)
+        system, case = warm_instance()
+        self.solve(system, case, {}, 1)
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         from .tracker import TrackOptions
