@@ -14,6 +14,13 @@ DISTINCT_TOL = 1e-6
 #: distance to the other candidate.
 VOUCH = 0.1
 
+#: A mechanism's solution farther than FAR · scale from the local origin (max-norm) counts as
+#: at infinity, for every solver (rrs3bench.solve.finalize, sylvester, msolve) and the verdict
+#: (rrs3bench.check.infinity): no double holds such a point usefully, and its position is decided
+#: by the last bits of the data (qhalfpi: q = π/2 and the geometry as doubles put the six roots at
+#: infinity of the exact mechanism at about 1e15·scale).
+FAR = 1e10
+
 # ----------------------------------------------------------------------------- runs against runs
 #: Two solutions of two runs match within MATCH_TOL · max(scale, |w|) (compare, verdict).
 MATCH_TOL = 1e-6

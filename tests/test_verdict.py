@@ -18,8 +18,9 @@ from rrs3bench.solve.runner import SolverSpec, solve_cases
 from rrs3bench.store.result import ResultFile, Run, case_block
 
 STRESS = sorted(p.stem for p in (CASES_DIR / "stress").glob("*.toml"))
-#: cases whose bound is not reached: degenerate, or finite solutions fewer than 16
-NOT_VERIFIABLE = {"parallel", "qhalfpi", "INF-G1-par"}
+#: cases with solutions beyond FAR·scale or at infinity (rrs3bench.check.infinity): 16 less
+#: those bound the finite ones
+BEYOND_FAR = {"parallel": 4, "qhalfpi": 6, "INF-G1-par": 4}
 
 
 @pytest.fixture(scope="module")
@@ -35,7 +36,7 @@ def _check(case, v) -> None:
     exp = case.expected or {}
     assert v.reason
     if v.verified:
-        assert v.solutions == v.bound == 16
+        assert v.solutions == v.bound == 16 - v.beyond_far
         if "solutions" in exp:
             assert v.solutions == exp["solutions"], (case.name, v.reason)
         if "real" in exp:
@@ -51,11 +52,9 @@ def test_verdict_of_all_runs(stress_runs, name):
     v = verdict_of(case, stress_runs[name].runs)
     _check(case, v)
     exp = case.expected or {}
-    if name in NOT_VERIFIABLE:
-        assert not v.verified and "fewer than the bound" in v.reason
-        assert v.solutions == exp["solutions"] and v.real == exp["real"]
-    elif exp:
+    if exp:
         assert v.verified, v.reason
+    assert v.beyond_far == BEYOND_FAR.get(name, 0)
 
 
 @pytest.mark.slow

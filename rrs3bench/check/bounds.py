@@ -2,7 +2,8 @@
 solution set, for the verdict (rrs3bench.check.verdict), which uses the smallest and names it.
 
 - mechanisms: 16, the multihomogeneous Bézout number of the half-angle formulation (three
-  biquadratics in (P¹)³);
+  biquadratics in (P¹)³); on the solutions within FAR·scale, 16 less the roots of that
+  formulation proven beyond FAR·scale or at infinity (rrs3bench.check.infinity);
 - generic systems: the total degree; the smallest m-homogeneous Bézout number over the partitions
   of the variables (rrs3bench.model.bezout); the stable mixed volume (Huber–Sturmfels, Li–Wang:
   it bounds the isolated solutions in C^n counted with multiplicity; the plain mixed volume
@@ -34,7 +35,8 @@ class Bound:
 
     count: int
     source: str
-    kind: str          # bezout | multihomogeneous | stable_mixed_volume | msolve_degree | mechanism
+    kind: str   # bezout | multihomogeneous | stable_mixed_volume | msolve_degree | mechanism
+                #   | mechanism_beyond_far
 
 
 @dataclass
@@ -51,17 +53,27 @@ class Bounds:
         return self.bounds[0]
 
 
-def bounds_of(case: Any, isys: Any, runs: Sequence[Any] = (), found: int | None = None
-              ) -> Bounds:
+def bounds_of(case: Any, isys: Any, runs: Sequence[Any] = (), found: int | None = None,
+              beyond: Any = None) -> Bounds:
     """The proven bounds of the case (module docstring); `runs` are the ok runs, whose msolve
     and phcpy information is used. The mixed volumes (seconds on large systems) are computed
     only when the Bézout numbers and msolve's degree stay above `found`, the number of
-    certified roots (always when `found` is None)."""
+    certified roots (always when `found` is None). `beyond` (a mechanism's
+    rrs3bench.check.infinity.Beyond): roots of the half-angle system proven beyond FAR·scale or
+    at infinity, which the bound on the solutions within FAR·scale leaves out."""
     if case.is_mechanism:
         b = Bound(MECHANISM_BOUND, "the multihomogeneous Bézout number of the half-angle "
                   "formulation: three biquadratics in (P¹)³", "mechanism")
-        return Bounds([b], {"mechanism": MECHANISM_BOUND},
-                      _msolve_dimension(runs), [])
+        counts: dict[str, Any] = {"mechanism": MECHANISM_BOUND}
+        out = [b]
+        if beyond is not None and beyond.count:
+            counts["beyond_far"] = beyond.to_json()
+            out.insert(0, Bound(MECHANISM_BOUND - beyond.count,
+                                f"the multihomogeneous Bézout number {MECHANISM_BOUND} of the "
+                                "half-angle formulation (three biquadratics in (P¹)³), less "
+                                f"{beyond.describe()}", "mechanism_beyond_far"))
+        return Bounds(out, counts, _msolve_dimension(runs), list(beyond.notes) if beyond
+                      else [])
     counts: dict[str, Any] = {}
     notes: list[str] = []
     total = int(math.prod(isys.degrees))

@@ -13,6 +13,12 @@ m-homogeneous Bézout number, the stable mixed volume and msolve's degree (proba
 the reason). Anything less is `unverified`, with the reason; so is a system that msolve finds
 positive-dimensional, with the dimension.
 
+A mechanism's solutions beyond FAR·scale (rrs3bench.tolerance) count as at infinity, as every
+solver counts them: they are not solutions of the verdict, and when fewer than 16 finite ones are
+certified, rrs3bench.check.infinity proves where the rest of the 16 are (simple roots of the
+half-angle formulation beyond FAR or at infinity, the double roots at infinity of exactly
+parallel axes); the bound on the solutions within FAR·scale is then 16 less those.
+
 A run's point matches a certified root when it lies within `tol` · max(scale, |root − o|) of it
 (o: the mechanism's local origin, so that the rule does not depend on the case's frame) and
 the nearest other certified root is at least `AMBIGUITY` times farther: the midpoint of a close
@@ -27,13 +33,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..mechanisms.base import GENERIC_SOLUTIONS as MECHANISM_BOUND
 from ..model.case import Case
 from ..model.conditioning import Frame
 from ..store.result import Run
 from ..store.status import RunStatus
-from ..tolerance import AMBIGUITY, CLUSTER_TOL, MATCH_TOL
+from ..tolerance import AMBIGUITY, CLUSTER_TOL, FAR, MATCH_TOL
 from .bounds import Bounds, bounds_of
 from .certify import IntervalSystem, Root, certify_start, conjugate, pair_starts, same_root
+from .infinity import account, beyond_far
 
 
 @dataclass
@@ -48,10 +56,14 @@ class Verdict:
     reason: str
     bound_source: str = ""
     bounds: dict = field(default_factory=dict)     # every bound computed, by name
+    bound_kind: str = ""                            # rrs3bench.check.bounds.Bound.kind
     roots: list[Root] = field(default_factory=list, repr=False)   # local coordinates
     points: list[np.ndarray] = field(default_factory=list, repr=False)   # world coordinates
     #: per run label: for each of its solutions, the index of the matched root or None
     matches: dict[str, list[int | None]] = field(default_factory=dict, repr=False)
+    #: mechanisms: roots of the half-angle formulation (with multiplicity) proven beyond
+    #: FAR·scale or at infinity (rrs3bench.check.infinity), outside `solutions` and `bound`
+    beyond_far: int = 0
 
     @property
     def verified(self) -> bool:
@@ -60,7 +72,8 @@ class Verdict:
     def to_json(self) -> dict:
         return {"status": self.status, "solutions": self.solutions, "real": self.real,
                 "bound": self.bound, "uncertified": self.uncertified, "reason": self.reason,
-                "bound_source": self.bound_source, "bounds": self.bounds}
+                "bound_source": self.bound_source, "bound_kind": self.bound_kind,
+                "bounds": self.bounds, "beyond_far": self.beyond_far}
 
     def missed_by(self, label: str) -> list[int]:
         """Certified roots that the run labelled `label` did not report."""
@@ -161,11 +174,20 @@ def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdi
     """Certify what the ok runs reported and judge the case (module docstring)."""
     cert = Certifier(case)
     ok = [r for r in runs if r.status == RunStatus.OK]
+    far_points: list[np.ndarray] = []          # mechanisms: candidates beyond FAR·scale
     for r in ok:
         for s in sorted(r.solutions, key=lambda s: s.residual if s.residual is not None
                         else math.inf):
-            cert.feed(s.w)
+            if case.is_mechanism and beyond_far(cert.frame, s.w):
+                far_points.append(np.asarray(s.w, dtype=complex))
+            else:
+                cert.feed(s.w)
+        far_points += _removed_points(r, len(case.variables))
     cert.close()
+    if case.is_mechanism:                      # beyond FAR is at infinity, for every solver
+        far = {k for k in range(len(cert.roots)) if beyond_far(cert.frame, cert.world(k))}
+        far_points += [cert.world(k) for k in sorted(far)]
+        cert.roots = [r for k, r in enumerate(cert.roots) if k not in far]
     order = sorted(range(len(cert.roots)), key=lambda k: _root_order(cert.roots[k]))
     cert.roots = [cert.roots[k] for k in order]
     roots_w = [cert.world(k) for k in range(len(cert.roots))]
@@ -176,7 +198,10 @@ def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdi
                  if m is None]
     uncertified = _count_clusters(unmatched, case.scale, tol, origin)
     n = len(cert.roots)
-    bounds = bounds_of(case, cert.isys, ok, found=n)
+    beyond = None
+    if case.is_mechanism and ok and n < MECHANISM_BOUND:
+        beyond = account(case, cert.frame, far_points)
+    bounds = bounds_of(case, cert.isys, ok, found=n, beyond=beyond)
     bound, source = bounds.best.count, bounds.best.source
     real_coef = cert.isys.real_coefficients
     n_real = sum(r.real for r in cert.roots) if real_coef else None
@@ -184,7 +209,22 @@ def verdict_of(case: Case, runs: Sequence[Run], tol: float = MATCH_TOL) -> Verdi
     status, reason = _judge(n, n_real, undecided, bounds, uncertified, cert.clashes,
                             bool(ok), real_coef)
     return Verdict(status, n, n_real, bound, uncertified, reason, source, bounds.counts,
-                   cert.roots, roots_w, matches)
+                   bounds.best.kind, cert.roots, roots_w, matches,
+                   beyond.count if beyond else 0)
+
+
+def _removed_points(run: Run, n: int) -> list[np.ndarray]:
+    """The points a run removed with their coordinates (finalize: those beyond FAR·scale)."""
+    out = []
+    for e in run.removed or []:
+        w = e.get("w") if isinstance(e, dict) else None
+        try:
+            x = np.array([complex(a, b) for a, b in w]) if w else None
+        except (TypeError, ValueError):
+            x = None
+        if x is not None and x.shape == (n,):
+            out.append(x)
+    return out
 
 
 def _root_order(r: Root) -> tuple:
@@ -235,9 +275,11 @@ def _judge(n: int, n_real: int | None, undecided: int, bounds: Bounds,
                               f"count is not proven.{extra}")
     real_part = (f"; {n_real} certified real, {n - n_real} certified non-real" if real_coef
                  else "; complex coefficients: no real count")
+    far = bounds.counts.get("beyond_far") or {}
+    within = f" within {FAR:.0e}·scale" if far.get("far") else ""
     return "verified", (f"{n} pairwise-disjoint certified solution boxes ({bits}), as many as "
-                        f"the bound {bound} ({source}): every isolated solution is accounted for"
-                        f"{real_part}.{extra}")
+                        f"the bound {bound} ({source}): every isolated solution{within} is "
+                        f"accounted for{real_part}.{extra}")
 
 
 def judge(result) -> Verdict:

@@ -222,3 +222,141 @@ def mechanism_exact(mech, centre: np.ndarray, length: float, name: str = "mechan
                        "the case's closure equations: its floats as exact rationals, cos q_i, "
                        "sin q_i and the limb frames' normalisation in ball arithmetic, in the "
                        "local frame by an exact change of variables")
+
+
+# ----------------------------------------------------------------------------- half-angle form
+
+#: Rational shifts s_i = tan(α_i/2) of the half-angle variables (fixed: the formulation is a
+#: change of coordinates on each circle, and only t = ±i, which no shift moves, matters here).
+HALF_ANGLE_SHIFTS = (Fraction(1, 3), Fraction(-2, 5), Fraction(3, 7))
+#: (1 + t², 1 − t², 2t) in the monomial basis (1, t, t²): rows of T.
+_T = ((1, 0, 1), (1, 0, -1), (0, 2, 0))
+T_VARIABLES = ("t1", "t2", "t3")
+
+
+def _dot(x: Sequence, y: Sequence):
+    return x[0] * y[0] + x[1] * y[1] + x[2] * y[2]
+
+
+@dataclass(eq=False)
+class HalfAngleExact:
+    """A mechanism's forward problem on its three circles, in ball arithmetic.
+
+    Limb i's spherical joint moves on the circle C_i = B_i + cos φ_i a_i + sin φ_i b_i, where
+    a_i = r_i (cos α_i e_i + sin α_i f_i), b_i = r_i (−sin α_i e_i + cos α_i f_i) (B_i, r_i, e_i,
+    f_i as in `mechanism_exact`, α_i = 2 atan HALF_ANGLE_SHIFTS[i]), and t_i = tan(φ_i/2). Each
+    side equation |C_i − C_j|² = s_ij², multiplied by (1 + t_i²)(1 + t_j²), is a polynomial of
+    bidegree (2, 2) (the design's elimination path): three equations in (P¹)³, whose
+    multihomogeneous Bézout number is 16. A root with every 1 + t_i² ≠ 0 is a finite solution of
+    the nine closure equations (and back: the map is a bijection on finite points that keeps
+    multiplicities); 1 + t_i² = 0 is a point at infinity of circle i. Local frame as in
+    `mechanism_exact` (w = centre + length · x). The coefficients are those of
+    rrs3bench.mechanisms.halfangle (the solvers' floats), here in balls."""
+
+    system: ExactSystem
+    circles: Callable[[int], list[tuple[list, list, list]]] = field(repr=False)
+    approx: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = field(repr=False)
+    radii: list = field(default_factory=list, repr=False)   # r_i, local, exact (fmpq)
+
+    def to_local(self, t: Sequence, prec: int) -> list:
+        """The nine local coordinates x of the point t (acb balls at `prec` bits)."""
+        from flint import ctx
+
+        old = ctx.prec
+        ctx.prec = prec
+        try:
+            out = []
+            for ti, (b, a, bb) in zip(t, self.circles(prec), strict=True):
+                den = 1 + ti * ti
+                c, s = (1 - ti * ti) / den, 2 * ti / den
+                out += [b[k] + c * a[k] + s * bb[k] for k in range(3)]
+            return out
+        finally:
+            ctx.prec = old
+
+    def from_local(self, x: np.ndarray) -> np.ndarray | None:
+        """t of a local point x (complex doubles, a Newton start), None if not finite."""
+        x = np.asarray(x, dtype=complex).reshape(3, 3)
+        t = np.empty(3, dtype=complex)
+        for i, (b, a, bb) in enumerate(self.approx):
+            r2 = float(np.dot(a.real, a.real))
+            v = x[i] - b
+            c, s = np.dot(v, a) / r2, np.dot(v, bb) / r2
+            t[i] = s / (1 + c) if abs(1 + c) >= abs(1 - c) else (1 - c) / s if s else np.inf
+        return t if np.all(np.isfinite(t)) else None
+
+
+def halfangle_exact(mech, centre: np.ndarray, length: float, name: str = "mechanism"
+                    ) -> HalfAngleExact:
+    """The half-angle system of a mechanism (HalfAngleExact) in its local frame."""
+    kind = mech.kind_object
+    c0 = [fmpq_of(float(x)) for x in centre]
+    inv = fmpq_of(1.0 / length)
+    if float(inv) * length != 1.0:
+        raise ValueError(f"frame length {length} is not a power of two")
+    radii = [kind.exact_radius(mech, i, fmpq_of) * inv for i in range(3)]
+    sides = [fmpq_of(float(s)) * inv for s in mech.platform_sides]
+    shifts = [fmpq_of(s) for s in HALF_ANGLE_SHIFTS]
+    cache: dict[int, list] = {}
+
+    def circles(prec: int) -> list[tuple[list, list, list]]:
+        """(B_i, a_i, b_i) per limb as arb triples at `prec` bits (cached)."""
+        from flint import arb, ctx
+
+        if prec not in cache:
+            old = ctx.prec
+            ctx.prec = prec
+            try:
+                bs = ball_centres(mech)
+                es, fs = ball_frames(mech.joint_axes)
+                out = []
+                for i in range(3):
+                    s = shifts[i]
+                    ca, sa = (1 - s * s) / (1 + s * s), 2 * s / (1 + s * s)
+                    b = [(bs[i][k] - arb(c0[k])) * arb(inv) for k in range(3)]
+                    a = [radii[i] * (ca * es[i][k] + sa * fs[i][k]) for k in range(3)]
+                    bb = [radii[i] * (-sa * es[i][k] + ca * fs[i][k]) for k in range(3)]
+                    out.append((b, a, bb))
+                cache[prec] = out
+            finally:
+                ctx.prec = old
+        return cache[prec]
+
+    exps: list[tuple[Exps, ...]] = []
+    for i, j in SIDES:
+        row = []
+        for p in range(3):
+            for q in range(3):
+                e = [0, 0, 0]
+                e[i] += p
+                e[j] += q
+                row.append(tuple(e))
+        exps.append(tuple(row))
+
+    def build(prec: int) -> list[list[Any]]:
+        from flint import acb
+
+        cs = circles(prec)
+        rows = []
+        for k, (i, j) in enumerate(SIDES):
+            bi, ai, bbi = cs[i]
+            bj, aj, bbj = cs[j]
+            d = [bi[m] - bj[m] for m in range(3)]
+            kk = _dot(d, d) + radii[i] * radii[i] + radii[j] * radii[j] - sides[k] * sides[k]
+            m = [[kk, -2 * _dot(d, aj), -2 * _dot(d, bbj)],
+                 [2 * _dot(d, ai), -2 * _dot(ai, aj), -2 * _dot(ai, bbj)],
+                 [2 * _dot(d, bbi), -2 * _dot(bbi, aj), -2 * _dot(bbi, bbj)]]
+            row = []
+            for p in range(3):
+                for q in range(3):
+                    row.append(acb(sum((_T[u][p] * m[u][v] * _T[v][q]
+                                        for u in range(3) for v in range(3)), 0 * kk)))
+            rows.append(row)
+        return rows
+
+    system = ExactSystem(f"{name} (half-angle)", T_VARIABLES, tuple(exps), build, True, None,
+                         "the case's three side equations on its circles in half-angle "
+                         "variables, bidegree (2, 2), coefficients in ball arithmetic")
+    mid = [tuple(np.array([float(v.mid()) for v in vec]) for vec in limb)
+           for limb in circles(128)]
+    return HalfAngleExact(system, circles, mid, radii)

@@ -19,6 +19,10 @@ local coordinates x and leave in the case's coordinates w = centre + length · x
   certified -> the certified one kept; neither certified -> one solution (the old distance
   rule, said in `removed`).
   Non-finite candidates are removed with the reason.
+- beyond far: a mechanism's candidate farther than FAR · scale from the local origin
+  (rrs3bench.tolerance) is at infinity, whichever solver found it: removed, with its
+  coordinates (`w`, [re, im] pairs) so that the verdict can prove where it is
+  (rrs3bench.check.infinity).
 """
 
 from __future__ import annotations
@@ -32,7 +36,7 @@ from ..model.case import Case
 from ..model.conditioning import Frame
 from ..model.problem import PolynomialSystem
 from ..store.result import Solution
-from ..tolerance import DISTINCT_TOL, REAL_TOL, VOUCH
+from ..tolerance import DISTINCT_TOL, FAR, REAL_TOL, VOUCH
 from .solver import RawSolution
 
 
@@ -101,6 +105,13 @@ def finalize(system: PolynomialSystem, frame: Frame, raw: list[RawSolution]
             continue
         if not np.all(np.isfinite(x)):
             removed.append({"index": k, "reason": "non-finite coordinates"})
+            continue
+        size = float(np.max(np.abs(x))) * frame.length / scale if x.size else 0.0
+        if case.is_mechanism and size > FAR:
+            w = frame.to_world(x)
+            removed.append({"index": k, "w": [[float(z.real), float(z.imag)] for z in w],
+                            "size": size, "reason": f"at infinity: |w − local origin| = "
+                            f"{size:.2g}·scale, beyond FAR = {FAR:.0e}·scale"})
             continue
         r.w = x
         res, cond = measure(system, frame, x)

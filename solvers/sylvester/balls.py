@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rrs3bench.tolerance import FAR
+
 from .resultant import elimination_order, side_index
 
 START_PREC = 128
@@ -31,7 +33,8 @@ MAX_PREC = 1024
 #: A solution farther than this from the base centroid (relative to the scale) is reported as at
 #: infinity: its position is decided by the last bits of the data (qhalfpi: t = ±i up to the
 #: rounding of π/2 puts six solutions at |w| ≈ 1e16·scale) and no double can hold it usefully.
-INFINITY_SIZE = 1e10
+#: The core's rule for every solver (rrs3bench.tolerance.FAR).
+INFINITY_SIZE = FAR
 #: The balls must be this narrow (relative to |w| + scale) for the midpoints to be exact doubles.
 TIGHT = 2.0 ** -70
 
