@@ -63,6 +63,19 @@ def test_two_circles_are_verified_by_msolve_degree():
     assert alone.bounds["stable_mixed_volume"] == 4
 
 
+def test_a_deterministic_bound_is_preferred_to_msolve_degree():
+    """noon-3 (21 solutions, the family's published count; total degree 27): msolve's degree
+    and the stable mixed volume both reach 21; the verdict names the stable mixed volume, a
+    proof, not msolve's probabilistic degree, and keeps both numbers."""
+    case = load_case("noon-3")
+    res = solve_cases([case], [SolverSpec("homotopy", "homotopy"),
+                               SolverSpec("msolve", "msolve")], seed=1)[0]
+    v = verdict_of(case, res.runs)
+    assert v.verified and v.solutions == v.bound == 21, v.reason
+    assert v.bound_kind == "stable_mixed_volume"
+    assert v.bounds["msolve_degree"] == v.bounds["stable_mixed_volume"] == 21
+
+
 def test_positive_dimensional_component_is_named():
     """x·y = 0, x·(x − 1) = 0: the line x = 0 and the isolated point (1, 0)."""
     case = _generic("line-and-point", ["x", "y"], ["x*y", "x*(x - 1)"])

@@ -98,7 +98,9 @@ def bounds_of(case: Any, isys: Any, runs: Sequence[Any] = (), found: int | None 
         out.append(Bound(deg, "msolve's degree of the zero-dimensional ideal (Gröbner bases over "
                          "Q; its modular algorithm is probabilistic, msolve 0.10 has no "
                          "certified mode)", "msolve_degree"))
-    if found is None or min(b.count for b in out) > found:
+    # msolve's degree is probabilistic: the stable mixed volume is still wanted when only that
+    # degree reaches the certified count
+    if found is None or min(b.count for b in out if b.kind != "msolve_degree") > found:
         smv = _stable_mixed_volume(isys, runs, counts, notes)
         if smv is not None:
             out.append(Bound(smv, "the stable mixed volume (its own mixed cells; "
