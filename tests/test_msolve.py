@@ -247,6 +247,37 @@ def test_far_roots_of_rounded_coefficients_are_removed():
     assert all(r["size"] > 1e12 for r in run.removed if "size" in r)
 
 
+def _shipped_mechanisms() -> list:
+    from rrs3bench.model.case import CASES_DIR
+
+    files = sorted(CASES_DIR.glob("*.toml")) + sorted((CASES_DIR / "stress").glob("*.toml"))
+    return [c for c in (load_case(str(p)) for p in files) if c.is_mechanism]
+
+
+@pytest.mark.slow
+def test_real_count_equals_the_verdicts_on_every_shipped_mechanism():
+    """Every mechanism case in cases/ and cases/stress/: msolve's finite and real counts (of its
+    rational system, the case's doubles) equal the verdict's, which certifies what homotopy and
+    sylvester found — without msolve's points — and is verified on every one (qhalfpi: 10 of
+    msolve's 16 lie within FAR·scale; parallel axes: degree 12)."""
+    from rrs3bench.check.verdict import verdict_of
+
+    cases = _shipped_mechanisms()
+    specs = [SolverSpec("homotopy", "homotopy"), SolverSpec("sylvester", "sylvester"), MSOLVE]
+    wrong = []
+    for case, res in zip(cases, solve_cases(cases, specs, seed=1), strict=True):
+        ms = res.run("msolve")
+        v = verdict_of(case, [r for r in res.runs if r.label != "msolve"])
+        got = (ms.status, len(ms.solutions), sum(s.real for s in ms.solutions))
+        if not v.verified or got != ("ok", v.solutions, v.real):
+            wrong.append((case.name, got, v.status, v.solutions, v.real))
+            continue
+        full = verdict_of(case, res.runs)          # msolve's points match certified roots
+        if full.unmatched_of("msolve") or full.missed_by("msolve"):
+            wrong.append((case.name, "unmatched or missed", full.reason))
+    assert len(cases) >= 35 and not wrong, wrong
+
+
 def test_timeout_kills_msolve():
     """cyclic-7 takes msolve more than a minute here: a 1 s timeout ends the run."""
     n = 7
