@@ -103,6 +103,9 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
         return _own_index(folder, entries, labels)
     head = ["case", "n", "D", "bz (published)", "bz (ours)", "mv (published)", "mv (phcpy)",
             "#sols (published)"]
+    with_msolve = _any_msolve(entries)
+    if with_msolve:
+        head.append("msolve degree")
     for lab in labels:
         head += [f"{lab} found", f"{lab} real", f"{lab} matched", f"{lab} digits",
                  f"{lab} time_s"]
@@ -124,6 +127,8 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
                ("–" if sols is None else sols) if not gen else
                f"{sols if sols is not None else '?'} ({len(case.published['solutions'])} "
                f"generating listed)"]
+        if with_msolve:
+            row.append(msolve_cell(runs or []))
         for lab in labels:
             r = by.get(lab)
             if r is None or r.status != "ok":
@@ -160,7 +165,8 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
             "READ_ME) — #sols counts isolated solutions in (C*)^n. Per solver: distinct finite "
             "solutions found, real ones, published regular solutions (PHCpack's rco > "
             f"{RCO_REGULAR:g}) matched within {PUBLISHED_TOL:g} relative, the worst agreement "
-            "of the matched ones in significant digits, and the solve time.\n",
+            "of the matched ones in significant digits, and the solve time."
+            + (MSOLVE_NOTE if with_msolve else "") + VERDICT_NOTE + "\n",
             table(head, rows), ""]
     if notes:
         text += ["## Differences and notes\n", "\n".join(notes), ""]
@@ -170,6 +176,9 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
 def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, Any]],
                labels: list[str]) -> str:
     head = ["case", "expected (real)"]
+    with_msolve = _any_msolve(entries)
+    if with_msolve:
+        head.append("msolve degree")
     for lab in labels:
         head += [f"{lab} found (real)", f"{lab} missed", f"{lab} time_s"]
     head += ["verdict"]
@@ -182,6 +191,8 @@ def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, A
         by = {r.label: r for r in runs or []}
         row = [f"[{case.name}]({report_name(case.name)}.md)",
                f"{exp['solutions']} ({exp.get('real', '?')})" if "solutions" in exp else "–"]
+        if with_msolve:
+            row.append(msolve_cell(runs or []))
         for lab in labels:
             r = by.get(lab)
             if r is None or r.status != "ok":
@@ -190,12 +201,14 @@ def _own_index(folder: Path, entries: list[tuple[Case, list[Run] | None, dict, A
             row += [f"{len(r.solutions)} ({len(r.real)})", str(len(v.missed_by(lab))),
                     "–" if r.time_s is None else f"{r.time_s:.2f}"]
         real = "" if v.real is None else f", {v.real} real"
-        row.append(f"{v.status} ({v.solutions} certified{real}; bound {v.bound})")
+        row.append(f"{v.status} ({v.solutions} certified{real}; bound {v.bound}"
+                   f"{_bound_name(v)})")
         rows.append(row)
     text = [f"# {folder_title(folder)}: every case, every run, and the verdict\n",
             "Per run: distinct finite solutions (real ones), the certified solutions it missed, "
             "and the solve time; the verdict certifies what any run reported "
-            "(see the README, Verdicts). Expected counts are each case's `[expected]`.\n",
+            "(see the README, Verdicts). Expected counts are each case's `[expected]`."
+            + (MSOLVE_NOTE if with_msolve else "") + VERDICT_NOTE + "\n",
             table(head, rows), ""]
     return "\n".join(text)
 
@@ -206,10 +219,54 @@ def _part(groups: list[list[str]]) -> str:
 
 def verdict_text(v: Any, runs: list[Run]) -> str:
     """The per-case verdict (the report's rrs3bench.check.verdict.Verdict): verified or not,
-    certified roots / bound."""
+    certified roots / bound, and which bound."""
     if v is None or not any(r.status == "ok" for r in runs):
         return "–"
-    return f"{v.status} ({v.solutions} certified; bound {v.bound})"
+    return f"{v.status} ({v.solutions} certified; bound {v.bound}{_bound_name(v)})"
+
+
+#: Short names of the bounds (rrs3bench.check.bounds.Bound.kind) for the index.
+BOUND_NAMES = {"bezout": "total degree", "multihomogeneous": "m-homogeneous Bézout",
+               "stable_mixed_volume": "stable mixed volume", "msolve_degree": "msolve degree",
+               "mechanism": "half-angle Bézout",
+               "mechanism_beyond_far": "half-angle Bézout less those beyond far"}
+MSOLVE_NOTE = (" msolve degree: the degree of the ideal msolve computed (solutions in C^n "
+               "with multiplicity; for a mechanism of its rational data, the case's doubles), "
+               "'dim k' for a positive-dimensional ideal; for a mechanism, the solutions it "
+               "removed beyond far (rrs3bench.tolerance.FAR) in parentheses.")
+VERDICT_NOTE = (" The verdict names the bound it used: total degree, m-homogeneous Bézout, "
+                "stable mixed volume, msolve degree (probabilistic), half-angle Bézout (16 for "
+                "a mechanism), or half-angle Bézout less the roots proven beyond far or at "
+                "infinity (docs/verdicts.md).")
+
+
+def _bound_name(v: Any) -> str:
+    name = BOUND_NAMES.get(getattr(v, "bound_kind", "") or "")
+    return f", {name}" if name else ""
+
+
+def _any_msolve(entries: list[tuple[Case, list[Run] | None, dict, Any]]) -> bool:
+    return any(r.solver == "msolve" for _, runs, _, _ in entries for r in runs or [])
+
+
+def msolve_cell(runs: list[Run]) -> str:
+    """The index's msolve column: the degree of the ideal (or 'dim k'), for a mechanism with
+    the solutions removed beyond far; the status of a run that did not succeed."""
+    ms = [r for r in runs if r.solver == "msolve"]
+    if not ms:
+        return "–"
+    r = ms[0]
+    if r.status != "ok":
+        return str(r.status)
+    info = r.info or {}
+    dim = info.get("dimension")
+    if dim is not None and dim > 0:
+        return f"dim {dim}"
+    deg = info.get("degree")
+    if deg is None:
+        return "dim > 0" if dim is None else "–"
+    far = info.get("far_removed")
+    return f"{deg} ({far} beyond far)" if far else str(deg)
 
 
 # ----------------------------------------------------------------------------- the command
