@@ -27,7 +27,8 @@ report: setup
 	$(PY) -m rrs3bench report $(CASE) -o reports/$(CASE).md
 
 # Golden results for the regression test: refused unless the verdict is verified and two distinct
-# solvers agree (noon-3, cyclic-5, eco-5 stay below their Bézout bounds: unverified, no golden).
+# solvers agree. The regression test compares these four; noon-3, cyclic-5 and eco-5 are
+# verified too (by their stable mixed volumes 21, 70, 8) but have no golden file.
 GOLDEN_CASES ?= default t2 t3 katsura-5
 golden: setup
 	$(PY) -m rrs3bench golden $(GOLDEN_CASES) -o tests/golden
