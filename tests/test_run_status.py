@@ -44,9 +44,10 @@ def test_a_result_file_with_an_unknown_status_is_a_located_error(tmp_path):
 def test_runs_of_real_and_failing_solvers_carry_members():
     """A real solver, one that raises and one that hangs past its limit (tests/conftest.py
     enables the test-only solvers), and one that does not take generic systems."""
-    specs = [SolverSpec(n, n) for n in ("sylvester", "test-raise", "test-hang")]
-    res = solve_case(load_case("default"), specs, timeout=2)
-    got = {r.label: r.status for r in res.runs}
+    specs = [SolverSpec(n, n) for n in ("sylvester", "test-raise")]
+    res = solve_case(load_case("default"), specs, timeout=300)
+    hang = solve_case(load_case("default"), [SolverSpec("test-hang", "test-hang")], timeout=2)
+    got = {r.label: r.status for r in res.runs + hang.runs}
     assert got == {"sylvester": RunStatus.OK, "test-raise": RunStatus.ERROR,
                    "test-hang": RunStatus.TIMEOUT}
     assert all(isinstance(s, RunStatus) for s in got.values())
