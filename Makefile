@@ -23,8 +23,9 @@ test-slow: setup
 test-full: setup
 	$(PYTEST)
 
+# CASE: a shipped name or a path (TOML or PHCpack); the report is reports/<its stem>.md
 report: setup
-	$(PY) -m rrs3bench report $(CASE) -o reports/$(CASE).md
+	$(PY) -m rrs3bench report $(CASE) -o reports/$(basename $(notdir $(CASE))).md
 
 # Golden results for the regression test: refused unless the verdict is verified and two distinct
 # solvers agree. The regression test compares these four; noon-3, cyclic-5 and eco-5 are

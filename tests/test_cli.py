@@ -147,3 +147,18 @@ def test_ik_command():
     assert p.returncode == 2 and "out of limb 1's reach" in p.stderr
     p = cli("ik", "t3", "--w", "1,2,3")
     assert p.returncode == 2 and "--w" in p.stderr
+
+
+def test_make_report_takes_a_path_as_well_as_a_name():
+    """make report CASE=/abs/path.toml writes reports/<stem>.md (it tried reports//abs/...)."""
+    import shutil
+
+    if shutil.which("make") is None:
+        pytest.skip("no make here")
+    for case, target in (("/tmp/x/my-case.toml", "reports/my-case.md"),
+                         ("cases/phcpack-demo/cyclic5.toml", "reports/cyclic5.md"),
+                         ("default", "reports/default.md")):
+        r = subprocess.run(["make", "-n", "report", f"CASE={case}"], cwd=ROOT,
+                           capture_output=True, text=True, timeout=60)
+        assert r.returncode == 0, r.stderr
+        assert f"report {case} -o {target}" in r.stdout.splitlines()[-1]
