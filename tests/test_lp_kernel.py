@@ -1,0 +1,55 @@
+"""The compiled feasibility test of the mixed-cell search (rrs3bench/model/lp_kernel.py) against
+an independent answer: scipy's HiGHS on the same systems of inequalities."""
+
+import numpy as np
+from scipy.optimize import linprog
+
+from rrs3bench.model.lp_kernel import FEASIBLE, INFEASIBLE, UNSURE, phase1
+from rrs3bench.model.mixedvolume import _quick_feasible
+
+
+def _highs(g, h, a_eq=None, b_eq=None) -> bool:
+    res = linprog(np.zeros(g.shape[1]), A_ub=g, b_ub=h, A_eq=a_eq, b_eq=b_eq,
+                  bounds=(None, None), method="highs")
+    return res.status == 0
+
+
+def test_phase1_agrees_with_highs_on_random_systems():
+    rng = np.random.default_rng(7)
+    seen = {FEASIBLE: 0, INFEASIBLE: 0}
+    for _ in range(400):
+        d = int(rng.integers(2, 9))
+        m = int(rng.integers(d, 6 * d))
+        g = rng.normal(size=(m, d))
+        # half the systems around a known point (feasible), half with a random right side
+        h = g @ rng.normal(size=d) + rng.uniform(0, 1, m) if rng.random() < 0.5 \
+            else rng.normal(size=m) - 0.5
+        r = phase1(g, h, 1e-10, 1e-6)
+        if r == UNSURE:
+            continue
+        assert (r == FEASIBLE) == _highs(g, h)
+        seen[r] += 1
+    assert seen[FEASIBLE] > 100 and seen[INFEASIBLE] > 50
+
+
+def test_equalities_eliminated_as_highs_says():
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        d = int(rng.integers(3, 8))
+        g = rng.normal(size=(3 * d, d))
+        h = rng.normal(size=3 * d)
+        a_eq = rng.integers(-2, 3, size=(2, d)).astype(float)
+        if np.linalg.matrix_rank(a_eq) < 2:
+            continue
+        b_eq = rng.normal(size=2)
+        q = _quick_feasible(g, h, a_eq, b_eq, d)
+        if q is not None:
+            assert q == _highs(g, h, a_eq, b_eq)
+
+
+def test_trivial_rows():
+    assert phase1(np.zeros((1, 2)), np.array([-1.0]), 1e-10, 1e-6) == INFEASIBLE
+    assert phase1(np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([1.0, -2.0]), 1e-10,
+                  1e-6) == INFEASIBLE          # x <= 1 and x >= 2
+    assert phase1(np.array([[1.0, 0.0], [-1.0, 0.0]]), np.array([2.0, -1.0]), 1e-10,
+                  1e-6) == FEASIBLE            # 1 <= x <= 2
