@@ -114,8 +114,6 @@ class HomotopySolver(Solver):
         self.solve(system, case, {}, 1)
 
     def solve(self, system, case, options, seed) -> SolveOutput:
-        from .tracker import TrackOptions
-
         start = options.get("start", "default")
         own = getattr(case, "start", None)
         if start == "user" and own is None:
@@ -125,6 +123,23 @@ class HomotopySolver(Solver):
             start = "user"
         if start == "default":      # auto without the polyhedral start
             start = "multihomogeneous" if not case.is_mechanism else "structured"
+        scaling = None
+        if not case.is_mechanism and start != "user":
+            from .scaling import choose_scaling, scaled_system
+            scaling = choose_scaling(system)
+            if scaling is not None:
+                out = self._solve(scaled_system(system, scaling), case, options, seed, start)
+                for sol in out.solutions:
+                    sol.w = scaling.unscale(sol.w)
+                out.message = f"{out.message}; {scaling.describe()}"
+                out.info["scaling"] = {"equation_log2": scaling.equation.tolist(),
+                                       "variable_log2": scaling.variable.tolist()}
+                return out
+        return self._solve(system, case, options, seed, start)
+
+    def _solve(self, system, case, options, seed, start) -> SolveOutput:
+        from .tracker import TrackOptions
+
         groups = None
         sub, why = None, ""
         if not case.is_mechanism and start in ("auto", "polyhedral"):
