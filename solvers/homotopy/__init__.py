@@ -134,8 +134,8 @@ class HomotopySolver(Solver):
                 out.message = f"{out.message}; {scaling.describe()}"
                 out.info["scaling"] = {"equation_log2": scaling.equation.tolist(),
                                        "variable_log2": scaling.variable.tolist()}
-                return out
-        return self._solve(system, case, options, seed, start)
+                return _say_failures(out)
+        return _say_failures(self._solve(system, case, options, seed, start))
 
     def _solve(self, system, case, options, seed, start) -> SolveOutput:
         from .tracker import TrackOptions
@@ -196,6 +196,16 @@ class HomotopySolver(Solver):
         finally:
             if was:
                 gc.enable()
+
+
+def _say_failures(out: SolveOutput) -> SolveOutput:
+    """The run's message names its failed paths and why (path_result.failure_note)."""
+    from .path_result import failure_note
+
+    note = failure_note(out.info or {})
+    if note and note not in (out.message or ""):
+        out.message = f"{out.message}; {note}" if out.message else note
+    return out
 
 
 def _stats(res) -> PathStats:

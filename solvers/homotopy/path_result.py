@@ -72,3 +72,23 @@ class PathResults:
             out.append(rec)
         return {"fields": "code, steps=[accepted, rejected], acc, res, cond, winding (if not 1)",
                 "paths": out}
+
+
+def failure_note(info: dict[str, Any], limit: int = 3) -> str | None:
+    """What a run's failed paths missed, for its message: how many of how many paths, which
+    (the first few indices) and why (each distinct reason with its count); None when no path
+    failed. A run that says ok names what it could not reach."""
+    paths = info.get("paths") or []
+    failed = [(k, p.get("reason") or "no reason recorded") for k, p in enumerate(paths)
+              if p.get("code") == "failed"]
+    if not failed:
+        return None
+    why: dict[str, list[int]] = {}
+    for k, r in failed:
+        why.setdefault(r, []).append(k)
+    parts = []
+    for r, ks in sorted(why.items(), key=lambda kv: -len(kv[1])):
+        shown = ", ".join(str(k) for k in ks[:limit]) + (", ..." if len(ks) > limit else "")
+        parts.append(f"{len(ks)} {r} (paths {shown})")
+    return (f"{len(failed)} of {len(paths)} paths failed, solutions they lead to may be missing: "
+            + "; ".join(parts))
