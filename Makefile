@@ -3,7 +3,7 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 CASE   ?= default
 
-.PHONY: setup test test-slow test-full report golden bench bench-campaign lint clean
+.PHONY: setup test test-slow test-full report golden bench bench-corpus bench-campaign lint clean
 
 setup:
 	@VENV=$(VENV) bash tools/setup.sh
@@ -36,6 +36,14 @@ golden: setup
 
 bench: setup
 	$(PY) -m rrs3bench bench --corpus
+
+# PHCpack's demo systems, homotopy then phcpy one at a time (times comparable): per-system
+# counts and times, totals, medians, the homotopy/phcpy ratio of the same run.
+# CORPUS=DIR for another folder (tools/import_phcpack_demo.py GIT_DIR --all -o DIR).
+CORPUS ?=
+bench-corpus: setup
+	$(PY) -m rrs3bench bench --random 0 --no-parameter --solver phcpy --corpus \
+		$(if $(CORPUS),--corpus-dir $(CORPUS))
 
 # Campaign throughput per solver against a numpy.roots floor, phcpy's 1 -> 2 worker speed-up,
 # peak RSS at 1,000 and 10,000 points (BENCH_POINTS, BENCH_HOMOTOPY_POINTS, ... to scale).

@@ -43,6 +43,11 @@ def add_command(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--corpus", action="store_true",
                    help="also the homotopy (multi-homogeneous start) against phcpy on "
                         "cases/phcpack-demo: per system paths, solutions, time, and the total")
+    b.add_argument("--corpus-dir", metavar="DIR", help="with --corpus: the cases of DIR (e.g. "
+                   "every demo system imported by tools/import_phcpack_demo.py --all) instead "
+                   "of cases/phcpack-demo")
+    b.add_argument("--start", default=None, help="with --corpus: the homotopy's start option "
+                   "(default: its own default)")
     b.set_defaults(func=cmd_bench)
 
 
@@ -202,19 +207,26 @@ def _families(args: argparse.Namespace) -> None:
 def _corpus(args: argparse.Namespace) -> None:
     """PHCpack's demo systems: the homotopy (start auto: multi-homogeneous) next to phcpy, and
     the totals."""
+    from pathlib import Path
+
     from ..model.case import CASES_DIR, load_case
     from ..solve.runner import SolverSpec, solve_cases
 
-    cases = [load_case(p) for p in sorted((CASES_DIR / "phcpack-demo").glob("*.toml"))]
-    specs = [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy")]
+    folder = Path(args.corpus_dir) if getattr(args, "corpus_dir", None) else (
+        CASES_DIR / "phcpack-demo")
+    cases = [load_case(p) for p in sorted(folder.glob("*.toml"))]
+    hopts = {"start": args.start} if getattr(args, "start", None) else {}
+    specs = [SolverSpec("homotopy", "homotopy", hopts), SolverSpec("phcpy", "phcpy")]
     res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0),
                       jobs=1)     # one at a time: the times are compared
     print()
     print("PHCpack demo corpus (homotopy: start auto, the multi-homogeneous start of the fewest "
           "paths, compiled; phcpy: blackbox)")
     print(f"{'case':<11}{'D':>6}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}"
-          f"{'time s':>9}{'published':>10}")
+          f"{'time s':>9}{'published':>10}  start")
     tot_h = tot_p = 0.0
+    times_h: list[float] = []
+    times_p: list[float] = []
     for case, rf in zip(cases, res, strict=True):
         h, p = rf.run("homotopy"), rf.run("phcpy")
         paths = (h.paths or {}).get("tracked") if h.status == RunStatus.OK else None
@@ -226,8 +238,17 @@ def _corpus(args: argparse.Namespace) -> None:
         tot_h += 0.0 if ht != ht else ht
         tot_p += 0.0 if pt != pt else pt
         sols = ((case.published or {}).get("counts") or {}).get("sols", "-")
+        start = (h.info or {}).get("start", "-")
+        if ht == ht:
+            times_h.append(ht)
+        if pt == pt:
+            times_p.append(pt)
         print(f"{case.name:<11}{deg:>6}{paths or '-':>7}{hc:>10}{ht:>9.2f}{pc:>8}{pt:>9.2f}"
-              f"{sols:>10}")
+              f"{sols:>10}  {start}")
     ratio = tot_h / tot_p if tot_p else float("nan")
     print(f"{'total':<11}{'':>6}{'':>7}{'':>10}{tot_h:>9.2f}{'':>8}{tot_p:>9.2f}"
-          f"   homotopy/phcpy = {ratio:.1f}")
+          f"   homotopy/phcpy = {ratio:.2f}")
+    med_h = statistics.median(times_h) if times_h else float("nan")
+    med_p = statistics.median(times_p) if times_p else float("nan")
+    print(f"{'median':<11}{'':>6}{'':>7}{'':>10}{med_h:>9.2f}{'':>8}{med_p:>9.2f}"
+          f"   homotopy/phcpy = {med_h / med_p if med_p else float('nan'):.2f}")
