@@ -199,9 +199,13 @@ class HomotopySolver(Solver):
 
 
 def _say_failures(out: SolveOutput) -> SolveOutput:
-    """The run's message names its failed paths and why (path_result.failure_note)."""
+    """The run's message names its failed paths and why (path_result.failure_note), when the
+    run's own count says paths failed: a mechanism's path that failed in one chart and whose
+    root another chart found is not a failure of the run."""
     from .path_result import failure_note
 
+    if out.paths is None or not out.paths.failed:
+        return out
     note = failure_note(out.info or {})
     if note and note not in (out.message or ""):
         out.message = f"{out.message}; {note}" if out.message else note
