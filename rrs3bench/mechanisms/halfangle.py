@@ -31,16 +31,18 @@ def turned_bases(e: np.ndarray, f: np.ndarray, r: np.ndarray, cos_a: np.ndarray,
     return r3 * (ca * e + sa * f), r3 * (-sa * e + ca * f)
 
 
-def side_coefficients(b: np.ndarray, u: np.ndarray, v: np.ndarray, r: np.ndarray,
+def side_coefficients(b: np.ndarray, u: np.ndarray, v: np.ndarray, r2: np.ndarray,
                       sides: np.ndarray) -> np.ndarray:
     """M (..., 3 sides, 3, 3) of [1, t_i, t_i²] M [1, t_j, t_j²]ᵀ = (|C_i − C_j|² − s²)
-    (1 + t_i²)(1 + t_j²): b (..., 3, 3) the circles' centres, (u, v) from turned_bases, r
-    (..., 3) the radii, sides (..., 3). Not normalised."""
-    r = np.asarray(r, dtype=float)
+    (1 + t_i²)(1 + t_j²): b (..., 3, 3) the circles' centres, (u, v) from turned_bases, r2
+    (..., 3) the squared radii (sylvester: r_i² of the data; the homotopy: |u_i|², so that
+    its lift B + cos u + sin v satisfies the equations to rounding), sides (..., 3). Not
+    normalised."""
+    r2 = np.asarray(r2, dtype=float)
     d = b[..., PAIRS_I, :] - b[..., PAIRS_J, :]
     ui, vi, uj, vj = u[..., PAIRS_I, :], v[..., PAIRS_I, :], u[..., PAIRS_J, :], v[..., PAIRS_J, :]
     q = np.empty(d.shape[:-1] + (3, 3))
-    q[..., 0, 0] = r[..., PAIRS_I] ** 2 + r[..., PAIRS_J] ** 2 + np.sum(d * d, axis=-1) \
+    q[..., 0, 0] = r2[..., PAIRS_I] + r2[..., PAIRS_J] + np.sum(d * d, axis=-1) \
         - np.asarray(sides, dtype=float) ** 2
     q[..., 0, 1] = -2 * np.sum(uj * d, axis=-1)
     q[..., 0, 2] = -2 * np.sum(vj * d, axis=-1)

@@ -42,7 +42,8 @@ class HalfAngle:
 
     def coefficients(self) -> np.ndarray:
         """M (3 equations, 3, 3), real, divided by scale² so that entries are O(1)."""
-        return side_coefficients(self.b, self.u, self.v, self.radii, self.sides) / self.scale ** 2
+        r2 = np.einsum("ij,ij->i", self.u, self.u)
+        return side_coefficients(self.b, self.u, self.v, r2, self.sides) / self.scale ** 2
 
     def lift(self, t: np.ndarray) -> np.ndarray:
         """Half-angle points t (P, 3) complex to w1..w9 (P, 9)."""

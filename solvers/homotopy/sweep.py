@@ -114,7 +114,7 @@ class Geometries:
         """Normalised half-angle coefficients (len(idx), 3, 3, 3) complex: HalfAngle's M / scale²,
         each equation divided by its largest entry (halfangle.normalised)."""
         u, v = self.basis(idx, alpha)
-        m = side_coefficients(self.b[idx], u, v, self.r[idx], self.s[idx])
+        m = side_coefficients(self.b[idx], u, v, np.einsum("nij,nij->ni", u, u), self.s[idx])
         return normalised(m).astype(complex)
 
     def lift(self, k: int, u: np.ndarray, v: np.ndarray, t: np.ndarray) -> np.ndarray:

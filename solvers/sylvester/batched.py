@@ -110,7 +110,7 @@ class Batch:
         ca = (1 - shifts ** 2) / (1 + shifts ** 2)
         sa = 2 * shifts / (1 + shifts ** 2)
         av, bv = turned_bases(self.e, self.f, self.l2, ca[None, :], sa[None, :])
-        self.fc = normalised(side_coefficients(self.b, av, bv, self.l2, self.s))
+        self.fc = normalised(side_coefficients(self.b, av, bv, self.l2 ** 2, self.s))
         self.alpha = 2 * np.arctan(shifts)
 
     def side(self, first: int, second: int) -> np.ndarray:

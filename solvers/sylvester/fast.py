@@ -54,7 +54,7 @@ def float_system(mech, shifts: np.ndarray) -> tuple[np.ndarray, Circles, np.ndar
     sa = 2 * shifts / (1 + shifts ** 2)
     av, bv = turned_bases(e, f, l2, ca, sa)
     s = np.asarray(mech.platform_sides, dtype=float)
-    fc = normalised(side_coefficients(b, av, bv, l2, s))    # (3 sides, 3, 3)
+    fc = normalised(side_coefficients(b, av, bv, l2 ** 2, s))    # (3 sides, 3, 3)
     return fc, Circles(b, e, f, l2, s, mech.scale), 2 * np.arctan(shifts)
 
 
