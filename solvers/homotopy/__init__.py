@@ -111,7 +111,14 @@ class HomotopySolver(Solver):
         m, x = generic_instance()                 # shipped solutions, checked by Newton
         track_parameter(m, m, x[:1], 1.0 + 0j)   # loads the tracking kernels (numba's cache)
         system, case = warm_instance()
-        self.solve(system, case, {}, 1)
+        HomotopySolver.solve(self, system, case, {}, 1)     # this class's, not an override's
+
+    @classmethod
+    def _default_tracking(cls, options: dict[str, Any]) -> bool:
+        """No tracker setting differs from its default (those tune the Python tracker)."""
+        return all(options.get(k, cls.options[k].default) == cls.options[k].default
+                   for k in ("step_target", "corrector_tol", "h_max", "max_steps",
+                             "endgame_radius"))
 
     def solve(self, system, case, options, seed) -> SolveOutput:
         start = options.get("start", "default")
@@ -192,10 +199,72 @@ class HomotopySolver(Solver):
                     from .polyhedral_homotopy import subdivision
                     sub = subdivision(system, seed)
                 return solve_polyhedral(system, rng, opts, radius, seed, sub=sub, why=why)
-            return _mechanism(case, start, rng, opts, radius, seed)
+            declined = None
+            if start == "structured" and self._default_tracking(options):
+                out, declined = _compiled_one(case, seed)
+                if out is not None:
+                    return out
+            out = _mechanism(case, start, rng, opts, radius, seed)
+            if declined:
+                out.info["compiled_declined"] = declined
+            return out
         finally:
             if was:
                 gc.enable()
+
+
+def _compiled_one(case, seed: int) -> tuple[SolveOutput | None, str | None]:
+    """The FKP as a campaign's batch of one (sweep.py: the 16 paths from the generic instance,
+    each tracked whole in compiled code), accepted when all 16 arrive distinct; else (None,
+    why) and the caller tracks them in Python with the judge's refinements."""
+    from rrs3bench.tolerance import REAL_TOL
+
+    from .closure import Closure
+    from .generic import GENERIC_SEED
+    from .mechanism import COND_SPLIT, RES_OK
+    from .sweep import Geometries, sweep
+
+    rng_seed = [int(seed), 0]
+    r = sweep(Geometries.of([case.data]), rng_seed)[0]
+    if r.error is not None:
+        return None, f"the compiled sweep raised: {r.error}"
+    if r.w is None or len(r.w) != 16 or r.paths.get("success") != 16:
+        return None, (f"the compiled sweep found {0 if r.w is None else len(r.w)} of 16 "
+                      f"({r.message or 'no message'})")
+    # the judge's acceptance of a double-Newton root (mechanism.judge), on the nine closure
+    # equations; a root it would refine at 140 bits (ill-conditioned, near a fold) sends the
+    # whole FKP to the Python tracker
+    cl = Closure.of(case.mechanism)
+    x, step = cl.newton(r.w / cl.scale, 4)
+    resid, cond = cl.residual(x), cl.condition(x)
+    good = (resid <= RES_OK) & (cond <= COND_SPLIT) & (step <= 1e-10)
+    if not good.all():
+        return None, (f"{int(np.sum(~good))} of its 16 endpoints need more than double "
+                      f"Newton (normalised residual up to {np.max(resid):.1e}, condition up to "
+                      f"{np.max(cond):.1e})")
+    gap = np.max(np.abs(x[:, None, :] - x[None, :, :]), axis=2)
+    np.fill_diagonal(gap, np.inf)
+    if gap.min() <= 1e-6 * (1 + np.max(np.abs(x))):
+        return None, "two of its endpoints meet after Newton"
+    w = x * cl.scale
+    p = r.paths
+    stats = PathStats(tracked=p["tracked"], success=p["success"],
+                      at_infinity=p["at_infinity"], singular=p["singular"], failed=p["failed"])
+    real = int(np.sum(np.max(np.abs(w.imag), axis=1) <= REAL_TOL * cl.scale))
+    info: dict[str, Any] = {
+        "start": "structured", "seed": int(seed), "path": "compiled (sweep.py, a batch of one)",
+        "rng": f"numpy default_rng({rng_seed})", "roots": 16, "real_roots": real,
+        "generic_instance_seed": GENERIC_SEED, "steps": r.steps,
+        "formulation": "half-angle biquadratics (3 variables), from the generic instance",
+        "fields": "code, res, cond (the compiled sweep keeps no per-path step counts)",
+        "paths": [{"code": "success", "res": float(f"{resid[j]:.2e}"),
+                   "cond": float(f"{cond[j]:.2e}")} for j in range(16)]}
+    # a clean run has no message (as the Python tracker's); the sweep's note when it had to
+    # re-solve or retry says why
+    note = None if (r.message or "").startswith("solved from scratch") else r.message
+    return SolveOutput([RawSolution(wj, 1, {"path": j, "refined": "double Newton"})
+                        for j, wj in enumerate(w)], stats,
+                       seed=int(seed), info=info, message=note), None
 
 
 def _say_failures(out: SolveOutput) -> SolveOutput:

@@ -66,7 +66,7 @@ class SylvesterSolver(Solver):
 
         system, case = warm_instance()
         for method in ("float", "exact"):
-            self.solve(system, case, {"method": method}, 1)
+            SylvesterSolver.solve(self, system, case, {"method": method}, 1)
 
     def warm_up_batch(self) -> None:
         from .batched import warm_up
