@@ -281,12 +281,6 @@ def _say_failures(out: SolveOutput) -> SolveOutput:
     return out
 
 
-def _stats(res) -> PathStats:
-    return PathStats(tracked=len(res.code), success=res.count("success"),
-                     at_infinity=res.count("at_infinity"), singular=res.count("singular"),
-                     failed=res.count("failed"))
-
-
 def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOutput:
     from .generic import GENERIC_SEED
     from .mechanism import PATHS, solve_mechanism
@@ -317,7 +311,7 @@ def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOu
 
 def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
     from .evaluator import MonomialSystem
-    from .path_result import PathCode
+    from .path_result import path_stats, raw_solutions
     from .run import run_paths
     from .start_systems import total_degree
 
@@ -329,14 +323,10 @@ def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
             return x[:, 1:] / x[:, :1], np.abs(x[:, 0]) / np.max(np.abs(x), axis=1)
 
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=to_affine)
-    fin = res.finite()
-    sing = res.code == PathCode.SINGULAR
-    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if sing[k] else 1,
-                        {"path": int(k)} | ({"singular": True} if sing[k] else {}))
-            for k in fin]
+    sols = raw_solutions(res)
     info = {"start": "total-degree", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "total_degree": int(len(x0)), "coordinates": "projective, random affine chart",
             **res.summary()}
-    return SolveOutput(sols, _stats(res), seed=int(seed), info=info,
+    return SolveOutput(sols, path_stats(res), seed=int(seed), info=info,
                        message=f"start total-degree: {len(x0)} paths")
 

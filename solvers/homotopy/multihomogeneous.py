@@ -216,23 +216,16 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
                            groups: Sequence[Sequence[int]] | None = None):
     """Track the multi-homogeneous homotopy (partition: given, or the best one by
     rrs3bench.model.bezout) and return the solver's SolveOutput."""
-    from rrs3bench.solve.solver import PathStats, RawSolution, SolveOutput
+    from rrs3bench.solve.solver import SolveOutput
 
-    from .path_result import PathCode
+    from .path_result import path_stats, raw_solutions
     from .run import run_paths
 
     if groups is None:
         groups, _ = choose_partition(system)
     hom, x0, gamma, layout = multihomogeneous(system.polys, groups, rng)
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=layout.to_affine)
-    fin = res.finite()
-    singular = res.code == PathCode.SINGULAR
-    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if singular[k] else 1,
-                        {"path": int(k)} | ({"singular": True} if singular[k] else {}))
-            for k in fin]
-    stats = PathStats(tracked=len(res.code), success=res.count("success"),
-                      at_infinity=res.count("at_infinity"), singular=res.count("singular"),
-                      failed=res.count("failed"))
+    sols, stats = raw_solutions(res), path_stats(res)
     info = {"start": "multihomogeneous", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "partition": [[system.variables[k] for k in g] for g in groups],
             "bezout_number": int(len(x0)), "total_degree": int(system.total_degree),

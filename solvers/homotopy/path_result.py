@@ -92,3 +92,23 @@ def failure_note(info: dict[str, Any], limit: int = 3) -> str | None:
         parts.append(f"{len(ks)} {r} (paths {shown})")
     return (f"{len(failed)} of {len(paths)} paths failed, solutions they lead to may be missing: "
             + "; ".join(parts))
+
+
+def raw_solutions(res: PathResults) -> list:
+    """The finite endpoints as a solver's RawSolutions: a singular one with its winding
+    number as its multiplicity, each with its path's index."""
+    from rrs3bench.solve.solver import RawSolution
+
+    sing = res.code == PathCode.SINGULAR
+    return [RawSolution(res.x[k], max(int(res.winding[k]), 1) if sing[k] else 1,
+                        {"path": int(k)} | ({"singular": True} if sing[k] else {}))
+            for k in res.finite()]
+
+
+def path_stats(res: PathResults):
+    """The run's PathStats from its paths' codes."""
+    from rrs3bench.solve.solver import PathStats
+
+    return PathStats(tracked=len(res.code), success=res.count("success"),
+                     at_infinity=res.count("at_infinity"), singular=res.count("singular"),
+                     failed=res.count("failed"))

@@ -362,22 +362,15 @@ def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radiu
     import time
 
     from rrs3bench.model.mixedvolume import supports_of
-    from rrs3bench.solve.solver import PathStats, RawSolution, SolveOutput
+    from rrs3bench.solve.solver import SolveOutput
 
-    from .path_result import PathCode
+    from .path_result import path_stats, raw_solutions
 
     t0 = time.perf_counter()
     st = solve_start(supports_of(system), rng, opts, compiled, sub)
     t1 = time.perf_counter()
     res, x0, gamma, retracked = track_to_target(system.polys, st, rng, opts, radius, compiled)
-    fin = res.finite()
-    sing = res.code == PathCode.SINGULAR
-    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if sing[k] else 1,
-                        {"path": int(k)} | ({"singular": True} if sing[k] else {}))
-            for k in fin]
-    stats = PathStats(tracked=len(res.code), success=res.count("success"),
-                      at_infinity=res.count("at_infinity"), singular=res.count("singular"),
-                      failed=res.count("failed"))
+    sols, stats = raw_solutions(res), path_stats(res)
     info = {"start": "polyhedral", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "mixed_volume_augmented": int(st.mixed_volume), "cells": st.cells,
             "lifting_seed": st.lifting_seed, "start_system": "random complex coefficients on "

@@ -49,21 +49,14 @@ def solve_user(system, case, rng: np.random.Generator, opts, radius: float, seed
                compiled: bool = True):
     """Track one path from each start solution of the case's start system to its system;
     the solver's SolveOutput."""
-    from rrs3bench.solve.solver import PathStats, RawSolution, SolveOutput
+    from rrs3bench.solve.solver import SolveOutput
 
-    from .path_result import PathCode
+    from .path_result import path_stats, raw_solutions
     from .polyhedral_homotopy import track_to_target
 
     st = user_start(case.start, tuple(system.variables), case.file)
     res, x0, gamma, retracked = track_to_target(system.polys, st, rng, opts, radius, compiled)
-    fin = res.finite()
-    sing = res.code == PathCode.SINGULAR
-    sols = [RawSolution(res.x[k], max(int(res.winding[k]), 1) if sing[k] else 1,
-                        {"path": int(k)} | ({"singular": True} if sing[k] else {}))
-            for k in fin]
-    stats = PathStats(tracked=len(res.code), success=res.count("success"),
-                      at_infinity=res.count("at_infinity"), singular=res.count("singular"),
-                      failed=res.count("failed"))
+    sols, stats = raw_solutions(res), path_stats(res)
     source = case.start.get("source") or "the case's [start]"
     info = {"start": "user", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "start_system": source, "start_solutions": int(len(x0)),
