@@ -84,3 +84,16 @@ def test_positive_dimensional_component_is_named():
     v = verdict_of(case, res.runs)
     assert not v.verified
     assert "positive-dimensional component (dimension 1)" in v.reason
+
+
+def test_multiple_roots_are_named_from_msolves_distinct_count():
+    """solotarev: msolve's degree 6 counts multiplicity, its distinct count is 4; the verdict
+    (2 certified) says the roots are multiple rather than only 'may be missing'."""
+    case = load_case("solotarev")
+    res = solve_cases([case], [SolverSpec("phcpy", "phcpy"), SolverSpec("msolve", "msolve")])[0]
+    ms = res.run("msolve")
+    assert ms.status == "ok" and ms.info["degree"] == 6 and ms.info["distinct_solutions"] == 4
+    v = verdict_of(case, res.runs)
+    assert v.status == "unverified"
+    assert ("finds 4 distinct solutions of the degree 6 counted with multiplicity: there are "
+            "multiple roots") in v.reason

@@ -157,4 +157,8 @@ def _msolve_degree(runs: Sequence[Any], counts: dict) -> int | None:
     if not degs:
         return None
     counts["msolve_degree"] = min(degs)
+    distinct = [int(r.info["distinct_solutions"]) for r in _msolve_runs(runs)
+                if (r.info or {}).get("distinct_solutions") is not None]
+    if distinct:
+        counts["msolve_distinct"] = min(distinct)
     return min(degs) if len(set(degs)) == 1 else None

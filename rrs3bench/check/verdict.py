@@ -267,6 +267,11 @@ def _judge(n: int, n_real: int | None, undecided: int, bounds: Bounds,
         why = ("missing or multiple roots (msolve's degree counts multiplicity)"
                if bounds.best.kind == "msolve_degree" else
                "missing, singular, at infinity or on a positive-dimensional component")
+        deg, dist = bounds.counts.get("msolve_degree"), bounds.counts.get("msolve_distinct")
+        if deg is not None and dist is not None and dist < deg:
+            extra = (f" msolve (probabilistic) finds {dist} distinct solutions of the degree "
+                     f"{deg} counted with multiplicity: there are multiple roots, which a "
+                     f"Krawczyk box cannot certify.") + extra
         return "unverified", (f"{n} certified distinct solutions, fewer than the bound {bound} "
                               f"({source}): {bound - n} may be {why}.{extra}")
     if undecided:
