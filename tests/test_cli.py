@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -158,7 +159,10 @@ def test_make_report_takes_a_path_as_well_as_a_name():
     for case, target in (("/tmp/x/my-case.toml", "reports/my-case.md"),
                          ("cases/phcpack-demo/cyclic5.toml", "reports/cyclic5.md"),
                          ("default", "reports/default.md")):
-        r = subprocess.run(["make", "-n", "report", f"CASE={case}"], cwd=ROOT,
+        env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MAKELEVEL",
+                                                                   "MFLAGS")}
+        r = subprocess.run(["make", "-n", "report", f"CASE={case}"], cwd=ROOT, env=env,
                            capture_output=True, text=True, timeout=60)
         assert r.returncode == 0, r.stderr
-        assert f"report {case} -o {target}" in r.stdout.splitlines()[-1]
+        assert any(ln.endswith(f"-m rrs3bench report {case} -o {target}")
+                   for ln in r.stdout.splitlines()), r.stdout

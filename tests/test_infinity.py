@@ -73,7 +73,7 @@ def test_ball_coefficients_match_the_float_ones():
     b, u, v = (np.array([c[k] for c in h.approx]) for k in range(3))
     r = np.array([float(x) for x in h.radii])
     sides = case.mechanism.platform_sides / frame.length
-    m = side_coefficients(b, u, v, r, sides)
+    m = side_coefficients(b, u, v, r ** 2, sides)
     for k, (row, exps) in enumerate(zip(h.system.approx, h.system.exponents, strict=True)):
         i, j = ((0, 1), (1, 2), (2, 0))[k]
         for c, e in zip(row, exps, strict=True):
