@@ -331,13 +331,8 @@ def published_generic(v: Validator, p: Any, n: int) -> dict[str, Any]:
                                                 f"{n} [re, im] pairs")
         out["solutions"] = []
         for i, sol in enumerate(sols):
-            fld = f"published.solutions[{i}]"
-            if not isinstance(sol, list) or len(sol) != n:
-                got = f"{len(sol)} entries" if isinstance(sol, list) else typename(sol)
-                raise v.fail(fld, f"must be a list of {n} [re, im] pairs (one per variable), "
-                                  f"got {got}")
-            out["solutions"].append([v.vector(c, f"{fld}[{j}]", 2).tolist()
-                                     for j, c in enumerate(sol)])
+            out["solutions"].append([[z.real, z.imag] for z in
+                                     v.complex_point(sol, f"published.solutions[{i}]", n)])
     if "rco" in p:
         rco = p["rco"]
         m = len(out.get("solutions", []))

@@ -135,13 +135,7 @@ def parse_start(v: Validator, s: Any, variables: tuple[str, ...]) -> dict[str, A
         elif isinstance(sols, list):
             points = []
             for k, sol in enumerate(sols):
-                fld = f"start.solutions[{k}]"
-                if not isinstance(sol, list) or len(sol) != n:
-                    got = f"{len(sol)} entries" if isinstance(sol, list) else typename(sol)
-                    raise v.fail(fld, f"must be a list of {n} [re, im] pairs (one per "
-                                      f"variable), got {got}")
-                pairs = [v.vector(c, f"{fld}[{j}]", 2) for j, c in enumerate(sol)]
-                points.append([complex(p[0], p[1]) for p in pairs])
+                points.append(v.complex_point(sol, f"start.solutions[{k}]", n))
         else:
             raise v.fail("start.solutions", f"must be a file name or a list of solutions, got "
                                             f"{typename(sols)}")

@@ -70,6 +70,15 @@ class Validator:
             raise self.fail(fld, f"must be a list of {n} numbers, got {got}")
         return np.array([self.number(x, f"{fld}[{i}]", positive) for i, x in enumerate(v)])
 
+    def complex_point(self, v: Any, fld: str, n: int) -> list[complex]:
+        """A solution written as n [re, im] pairs (one per variable)."""
+        if not isinstance(v, list) or len(v) != n:
+            got = f"{len(v)} entries" if isinstance(v, list) else typename(v)
+            raise self.fail(fld, f"must be a list of {n} [re, im] pairs (one per variable), "
+                                 f"got {got}")
+        pairs = [self.vector(c, f"{fld}[{j}]", 2) for j, c in enumerate(v)]
+        return [complex(p[0], p[1]) for p in pairs]
+
     def matrix3(self, v: Any, fld: str) -> np.ndarray:
         if not isinstance(v, list) or len(v) != 3:
             got = f"{len(v)} entries" if isinstance(v, list) else typename(v)
