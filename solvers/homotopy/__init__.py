@@ -228,6 +228,8 @@ def _compiled_one(case, seed: int) -> tuple[SolveOutput | None, str | None]:
     r = sweep(Geometries.of([case.data]), rng_seed)[0]
     if r.error is not None:
         return None, f"the compiled sweep raised: {r.error}"
+    if r.how != "scratch" or r.gamma is None:
+        return None, f"the compiled sweep needed its complete tracker ({r.message})"
     if r.w is None or len(r.w) != 16 or r.paths.get("success") != 16:
         return None, (f"the compiled sweep found {0 if r.w is None else len(r.w)} of 16 "
                       f"({r.message or 'no message'})")
@@ -253,6 +255,7 @@ def _compiled_one(case, seed: int) -> tuple[SolveOutput | None, str | None]:
     real = int(np.sum(np.max(np.abs(w.imag), axis=1) <= REAL_TOL * cl.scale))
     info: dict[str, Any] = {
         "start": "structured", "seed": int(seed), "path": "compiled (sweep.py, a batch of one)",
+        "gamma": [r.gamma.real, r.gamma.imag],
         "rng": f"numpy default_rng({rng_seed})", "roots": 16, "real_roots": real,
         "generic_instance_seed": GENERIC_SEED, "steps": r.steps,
         "formulation": "half-angle biquadratics (3 variables), from the generic instance",

@@ -143,6 +143,7 @@ class PointSolve:
     time_s: float
     steps: int = 0           # accepted steps over all paths tracked for this point
     error: str | None = None     # the exception, when solving this point raised
+    gamma: complex | None = None  # the gamma of a solve from scratch that was accepted
 
 
 def _track(x0: np.ndarray, m0: np.ndarray, m1: np.ndarray, gamma: complex,
@@ -245,13 +246,13 @@ class Sweep:
 
     def _scratch(self, k: int, why: str) -> PointSolve:
         m_g, x_g = generic_instance()
-        x, code, acc, _, _, dmin = _track(x_g, m_g, self.m_all[k], random_gamma(self.rng),
-                                             FAST)
+        gamma = random_gamma(self.rng)
+        x, code, acc, _, _, dmin = _track(x_g, m_g, self.m_all[k], gamma, FAST)
         fast_why = _verdict(x, code, dmin)
         if fast_why is None:
             return self._accept(k, x, PointSolve(self._w(k, x), "scratch",
                                                  f"solved from scratch ({why})", dict(_CLEAN),
-                                                 0.0, int(acc.sum())))
+                                                 0.0, int(acc.sum()), gamma=complex(gamma)))
         return self._complete(k, f"solved from scratch ({why}); generic start: {fast_why}; "
                                  f"complete tracker used")
 
