@@ -21,6 +21,7 @@ import html
 import importlib.util
 import json
 import math
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -265,6 +266,16 @@ def _layout(title: str, xt: str, yt: str, **kw) -> dict:
     return out
 
 
+def _drawn(s: Summary, out: list[tuple]) -> Iterator:
+    """The maps (maps.count_maps) with something to paint; a map without one gets its
+    sentence appended to `out` in its place, so the page keeps the maps' order."""
+    for m in count_maps(s):
+        if m.value:
+            yield m
+        elif m.empty:
+            out.append((m.title, None, m.empty))
+
+
 def _grid_figures(go, s: Summary, grid: Grid) -> list[tuple]:
     """Heatmaps over the grid; per label its missed and spurious maps."""
     nx, ny = len(grid.xs), len(grid.ys)
@@ -275,11 +286,7 @@ def _grid_figures(go, s: Summary, grid: Grid) -> list[tuple]:
         t = centre_ticks(v)
         axis[name] = dict(tickmode="array", tickvals=t.tolist(), ticktext=tick_labels(t))
     out = []
-    for m in count_maps(s):
-        if not m.value:
-            if m.empty:
-                out.append((m.title, None, m.empty))
-            continue
+    for m in _drawn(s, out):
         cls = m.classes
         cells = grid.cells(m.value, s.point_ids).T                     # (ny, nx)
         z = np.searchsorted(cls, np.nan_to_num(cells, nan=cls[0])).astype(object)
@@ -372,11 +379,7 @@ def _scatter_figures(go, s: Summary) -> list[tuple]:
     fx, fy = default_axes(s)
     vals = {f: s.values[f] for f in s.fields}
     out = []
-    for m in count_maps(s):
-        if not m.value:
-            if m.empty:
-                out.append((m.title, None, m.empty))
-            continue
+    for m in _drawn(s, out):
         cls = m.classes
         groups: list[tuple[str, list[int], dict]] = []
         for c, colour in zip(cls, m.colours(cls), strict=True):
