@@ -131,13 +131,13 @@ EXIT_LIMIT = 60.0
 
 
 def _interrupt(proc: subprocess.Popen, ready, limit: float = 120) -> list[int]:
-    """Wait until ready() and a worker is running, send SIGINT and wait for the command's exit
-    (at most EXIT_LIMIT seconds); the workers it had."""
+    """Wait until a worker is running and ready(workers) holds for the workers seen, send SIGINT
+    and wait for the command's exit (at most EXIT_LIMIT seconds); the workers it had."""
     t_end = time.monotonic() + limit
     workers: list[int] = []
     while time.monotonic() < t_end:
         workers = _children(proc.pid)
-        if workers and ready():
+        if workers and ready(workers):
             break
         time.sleep(0.1)
     else:
@@ -156,7 +156,7 @@ def _interrupt(proc: subprocess.Popen, ready, limit: float = 120) -> list[int]:
 def test_ctrl_c_exits_fast_and_leaves_nothing(tmp_path):
     proc = _start(["solve", "t3", "--solver", "test-hang", "--json", "out.json", "--csv",
                    "out.csv"], tmp_path)
-    workers = _interrupt(proc, lambda: True)      # test-hang: a solve that never ends
+    workers = _interrupt(proc, lambda w: True)     # test-hang: a solve that never ends
     err = proc.stderr.read()
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
@@ -170,7 +170,7 @@ def test_report_writes_each_case_when_done_and_ctrl_c_keeps_them(tmp_path):
     proc = _start(["report", "default", "t2", "--solver", "sylvester", "--solver",
                    "test-hang", "--timeout", "8", "-o", "out"], tmp_path)
     out = tmp_path / "out"
-    _interrupt(proc, lambda: (out / "default.md").exists(), limit=300)
+    _interrupt(proc, lambda w: (out / "default.md").exists(), limit=300)
     err = proc.stderr.read()
     assert proc.returncode == 130, err      # interrupted during t2, not finished
     assert "report: [1/4] default: sylvester: 16 solutions (6 real)" in err
@@ -183,7 +183,7 @@ def test_ctrl_c_stops_every_solver_running_side_by_side(tmp_path):
     """Two hanging solves at once (one worker each): Ctrl-C kills both and exits 130."""
     proc = _start(["solve", "t3", "--solver", "a=test-hang", "--solver", "b=test-hang",
                    "--json", "out.json"], tmp_path)
-    workers = _interrupt(proc, lambda: len(_children(proc.pid)) >= 2)
+    workers = _interrupt(proc, lambda w: len(w) >= 2)
     err = proc.stderr.read()
     assert proc.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err
