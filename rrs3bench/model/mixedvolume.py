@@ -20,21 +20,22 @@ A_i (for every i), and the edge vectors b_i - a_i are linearly independent. Then
     MV = sum over the mixed cells of |det(b_1 - a_1, ..., b_n - a_n)|.
 
 The cells are found by a depth-first search over one support at a time (the approach of
-Gao-Li's MixedVol and of DEMiCs, written here from the papers):
+Gao-Li's MixedVol and of DEMiCs, written here from the papers), compiled with numba
+(cells_kernel.py), every test a small feasibility LP (lp_kernel.phase1), no convex hulls:
 
-- the candidate edges of a support are its *lower edges*: pairs of points on a common lower
-  facet of the lifted support (scipy's qhull; an LP per pair where qhull cannot be used), and
-  only the points on a lower facet through an edge bound its normal cone (fewer LP rows);
-- a *relation table* says which pairs of edges of two supports fit one inner normal: the lower
-  facets of the lifted Minkowski sum of the two (qhull), built where that is cheap (small sums
-  or low dimension), otherwise left out;
-- a partial choice of k edges puts alpha in an affine subspace of dimension n - k; it is
-  extended only while "an inner normal fits every chosen edge" is feasible: the next support's
-  candidates are first screened by the lower hull of its points projected to the subspace
-  (qhull: an edge must be a lower edge there; it surely fits when a lower facet through it has
-  its normal inside the region), then tested by a linear program (scipy.optimize.linprog,
-  HiGHS); in two dimensions and on the last line the tests are vectorised intervals, no LP;
-- the next support is the one with the fewest edges still compatible with the chosen ones.
+- the candidate edges of a support are its *lower edges*: the pairs {a, b} for which some alpha
+  makes a and b minimise the lifted values (one LP per pair); only the points joined to both
+  a and b by lower edges bound the edge's normal cone (its facets are the lower 2-faces
+  through it), so only they give LP rows;
+- a partial choice of k edges puts alpha in an affine subspace of dimension n - k (each edge's
+  equation eliminated by a Householder reflection); it is extended only while "an inner normal
+  fits every chosen edge" is feasible;
+- a *relation table* says which pairs of edges of two supports fit one inner normal (an LP per
+  pair), filled as the search asks: the candidates of every unchosen support are those
+  related to every chosen edge, and the next support is the one with the fewest left.
+
+An LP says "infeasible" only with a margin and an unsure answer keeps the branch, so the search
+can only propose too many cells, never too few.
 
 Every cell found is checked again from scratch: alpha solved from its n equations, every
 support's slack non-negative, no slack ambiguously close to zero (a non-generic lifting is
@@ -73,8 +74,6 @@ from fractions import Fraction
 from typing import Any
 
 import numpy as np
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull
 
 #: seed of the random lifting when none is given
 DEFAULT_SEED = 0
@@ -385,7 +384,8 @@ def _gcd(a: int, b: int) -> int:
 # ----------------------------------------------------------------------------- the search
 
 class _MixedCellSearch:
-    """Depth-first search for the mixed cells of lifted supports (module docstring)."""
+    """Depth-first search for the mixed cells of lifted supports (module docstring; the compiled
+    pieces are in cells_kernel.py)."""
 
     def __init__(self, sups: list[np.ndarray], lifts: list[np.ndarray]) -> None:
         self.sups = sups
@@ -393,298 +393,31 @@ class _MixedCellSearch:
         self.w = lifts
         self.n = len(sups)
         self.lps = 0
-        self.lps_highs = 0      # of those, the ones the compiled test left to HiGHS
         self.cells: list[MixedCell] = []
-        #: (support, a, b) -> the points whose inequalities bound the edge's normal cone
-        self.near: dict[tuple[int, int, int], np.ndarray] = {}
-
-    # -- linear programs
-
-    def _feasible(self, a_ub: np.ndarray, b_ub: np.ndarray, a_eq: np.ndarray | None = None,
-                  b_eq: np.ndarray | None = None) -> bool:
-        """Is {t : a_ub t <= b_ub, a_eq t = b_eq} non-empty (up to the LP tolerance)?"""
-        d = a_ub.shape[1] if a_ub.size else (a_eq.shape[1] if a_eq is not None else 0)
-        if d == 0:
-            ok = (b_ub >= -_LP_TOL).all()
-            if a_eq is not None:
-                ok = ok and (np.abs(b_eq) <= _LP_TOL).all()
-            return bool(ok)
-        self.lps += 1
-        quick = _quick_feasible(a_ub, b_ub, a_eq, b_eq, d)
-        if quick is not None:
-            return quick
-        self.lps_highs += 1
-        res = linprog(np.zeros(d), A_ub=a_ub if a_ub.size else None,
-                      b_ub=b_ub if a_ub.size else None, A_eq=a_eq, b_eq=b_eq,
-                      bounds=(None, None), method="highs")
-        return res.status == 0
-
-    def _rows(self, i: int, a: int, b: int, alpha0: np.ndarray, basis: np.ndarray
-              ) -> tuple[np.ndarray, np.ndarray]:
-        """Inequalities <p_a - p_c, alpha> <= w_c - w_a (c != a, b) of support i in the
-        coordinates t of alpha = alpha0 + basis t."""
-        p, w = self.pts[i], self.w[i]
-        keep = self.near.get((i, a, b))
-        if keep is None:
-            keep = np.ones(len(p), dtype=bool)
-            keep[[a, b]] = False
-        g = p[a] - p[keep]
-        h = w[keep] - w[a] - g @ alpha0
-        return g @ basis, h
-
-    # -- the pieces of the search
-
-    def _lifted_lower_faces(self, idx: list[int]) -> list[np.ndarray] | None:
-        """Per support of `idx` (one or two) the boolean matrix points x lower facets of their
-        lifted Minkowski sum (`_lower_faces`), or None."""
-        found = _lower_faces([self.pts[i] for i in idx], [self.w[i] for i in idx])
-        return None if found is None else found[0]
-
-    def _lower_edges(self, i: int) -> list[tuple[int, int]]:
-        m = len(self.pts[i])
-        if m < 3:
-            return [(0, 1)] if m == 2 else []
-        faces = self._lifted_lower_faces([i])
-        if faces is not None:
-            mask = faces[0]
-            mi = mask.astype(np.int64)
-            both = (mi @ mi.T) > 0                          # a and b on one lower facet
-            ia, ib = np.nonzero(np.triu(both, 1))
-            out = []
-            for a, b in zip(ia.tolist(), ib.tolist(), strict=True):
-                # the points on a lower facet through the edge: the only inequalities of the
-                # edge's normal cone that are not implied by others
-                near = mask[:, mask[a] & mask[b]].any(axis=1)
-                near[[a, b]] = False
-                self.near[(i, a, b)] = np.flatnonzero(near)
-                out.append((a, b))
-            return out
-        eye, zero = np.eye(self.n), np.zeros(self.n)
-        out = []
-        for a in range(m):
-            for b in range(a + 1, m):
-                g, h = self._rows(i, a, b, zero, eye)
-                v = self.pts[i][b] - self.pts[i][a]
-                if self._feasible(g, h, v[None, :], np.array([self.w[i][a] - self.w[i][b]])):
-                    out.append((a, b))
-        return out
-
-    def _table_affordable(self, i: int, j: int) -> bool:
-        """qhull on the lifted sum of two supports costs about (points)^(dimension / 2): the
-        relation table is built where that is cheap; elsewhere the search does without it."""
-        size = len(self.pts[i]) * len(self.pts[j])
-        if size <= 40:
-            return True
-        rank = np.linalg.matrix_rank(np.vstack([self.pts[i] - self.pts[i][0],
-                                                self.pts[j] - self.pts[j][0]]))
-        return size <= 120 and rank <= 7
-
-    def _relation(self, i: int, j: int) -> tuple[list[set[int]], list[set[int]]]:
-        """Which lower edges of supports i and j fit one inner normal (the relation table)."""
-        ei, ej = self.edges[i], self.edges[j]
-        faces = self._lifted_lower_faces([i, j])
-        if faces is not None:
-            mi, mj = faces
-            on_i = np.array([mi[a] & mi[b] for a, b in ei]).astype(np.int64)   # edges x facets
-            on_j = np.array([mj[a] & mj[b] for a, b in ej]).astype(np.int64)
-            both = (on_i @ on_j.T) > 0
-            vi = np.array([self.pts[i][b] - self.pts[i][a] for a, b in ei])
-            vj = np.array([self.pts[j][b] - self.pts[j][a] for a, b in ej])
-            # independent edge vectors only: |vi|^2 |vj|^2 - (vi.vj)^2 > 0 (integers)
-            gram = (vi * vi).sum(1)[:, None] * (vj * vj).sum(1)[None, :] - (vi @ vj.T) ** 2
-            both &= gram > 0.5
-            tab_ij = [set(np.flatnonzero(row).tolist()) for row in both]
-            tab_ji = [set(np.flatnonzero(col).tolist()) for col in both.T]
-            return tab_ij, tab_ji
-        tab_ij = [set() for _ in ei]
-        tab_ji = [set() for _ in ej]
-        for x, e in enumerate(ei):
-            for y, f in enumerate(ej):
-                if self._compatible(i, e, j, f):
-                    tab_ij[x].add(y)
-                    tab_ji[y].add(x)
-        return tab_ij, tab_ji
-
-    def _compatible(self, i: int, e: tuple[int, int], j: int, f: tuple[int, int]) -> bool:
-        eye = np.eye(self.n)
-        zero = np.zeros(self.n)
-        gi, hi = self._rows(i, *e, zero, eye)
-        gj, hj = self._rows(j, *f, zero, eye)
-        vi = self.pts[i][e[1]] - self.pts[i][e[0]]
-        vj = self.pts[j][f[1]] - self.pts[j][f[0]]
-        a_eq = np.vstack([vi, vj])
-        if np.linalg.matrix_rank(a_eq) < 2:
-            return False
-        b_eq = np.array([self.w[i][e[0]] - self.w[i][e[1]], self.w[j][f[0]] - self.w[j][f[1]]])
-        return self._feasible(np.vstack([gi, gj]), np.concatenate([hi, hj]), a_eq, b_eq)
 
     def run(self) -> tuple[list[MixedCell], int] | None:
+        from . import cells_kernel as ck
+
         n = self.n
-        self.edges = [self._lower_edges(i) for i in range(n)]
+        P = np.ascontiguousarray(np.vstack(self.pts))
+        W = np.ascontiguousarray(np.concatenate(self.w).astype(float))
+        off = np.zeros(n + 1, dtype=np.int64)
+        off[1:] = np.cumsum([len(p) for p in self.pts])
+        edges, eoff, lps = ck.lower_edges(P, W, off)
+        self.lps += int(lps)
+        self.edges = [[(int(a - off[i]), int(b - off[i])) for a, b in edges[eoff[i]:eoff[i + 1]]]
+                      for i in range(n)]
         if any(not e for e in self.edges):
             return [], self.lps
-        self.compat: dict[tuple[int, int], list[set[int]]] = {}
-        if n > 1:
-            for i in range(n):
-                for j in range(i + 1, n):
-                    if self._table_affordable(i, j):
-                        self.compat[(i, j)], self.compat[(j, i)] = self._relation(i, j)
+        found, lps = ck.search(P, W, off, edges, eoff)
+        self.lps += int(lps)
         self.ambiguous = False
-        cand = {i: set(range(len(self.edges[i]))) for i in range(n)}
-        self._dfs({}, np.zeros(n), np.eye(n), np.zeros((0, n)), np.zeros(0), cand)
-        if self.ambiguous:
-            return None
+        for row in found:
+            self._cell({i: int(row[i] - eoff[i]) for i in range(n)})
+            if self.ambiguous:
+                return None
         return self.cells, self.lps
 
-    def _dfs(self, chosen: dict[int, int], alpha0: np.ndarray, basis: np.ndarray,
-             g: np.ndarray, h: np.ndarray, cand: dict[int, set[int]]) -> None:
-        """chosen: support -> edge index; alpha = alpha0 + basis t with g t <= h (the chosen
-        supports' inequalities); cand: per unchosen support the indices of its edges compatible
-        with every chosen edge. Extends by the support with the fewest candidates."""
-        if self.ambiguous:
-            return
-        j = min(cand, key=lambda s: (len(cand[s]), s))
-        if not cand[j]:
-            return
-        d = basis.shape[1]
-        todo = sorted(cand[j])
-        if d == 1:
-            self._leaf(j, chosen, alpha0, basis[:, 0], g[:, 0], h, todo)
-            return
-        sure: set[int] = set()
-        if d == 2:
-            todo = self._plane(j, todo, alpha0, basis, g, h)
-            sure = set(todo)
-        elif len(todo) > 1:
-            todo, sure = self._screen(j, todo, alpha0, basis, g, h)
-        p, w = self.pts[j], self.w[j]
-        for y in todo:
-            a, b = self.edges[j][y]
-            v = p[b] - p[a]
-            q = v @ basis                                   # the new equation q.t = rhs
-            if np.linalg.norm(q) <= 1e-9 * max(1.0, np.linalg.norm(v)):
-                continue                                    # edge dependent on the chosen ones
-            rhs = w[a] - w[b] - v @ alpha0
-            gj, hj = self._rows(j, a, b, alpha0, basis)
-            t0 = q * (rhs / (q @ q))
-            _, _, vt = np.linalg.svd(q[None, :])
-            sub = vt[1:].T                                  # d x (d-1), orthonormal, q.sub = 0
-            gg = np.vstack([g, gj])
-            hh = np.concatenate([h, hj]) - gg @ t0
-            gg = gg @ sub
-            if y not in sure and not self._region_feasible(gg, hh):
-                continue
-            new_cand = {s: (c & self.compat[(j, s)][y]) if (j, s) in self.compat else c
-                        for s, c in cand.items() if s != j}
-            self._dfs({**chosen, j: y}, alpha0 + basis @ t0, basis @ sub, gg, hh, new_cand)
-
-    def _node_lines(self, j: int, todo: list[int], alpha0: np.ndarray, basis: np.ndarray):
-        """Support j at a node: lifted values base + slope.t of its points, and per candidate
-        edge (a, b) the equation q.t = rhs of L_a = L_b."""
-        p, w = self.pts[j], self.w[j]
-        slope = p @ basis
-        base = p @ alpha0 + w
-        e = np.array([self.edges[j][y] for y in todo], dtype=np.int64)
-        a, b = e[:, 0], e[:, 1]
-        return slope, base, a, b, slope[b] - slope[a], base[a] - base[b]
-
-    def _leaf(self, j: int, chosen: dict[int, int], alpha0: np.ndarray, u: np.ndarray,
-              g: np.ndarray, h: np.ndarray, todo: list[int]) -> None:
-        """alpha = alpha0 + t u on a line, g t <= h: the candidate edges of the last support j
-        where its lower envelope breaks inside the interval are the cells (vectorised)."""
-        scale = 1.0 + np.abs(h).max(initial=0.0)
-        pos, neg = g > 1e-12, g < -1e-12
-        hi = (h[pos] / g[pos]).min(initial=np.inf)
-        lo = (h[neg] / g[neg]).max(initial=-np.inf)
-        if (h[~(pos | neg)] < -_LP_TOL * scale).any() or lo > hi + _LP_TOL * scale:
-            return
-        slope, base, a, b, q, rhs = self._node_lines(j, todo, alpha0, u[:, None])
-        q = q[:, 0]
-        ok = np.abs(q) > 1e-12 * (1.0 + np.abs(slope).max())
-        t = np.where(ok, rhs / np.where(ok, q, 1.0), 0.0)
-        tol = _LP_TOL * (1.0 + np.abs(t))
-        ok &= (t >= lo - tol) & (t <= hi + tol)
-        vals = base[None, :] + t[:, None] * slope[None, :, 0]   # candidates x points
-        ref = vals[np.arange(len(t)), a]
-        ok &= (vals >= ref[:, None] - _LP_TOL * (1.0 + np.abs(vals).max(axis=1))[:, None]).all(1)
-        for y, good in zip(todo, ok, strict=True):
-            if good:
-                self._cell({**chosen, j: y})
-
-    def _plane(self, j: int, todo: list[int], alpha0: np.ndarray, basis: np.ndarray,
-               g: np.ndarray, h: np.ndarray) -> list[int]:
-        """A node in two dimensions: the candidate edges of support j whose line q.t = rhs
-        meets the region g t <= h and support j's own inequalities (vectorised interval test)."""
-        slope, base, a, b, q, rhs = self._node_lines(j, todo, alpha0, basis)
-        qn = np.linalg.norm(q, axis=1)
-        ok = qn > 1e-9
-        qn = np.where(ok, qn, 1.0)
-        t0 = q * (rhs / qn**2)[:, None]                     # K x 2
-        u = np.stack([-q[:, 1], q[:, 0]], axis=1) / qn[:, None]
-        # rows coef * s <= const along t = t0 + s u: the region's, then support j's
-        coef = [u @ g.T] if len(g) else []
-        const = [h[None, :] - t0 @ g.T] if len(g) else []
-        ds = slope[None, :, :] - slope[a][:, None, :]        # K x m x 2
-        db = base[None, :] - base[a][:, None]                # K x m
-        coef.append(-(ds * u[:, None, :]).sum(axis=2))
-        const.append(db + (ds * t0[:, None, :]).sum(axis=2))
-        cf = np.concatenate(coef, axis=1)
-        ct = np.concatenate(const, axis=1)
-        k = np.arange(len(todo))
-        off = cf.shape[1] - len(base)
-        ct[k, off + a] = np.inf                             # a and b themselves: no row
-        ct[k, off + b] = np.inf
-        cf[k, off + a] = 0.0
-        cf[k, off + b] = 0.0
-        tol = _LP_TOL * (1.0 + np.abs(np.where(np.isfinite(ct), ct, 0.0)).max(axis=1))
-        pos, neg = cf > 1e-12, cf < -1e-12
-        with np.errstate(divide="ignore", invalid="ignore"):
-            ratio = ct / np.where(pos | neg, cf, 1.0)
-        hi = np.where(pos, ratio, np.inf).min(axis=1)
-        lo = np.where(neg, ratio, -np.inf).max(axis=1)
-        flat_bad = (~(pos | neg) & (ct < -tol[:, None])).any(axis=1)
-        ok &= ~flat_bad & (lo <= hi + tol)
-        return [y for y, good in zip(todo, ok, strict=True) if good]
-
-    def _screen(self, j: int, todo: list[int], alpha0: np.ndarray, basis: np.ndarray,
-                g: np.ndarray, h: np.ndarray) -> tuple[list[int], set[int]]:
-        """Screen the candidate edges of support j at a node without LPs: an edge can extend the
-        node only if it is a lower edge of j's lifted points projected to the node's subspace
-        (alpha = alpha0 + basis t: point c becomes (c.basis, c.alpha0 + w(c))); it surely
-        extends it when a lower facet through it has its normal t inside the node's region."""
-        p, w = self.pts[j], self.w[j]
-        found = _lower_faces([p @ basis], [p @ alpha0 + w])
-        if found is None or found[1] is None:
-            return todo, set()
-        (mask,), normals = found
-        edges = np.array([self.edges[j][y] for y in todo])
-        on = mask[edges[:, 0]] & mask[edges[:, 1]]          # edges x facets
-        keep = on.any(axis=1)
-        tol = _LP_TOL * (1.0 + np.abs(h).max(initial=0.0))
-        inside = (g @ normals.T <= h[:, None] + tol).all(axis=0) if len(g) else \
-            np.ones(len(normals), dtype=bool)
-        surely = (on & inside[None, :]).any(axis=1)
-        kept = [y for y, k in zip(todo, keep, strict=True) if k]
-        return kept, {y for y, k in zip(todo, surely, strict=True) if k}
-
-    def _region_feasible(self, g: np.ndarray, h: np.ndarray) -> bool:
-        """Is {t : g t <= h} non-empty? Directly in one and two dimensions, else an LP."""
-        d = g.shape[1]
-        tol = _LP_TOL * (1.0 + np.abs(h).max(initial=0.0))
-        norms = np.linalg.norm(g, axis=1)
-        flat = norms <= 1e-12
-        if (h[flat] < -tol).any():
-            return False
-        g, h = g[~flat], h[~flat]
-        if d == 1:
-            g = g[:, 0]
-            pos, neg = g > 0, g < 0
-            hi = (h[pos] / g[pos]).min(initial=np.inf)
-            lo = (h[neg] / g[neg]).max(initial=-np.inf)
-            return bool(lo <= hi + tol)
-        if d == 2:
-            return _feasible_2d(g, h, tol)
-        return self._feasible(g, h)
     def _cell(self, chosen: dict[int, int]) -> None:
         """Check a candidate cell from scratch and record it."""
         edges = tuple(self.edges[i][chosen[i]] for i in range(self.n))
@@ -708,64 +441,6 @@ class _MixedCellSearch:
             self.ambiguous = True                           # a tie: the lifting is not generic
             return
         self.cells.append(MixedCell(edges, alpha, abs(det)))
-
-
-def _lower_faces(pts: list[np.ndarray], ws: list[np.ndarray]
-                 ) -> tuple[list[np.ndarray], np.ndarray | None] | None:
-    """The lower facets of the Minkowski sum of the lifted point sets (pts[k], ws[k]) (points in
-    R^D, lifting values), by qhull: per point set a boolean matrix points x facets (which points
-    minimise the facet's inner normal (alpha, 1)) and the normals alpha (facets x D); normals
-    None when the lifting is affine on the sum (one lower face, everything on it). None when
-    qhull cannot be used."""
-    dim = pts[0].shape[1]
-    sums = np.zeros((1, dim + 1))
-    for p, w in zip(pts, ws, strict=True):
-        lifted = np.hstack([p, w[:, None]])
-        sums = (sums[:, None, :] + lifted[None, :, :]).reshape(-1, dim + 1)
-    centre = sums.mean(axis=0)
-    _, sv, vt = np.linalg.svd(sums - centre, full_matrices=False)
-    rank = int((sv > 1e-9 * max(1.0, sv[0])).sum())
-    flat_sv = np.linalg.svd(sums[:, :-1] - centre[:-1], compute_uv=False)
-    flat = int((flat_sv > 1e-9 * max(1.0, flat_sv[0] if len(flat_sv) else 0.0)).sum())
-    if rank == flat:
-        # the lifting is affine on the sum: the whole sum is one lower face
-        return [np.ones((len(p), 1), dtype=bool) for p in pts], None
-    if rank < 2:
-        return None
-    basis = vt[:rank]
-    try:
-        hull = ConvexHull((sums - centre) @ basis.T)
-    except Exception:   # noqa: BLE001 - qhull's errors: the caller uses LPs instead
-        return None
-    outward = hull.equations[:, :-1] @ basis           # in R^(D+1), inside the span
-    outward = outward[outward[:, -1] < -1e-12]         # the lower facets
-    if not len(outward):
-        return None
-    alpha = outward[:, :-1] / outward[:, -1:]          # inner normals (alpha, 1)
-    _, first = np.unique(np.round(alpha, 7), axis=0, return_index=True)
-    alpha = alpha[np.sort(first)]                      # one per facet (qhull splits them)
-    masks = []
-    for p, w in zip(pts, ws, strict=True):
-        vals = p @ alpha.T + w[:, None]                 # points x facets
-        tol = 1e-9 * (1.0 + np.abs(vals).max(axis=0))
-        masks.append(vals <= vals.min(axis=0) + tol)
-    return masks, alpha
-
-
-def _feasible_2d(g: np.ndarray, h: np.ndarray, tol: float) -> bool:
-    """Is the polygon {t in R^2 : g t <= h} non-empty? It is bounded by a large box; a non-empty
-    bounded polygon has a vertex, an intersection of two of its lines: test them all."""
-    big = 1e6 * (1.0 + np.abs(h).max(initial=0.0))
-    g = np.vstack([g, np.eye(2), -np.eye(2)])
-    h = np.concatenate([h, [big] * 4])
-    ia, ib = np.triu_indices(len(g), 1)
-    det = g[ia, 0] * g[ib, 1] - g[ia, 1] * g[ib, 0]
-    ok = np.abs(det) > 1e-12 * np.linalg.norm(g[ia], axis=1) * np.linalg.norm(g[ib], axis=1)
-    ia, ib, det = ia[ok], ib[ok], det[ok]
-    x = (h[ia] * g[ib, 1] - h[ib] * g[ia, 1]) / det
-    y = (g[ia, 0] * h[ib] - g[ib, 0] * h[ia]) / det
-    viol = g @ np.vstack([x, y]) - h[:, None]
-    return bool((viol.max(axis=0) <= tol).any())
 
 
 def _int_det(e: np.ndarray) -> int:

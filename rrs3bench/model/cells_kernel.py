@@ -1,0 +1,312 @@
+"""The compiled mixed-cell search of mixedvolume.py (numba): lower edges, relation table and the
+depth-first search, every test a feasibility LP answered by lp_kernel.phase1. No convex hulls.
+
+Supports are given concatenated: points P (rows, n) and liftings W, support s owning the rows
+off[s]:off[s+1]. An inner normal alpha lies in an affine subspace alpha = alpha0 + B t
+(B n x d with orthonormal columns); fixing one more edge (a, b) adds the equation
+<p_b - p_a, alpha> = w_a - w_b, which a Householder reflection eliminates (d -> d - 1). The
+inequalities of a chosen edge (a, b) of support s are <p_a - p_c, alpha> <= w_c - w_a for every
+other point c of s, kept in the full coordinates and projected for each test.
+
+Every "infeasible" is said with a margin (lp_kernel); unsure answers keep the branch, so the
+search can only return too many candidate cells, never too few: the caller checks each.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .lp_kernel import INFEASIBLE, njit, phase1
+
+#: LP feasibility tolerance (the same as mixedvolume._LP_TOL)
+LP_TOL = 1e-7
+
+
+@njit(cache=True)
+def _eliminate(alpha0, basis, d, v, r, out_alpha0, out_basis):
+    """alpha = alpha0 + basis[:, :d] t, plus the equation <v, alpha> = r: the new alpha0 and
+    basis (d - 1 columns) in out_*. False when v is (numerically) in the span already fixed."""
+    n = len(v)
+    q = np.zeros(d)
+    vn = 0.0
+    for i in range(n):
+        vn += v[i] * v[i]
+    for k in range(d):
+        s = 0.0
+        for i in range(n):
+            s += v[i] * basis[i, k]
+        q[k] = s
+    qn = np.sqrt((q * q).sum())
+    if qn <= 1e-9 * max(1.0, np.sqrt(vn)):
+        return False
+    rhs = r
+    for i in range(n):
+        rhs -= v[i] * alpha0[i]
+    f = rhs / (qn * qn)
+    for i in range(n):
+        s = alpha0[i]
+        for k in range(d):
+            s += basis[i, k] * q[k] * f
+        out_alpha0[i] = s
+    # Householder reflection H (d x d) with H e_0 parallel to q: its columns 1..d-1 span q's
+    # orthogonal complement
+    u = q / qn
+    if u[0] >= 0:
+        u[0] += 1.0
+    else:
+        u[0] -= 1.0
+    uu = (u * u).sum()
+    for i in range(n):
+        bu = 0.0
+        for k in range(d):
+            bu += basis[i, k] * u[k]
+        c = 2.0 * bu / uu
+        for k in range(1, d):
+            out_basis[i, k - 1] = basis[i, k] - c * u[k]
+    return True
+
+
+@njit(cache=True)
+def _feasible(R, Rh, nrows, alpha0, basis, d):
+    """Is {t : R (alpha0 + basis[:, :d] t) <= Rh} (first nrows rows) non-empty, up to the LP
+    tolerance? True also when unsure."""
+    if nrows == 0:
+        return True
+    n = R.shape[1]
+    g = np.empty((nrows, d))
+    h = np.empty(nrows)
+    hmax = 0.0
+    gmax = 0.0
+    for r in range(nrows):
+        s = Rh[r]
+        for i in range(n):
+            s -= R[r, i] * alpha0[i]
+        h[r] = s
+        if abs(s) > hmax:
+            hmax = abs(s)
+        nr = 0.0
+        for k in range(d):
+            x = 0.0
+            for i in range(n):
+                x += R[r, i] * basis[i, k]
+            g[r, k] = x
+            nr += x * x
+        nr = np.sqrt(nr)
+        if nr > gmax:
+            gmax = nr
+    if d == 0:
+        tol = 10.0 * LP_TOL * (1.0 + hmax)
+        for r in range(nrows):
+            if h[r] < -tol:
+                return False
+        return True
+    scale = 1.0 + hmax / (1.0 + gmax)
+    return phase1(g, h, 1e-3 * LP_TOL * scale, 10.0 * LP_TOL * scale) != INFEASIBLE
+
+
+@njit(cache=True)
+def _edge_rows(P, W, lo, hi, a, b, R, Rh, start, adj):
+    """Append the inequalities of edge (a, b) (global rows) of the support lo:hi at row start;
+    returns the new row count. With adj (points x points, True on the lower edges) only the
+    points c with lower edges to both a and b: the facets of the normal cone of an edge are the
+    lower 2-faces through it, and a point of such a face off the edge's line is joined to both
+    ends by edges of that face (all its pairs are lower pairs in the sense of lower_edges).
+    adj of shape (0, 0): every point."""
+    n = P.shape[1]
+    k = start
+    every = adj.shape[0] == 0
+    for c in range(lo, hi):
+        if c == a or c == b:
+            continue
+        if not every and not (adj[a, c] and adj[b, c]):
+            continue
+        for i in range(n):
+            R[k, i] = P[a, i] - P[c, i]
+        Rh[k] = W[c] - W[a]
+        k += 1
+    return k
+
+
+@njit(cache=True)
+def lower_edges(P, W, off):
+    """The lower edges of every lifted support: (edges (E, 2) global point rows, eoff (n+1,)
+    with support s owning edges eoff[s]:eoff[s+1], the number of LPs)."""
+    ns = len(off) - 1
+    n = P.shape[1]
+    total = 0
+    for s in range(ns):
+        m = off[s + 1] - off[s]
+        total += m * (m - 1) // 2
+    edges = np.empty((total, 2), np.int64)
+    eoff = np.zeros(ns + 1, np.int64)
+    R = np.empty((P.shape[0], n))
+    Rh = np.empty(P.shape[0])
+    zero = np.zeros(n)
+    eye = np.eye(n)
+    a0 = np.empty(n)
+    b0 = np.empty((n, n))
+    v = np.empty(n)
+    noadj = np.zeros((0, 0), np.bool_)
+    k = 0
+    lps = 0
+    for s in range(ns):
+        lo, hi = off[s], off[s + 1]
+        for a in range(lo, hi):
+            for b in range(a + 1, hi):
+                for i in range(n):
+                    v[i] = P[b, i] - P[a, i]
+                if not _eliminate(zero, eye, n, v, W[a] - W[b], a0, b0):
+                    continue
+                nr = _edge_rows(P, W, lo, hi, a, b, R, Rh, 0, noadj)
+                if nr > 0:
+                    lps += 1
+                if _feasible(R, Rh, nr, a0, b0, n - 1):
+                    edges[k, 0] = a
+                    edges[k, 1] = b
+                    k += 1
+        eoff[s + 1] = k
+    return edges[:k].copy(), eoff, lps
+
+
+@njit(cache=True)
+def _related(P, W, off, edges, esup, adj, e, f, R, Rh, work_a, work_b):
+    """Do edges e and f (of different supports) fit one inner normal? (an LP)"""
+    n = P.shape[1]
+    a1, a2 = work_a[0], work_a[1]
+    b1, b2 = work_b[0], work_b[1]
+    v = np.empty(n)
+    a, b = edges[e, 0], edges[e, 1]
+    for i in range(n):
+        v[i] = P[b, i] - P[a, i]
+    _eliminate(np.zeros(n), np.eye(n), n, v, W[a] - W[b], a1, b1)
+    c, dd = edges[f, 0], edges[f, 1]
+    for i in range(n):
+        v[i] = P[dd, i] - P[c, i]
+    if not _eliminate(a1, b1, n - 1, v, W[c] - W[dd], a2, b2):
+        return False
+    s, t = esup[e], esup[f]
+    n1 = _edge_rows(P, W, off[s], off[s + 1], a, b, R, Rh, 0, adj)
+    n2 = _edge_rows(P, W, off[t], off[t + 1], c, dd, R, Rh, n1, adj)
+    return _feasible(R, Rh, n2, a2, b2, n - 2)
+
+
+@njit(cache=True)
+def search(P, W, off, edges, eoff):
+    """Depth-first search over one edge per support, the next support the one with the fewest
+    edges compatible with the chosen ones, a branch kept while its LP is feasible. Returns the
+    candidate cells (cells, n): per support the global index of its edge; and the LPs.
+
+    Compatible: the relation table rel[e, f] (edges e and f of two supports fit one inner
+    normal), filled as the search asks for it (-1: not known yet), one LP per entry."""
+    ns = len(off) - 1
+    n = P.shape[1]
+    ne = len(edges)
+    rel = np.full((ne, ne), -1, np.int8)
+    esup = np.empty(ne, np.int64)
+    for s in range(ns):
+        esup[eoff[s]:eoff[s + 1]] = s
+    adj = np.zeros((P.shape[0], P.shape[0]), np.bool_)
+    for e in range(ne):
+        adj[edges[e, 0], edges[e, 1]] = True
+        adj[edges[e, 1], edges[e, 0]] = True
+    R2 = np.empty((P.shape[0], n))
+    Rh2 = np.empty(P.shape[0])
+    work_a = np.empty((2, n))
+    work_b = np.empty((2, n, n))
+    cap = 64
+    cells = np.empty((cap, ns), np.int64)
+    ncells = 0
+    lps = 0
+    alpha0 = np.zeros((ns + 1, n))
+    basis = np.zeros((ns + 1, n, n))
+    basis[0] = np.eye(n)
+    cmask = np.zeros((ns + 1, ne), np.bool_)
+    cmask[0, :] = True
+    R = np.empty((P.shape[0], n))
+    Rh = np.empty(P.shape[0])
+    cnt = np.zeros(ns + 1, np.int64)
+    sup = np.zeros(ns, np.int64)
+    chosen = np.zeros(ns, np.int64)       # chosen[s]: the edge of support s
+    used = np.zeros(ns, np.bool_)
+    cand = np.zeros((ns, ne), np.int64)
+    ncand = np.zeros(ns, np.int64)
+    ptr = np.zeros(ns, np.int64)
+    v = np.empty(n)
+
+    # level 0: the support with the fewest edges
+    best, bs = -1, -1
+    for s in range(ns):
+        c = eoff[s + 1] - eoff[s]
+        if best < 0 or c < best:
+            best, bs = c, s
+    if best <= 0:
+        return cells[:0].copy(), lps
+    sup[0] = bs
+    used[bs] = True
+    for e in range(eoff[bs], eoff[bs + 1]):
+        cand[0, ncand[0]] = e
+        ncand[0] += 1
+    L = 0
+    while L >= 0:
+        if ptr[L] >= ncand[L]:
+            used[sup[L]] = False
+            L -= 1
+            continue
+        e = cand[L, ptr[L]]
+        ptr[L] += 1
+        s = sup[L]
+        a, b = edges[e, 0], edges[e, 1]
+        for i in range(n):
+            v[i] = P[b, i] - P[a, i]
+        d = n - L
+        if not _eliminate(alpha0[L], basis[L], d, v, W[a] - W[b], alpha0[L + 1],
+                          basis[L + 1]):
+            continue
+        nr = _edge_rows(P, W, off[s], off[s + 1], a, b, R, Rh, cnt[L], adj)
+        lps += 1
+        if not _feasible(R, Rh, nr, alpha0[L + 1], basis[L + 1], d - 1):
+            continue
+        chosen[s] = e
+        if L + 1 == ns:
+            if ncells == cap:
+                bigger = np.empty((2 * cap, ns), np.int64)
+                bigger[:cap] = cells
+                cells = bigger
+                cap *= 2
+            for q in range(ns):
+                cells[ncells, q] = chosen[q]
+            ncells += 1
+            continue
+        cnt[L + 1] = nr
+        # the candidates of every unchosen support compatible with e; the next support
+        best, bs = -1, -1
+        for t in range(ns):
+            if used[t]:
+                continue
+            c = 0
+            for f in range(eoff[t], eoff[t + 1]):
+                ok = cmask[L, f]
+                if ok:
+                    if rel[e, f] < 0:
+                        lps += 1
+                        r = _related(P, W, off, edges, esup, adj, e, f, R2, Rh2, work_a,
+                                     work_b)
+                        rel[e, f] = rel[f, e] = 1 if r else 0
+                    ok = rel[e, f] == 1
+                cmask[L + 1, f] = ok
+                if ok:
+                    c += 1
+            if best < 0 or c < best:
+                best, bs = c, t
+        if best <= 0:
+            continue
+        L += 1
+        sup[L] = bs
+        used[bs] = True
+        ncand[L] = 0
+        ptr[L] = 0
+        for f in range(eoff[bs], eoff[bs + 1]):
+            if cmask[L, f]:
+                cand[L, ncand[L]] = f
+                ncand[L] += 1
+    return cells[:ncells].copy(), lps
