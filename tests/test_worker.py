@@ -19,6 +19,7 @@ import pytest
 
 from helpers import ROOT
 from rrs3bench.model.case import load_case
+from rrs3bench.solve import zygote as zygote_module
 from rrs3bench.solve.isolate import Job, run_batch
 from rrs3bench.solve.runner import SolverSpec, solve_cases
 
@@ -89,6 +90,8 @@ def test_warm_up_time_is_counted_in_setup_and_never_in_time_s(monkeypatch):
 
 
 def test_a_worker_that_cannot_start_gives_failed_runs(monkeypatch):
+    """Without the zygote, a worker is a subprocess: here one whose interpreter exits at once."""
+    monkeypatch.setattr(zygote_module, "zygote", lambda: None)
     monkeypatch.setattr(sys, "executable", shutil.which("false"))
     case = load_case("default")
     runs = run_batch("sylvester", [Job.of(case, "a"), Job.of(case, "b")])
@@ -108,6 +111,41 @@ def _children(pid: int) -> list[int]:
             if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
                 out.append(int(d.name))
     return out
+
+
+def _workers(pid: int) -> list[int]:
+    """The solve workers of command pid: its children, those of its zygote in their place."""
+    out = []
+    for c in _children(pid):
+        try:
+            cmd = Path(f"/proc/{c}/cmdline").read_bytes()
+        except OSError:
+            continue
+        out += _children(c) if b"rrs3bench.solve.zygote" in cmd else [c]
+    return out
+
+
+def test_workers_fork_from_the_zygote_and_start_as_subprocesses_without_it():
+    """A worker is a child of this process's zygote; with the zygote gone, workers are
+    subprocesses again and still solve."""
+    z = zygote_module.zygote()
+    assert z is not None
+    case = load_case("default")
+    seen: list[list[int]] = []
+    runs = run_batch("sylvester", [Job.of(case, "a")],
+                     on_start=lambda k: seen.append(_children(z.proc.pid)))
+    assert runs[0].status == "ok" and len(runs[0].solutions) == 16
+    assert len(seen[0]) == 1
+    z.close()
+    try:
+        assert zygote_module.zygote() is None
+        mine: list[list[int]] = []
+        runs = run_batch("sylvester", [Job.of(case, "b")],
+                         on_start=lambda k: mine.append(_children(os.getpid())))
+        assert runs[0].status == "ok" and len(runs[0].solutions) == 16
+        assert mine[0]                 # the worker, a child of this process
+    finally:
+        zygote_module._ZYGOTE = None   # the next test starts a new one
 
 
 def _alive(pid: int) -> bool:
@@ -136,7 +174,7 @@ def _interrupt(proc: subprocess.Popen, ready, limit: float = 120) -> list[int]:
     t_end = time.monotonic() + limit
     workers: list[int] = []
     while time.monotonic() < t_end:
-        workers = _children(proc.pid)
+        workers = _workers(proc.pid)
         if workers and ready(workers):
             break
         time.sleep(0.1)

@@ -117,11 +117,22 @@ def _start_campaign_workers_early(args: list[str]) -> None:
         start_early()
 
 
+def _start_solve_workers_early(args: list[str]) -> None:
+    """Commands that solve in workers: start the zygote they fork from (rrs3bench.solve.zygote)
+    before the parser's imports, so that its imports overlap this process's."""
+    if args[:1] in (["solve"], ["report"], ["golden"], ["bench"]) and "-h" not in args \
+            and "--help" not in args:
+        from ..solve.zygote import zygote
+
+        zygote()
+
+
 def _main(args_list: list[str]) -> int:
     if args_list == ["--version"]:      # at once: no subcommand module is needed for it
         print(f"rrs3bench {_version()}")
         return 0
     _start_campaign_workers_early(args_list)
+    _start_solve_workers_early(args_list)
     args = build_parser().parse_args(args_list)
     warnings.showwarning = _show_warning
     try:

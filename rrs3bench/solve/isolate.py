@@ -72,28 +72,34 @@ def _death(code: int | None) -> str:
 
 
 class Worker:
-    """A worker process (`python -m rrs3bench.solve.worker`) and a socket to it.
+    """A worker process and a socket to it: forked by this process's zygote (zygote.py, the
+    imports every worker needs done once), else `python -m rrs3bench.solve.worker`.
 
     A plain subprocess rather than multiprocessing's spawn, which would re-run the caller's main
     script in the worker."""
 
     def __init__(self, solver_name: str, tmpdir: str, index: int) -> None:
+        from .zygote import zygote
+
         self.out = str(Path(tmpdir) / f"out{index}.txt")
         self.err = str(Path(tmpdir) / f"err{index}.txt")
         mine, theirs = socket.socketpair()
-        env = dict(os.environ)
-        # the worker imports the same rrs3bench as this process, wherever that comes from
-        root = str(Path(__file__).resolve().parents[2])
-        env["PYTHONPATH"] = os.pathsep.join(
-            [root] + [p for p in env.get("PYTHONPATH", "").split(os.pathsep) if p])
-        with open(self.out, "wb") as out, open(self.err, "wb") as err:
-            self.proc = subprocess.Popen(
-                [sys.executable, "-m", "rrs3bench.solve.worker", solver_name, str(theirs.fileno())],
-                stdin=subprocess.DEVNULL, stdout=out, stderr=err, pass_fds=(theirs.fileno(),),
-                env=env, start_new_session=True)
+        z = zygote()
+        forked = z.fork(solver_name, theirs.fileno(), self.out, self.err, START_TIMEOUT) if z \
+            else None
+        self.proc: Any = forked if forked is not None else self._spawn(solver_name, theirs)
         theirs.close()
         self.conn = Connection(mine.detach())
         self.version: str | None = None
+
+    def _spawn(self, solver_name: str, theirs: socket.socket) -> subprocess.Popen:
+        from .zygote import worker_environ
+
+        with open(self.out, "wb") as out, open(self.err, "wb") as err:
+            return subprocess.Popen(
+                [sys.executable, "-m", "rrs3bench.solve.worker", solver_name, str(theirs.fileno())],
+                stdin=subprocess.DEVNULL, stdout=out, stderr=err, pass_fds=(theirs.fileno(),),
+                env=worker_environ(), start_new_session=True)
 
     def is_alive(self) -> bool:
         return self.proc.poll() is None
