@@ -184,6 +184,7 @@ def _check_dom(page: Path, at: list[tuple[float, float]]) -> list[list[str]]:
     return json.loads(html.unescape(raw))
 
 
+@pytest.mark.slow
 def test_grid_page_in_headless_chromium(grid_page, tmp_path):
     shot = tmp_path / "page.png"
     _, err = _browse(grid_page.as_uri(), f"--screenshot={shot}", "--window-size=1200,900",

@@ -230,6 +230,7 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
         assert len(pts) == 6 and all(v == "verified" for _, v in pts)
 
 
+@pytest.mark.slow
 def test_timeouts_inside_a_dask_worker(client, tmp_path):
     """in_process: a hanging solve becomes a timeout run and the next FKP runs; batched and
     continuation: a batch (a sweep) over timeout × FKPs is solved FKP by FKP, and an FKP over

@@ -1,12 +1,14 @@
 """A solver that hangs, raises or aborts its process becomes a run with a status and a message;
 the other runs of the same invocation still complete. The timeouts are margins, not speed tests:
-a run that must end by itself (phcpy's solve, test-abort's first job with its imports: 2-5 s on
-a loaded 2-core machine) fits several times over on a machine four times slower; each hang
-costs the test the whole timeout."""
+a run that must end by itself (phcpy's solve, test-abort's first job with its imports: 1-3 s on
+a loaded 2-core machine, the worker's start not counted) fits within them on a machine four
+times slower; each hang costs the test the whole timeout."""
 
 from __future__ import annotations
 
 import json
+
+import pytest
 
 from helpers import cli
 from rrs3bench.model.case import load_case
@@ -16,11 +18,11 @@ from rrs3bench.solve.runner import SolverSpec, solve_cases
 def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
     out = tmp_path / "r.json"
     p = cli("solve", "default", "--solver", "test-hang", "--solver", "test-raise",
-            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "20", "--json", str(out))
+            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "12", "--json", str(out))
     assert p.returncode == 1, p.stderr      # error and timeout runs: exit 1
     runs = {r["label"]: r for r in json.loads(out.read_text())["runs"]}
     assert runs["test-hang"]["status"] == "timeout"
-    assert "timed out after 20 s" in runs["test-hang"]["message"]
+    assert "timed out after 12 s" in runs["test-hang"]["message"]
     assert runs["test-raise"]["status"] == "error"
     assert "RuntimeError: test-raise was asked to fail" in runs["test-raise"]["message"]
     assert runs["test-abort"]["status"] == "error"
@@ -28,6 +30,7 @@ def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
     assert runs["phcpy"]["status"] == "ok" and len(runs["phcpy"]["solutions"]) == 16
 
 
+@pytest.mark.slow
 def test_batch_goes_on_after_crashes_and_timeouts():
     cases = [load_case("default"), load_case("t2")]
     res = solve_cases(cases, [SolverSpec("test-abort", "test-abort"),

@@ -202,6 +202,7 @@ def test_ctrl_c_exits_fast_and_leaves_nothing(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_report_writes_each_case_when_done_and_ctrl_c_keeps_them(tmp_path):
     """Ctrl-C while t2's hanging solve runs (its 8 s limit: room for a loaded machine to see
     default.md and send the signal) keeps default's report whole and writes nothing of t2."""
