@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .lp_kernel import INFEASIBLE, njit, phase1
+from .lp_kernel import FEASIBLE, INFEASIBLE, njit, phase1_point
 
 #: LP feasibility tolerance (the same as mixedvolume._LP_TOL)
 LP_TOL = 1e-7
@@ -70,8 +70,17 @@ def _eliminate(alpha0, basis, d, v, r, out_alpha0, out_basis):
 def _feasible(R, Rh, nrows, alpha0, basis, d):
     """Is {t : R (alpha0 + basis[:, :d] t) <= Rh} (first nrows rows) non-empty, up to the LP
     tolerance? True also when unsure."""
+    return _feasible_point(R, Rh, nrows, alpha0, basis, d, np.empty(d)) != INFEASIBLE
+
+
+@njit(cache=True)
+def _feasible_point(R, Rh, nrows, alpha0, basis, d, t):
+    """FEASIBLE (a point in t), INFEASIBLE or UNSURE for {t : R (alpha0 + basis[:, :d] t) <= Rh}
+    (its first nrows rows)."""
+    for k in range(d):
+        t[k] = 0.0
     if nrows == 0:
-        return True
+        return FEASIBLE
     n = R.shape[1]
     g = np.empty((nrows, d))
     h = np.empty(nrows)
@@ -98,10 +107,10 @@ def _feasible(R, Rh, nrows, alpha0, basis, d):
         tol = 10.0 * LP_TOL * (1.0 + hmax)
         for r in range(nrows):
             if h[r] < -tol:
-                return False
-        return True
+                return INFEASIBLE
+        return FEASIBLE
     scale = 1.0 + hmax / (1.0 + gmax)
-    return phase1(g, h, 1e-3 * LP_TOL * scale, 10.0 * LP_TOL * scale) != INFEASIBLE
+    return phase1_point(g, h, 1e-3 * LP_TOL * scale, 10.0 * LP_TOL * scale, t)
 
 
 @njit(cache=True)
@@ -130,7 +139,8 @@ def _edge_rows(P, W, lo, hi, a, b, R, Rh, start, adj):
 @njit(cache=True)
 def lower_edges(P, W, off):
     """The lower edges of every lifted support: (edges (E, 2) global point rows, eoff (n+1,)
-    with support s owning edges eoff[s]:eoff[s+1], the number of LPs)."""
+    with support s owning edges eoff[s]:eoff[s+1], per edge an inner normal alpha that fits
+    it (E, n) (up to the LP tolerance), the number of LPs)."""
     ns = len(off) - 1
     n = P.shape[1]
     total = 0
@@ -147,6 +157,8 @@ def lower_edges(P, W, off):
     b0 = np.empty((n, n))
     v = np.empty(n)
     noadj = np.zeros((0, 0), np.bool_)
+    tpt = np.empty(n)
+    normals = np.empty((total, n))
     k = 0
     lps = 0
     for s in range(ns):
@@ -160,17 +172,25 @@ def lower_edges(P, W, off):
                 nr = _edge_rows(P, W, lo, hi, a, b, R, Rh, 0, noadj)
                 if nr > 0:
                     lps += 1
-                if _feasible(R, Rh, nr, a0, b0, n - 1):
+                res = _feasible_point(R, Rh, nr, a0, b0, n - 1, tpt)
+                if res != INFEASIBLE:
                     edges[k, 0] = a
                     edges[k, 1] = b
+                    for i in range(n):
+                        x = a0[i]
+                        if res == FEASIBLE:
+                            for j in range(n - 1):
+                                x += b0[i, j] * tpt[j]
+                        normals[k, i] = x
                     k += 1
         eoff[s + 1] = k
-    return edges[:k].copy(), eoff, lps
+    return edges[:k].copy(), eoff, normals[:k].copy(), lps
 
 
 @njit(cache=True)
-def _related(P, W, off, edges, esup, adj, e, f, R, Rh, work_a, work_b):
-    """Do edges e and f (of different supports) fit one inner normal? (an LP)"""
+def _related(P, W, off, edges, normals, esup, adj, e, f, R, Rh, work_a, work_b):
+    """Do edges e and f (of different supports) fit one inner normal? (an LP, started from
+    the normal found for e)"""
     n = P.shape[1]
     a1, a2 = work_a[0], work_a[1]
     b1, b2 = work_b[0], work_b[1]
@@ -178,7 +198,7 @@ def _related(P, W, off, edges, esup, adj, e, f, R, Rh, work_a, work_b):
     a, b = edges[e, 0], edges[e, 1]
     for i in range(n):
         v[i] = P[b, i] - P[a, i]
-    _eliminate(np.zeros(n), np.eye(n), n, v, W[a] - W[b], a1, b1)
+    _eliminate(normals[e], np.eye(n), n, v, W[a] - W[b], a1, b1)
     c, dd = edges[f, 0], edges[f, 1]
     for i in range(n):
         v[i] = P[dd, i] - P[c, i]
@@ -191,7 +211,7 @@ def _related(P, W, off, edges, esup, adj, e, f, R, Rh, work_a, work_b):
 
 
 @njit(cache=True)
-def search(P, W, off, edges, eoff):
+def search(P, W, off, edges, eoff, normals):
     """Depth-first search over one edge per support, the next support the one with the fewest
     edges compatible with the chosen ones, a branch kept while its LP is feasible. Returns the
     candidate cells (cells, n): per support the global index of its edge; and the LPs.
@@ -232,6 +252,7 @@ def search(P, W, off, edges, eoff):
     ncand = np.zeros(ns, np.int64)
     ptr = np.zeros(ns, np.int64)
     v = np.empty(n)
+    tpt = np.empty(n)
 
     # level 0: the support with the fewest edges
     best, bs = -1, -1
@@ -264,8 +285,17 @@ def search(P, W, off, edges, eoff):
             continue
         nr = _edge_rows(P, W, off[s], off[s + 1], a, b, R, Rh, cnt[L], adj)
         lps += 1
-        if not _feasible(R, Rh, nr, alpha0[L + 1], basis[L + 1], d - 1):
+        res = _feasible_point(R, Rh, nr, alpha0[L + 1], basis[L + 1], d - 1, tpt)
+        if res == INFEASIBLE:
             continue
+        if res == FEASIBLE:
+            # the point found is the next level's origin: its children start from its
+            # projections, which violate few of the rows already chosen (a warm start)
+            for i in range(n):
+                x = 0.0
+                for k in range(d - 1):
+                    x += basis[L + 1, i, k] * tpt[k]
+                alpha0[L + 1, i] += x
         chosen[s] = e
         if L + 1 == ns:
             if ncells == cap:
@@ -289,8 +319,8 @@ def search(P, W, off, edges, eoff):
                 if ok:
                     if rel[e, f] < 0:
                         lps += 1
-                        r = _related(P, W, off, edges, esup, adj, e, f, R2, Rh2, work_a,
-                                     work_b)
+                        r = _related(P, W, off, edges, normals, esup, adj, e, f, R2, Rh2,
+                                     work_a, work_b)
                         rel[e, f] = rel[f, e] = 1 if r else 0
                     ok = rel[e, f] == 1
                 cmask[L + 1, f] = ok

@@ -26,7 +26,17 @@ except ImportError:         # numba is a dependency; the pure-Python function st
 @njit(cache=True)
 def phase1(g: np.ndarray, h: np.ndarray, sure_in: float, sure_out: float) -> int:
     """FEASIBLE / INFEASIBLE / UNSURE for {t : g t <= h} (g (m, d), h (m,), t free)."""
+    return phase1_point(g, h, sure_in, sure_out, np.empty(g.shape[1]))
+
+
+@njit(cache=True)
+def phase1_point(g: np.ndarray, h: np.ndarray, sure_in: float, sure_out: float,
+                 t: np.ndarray) -> int:
+    """phase1, and on FEASIBLE the point found in t (length d): the phase-I optimum, whose
+    violations sum to at most sure_in (rows scaled to unit norm)."""
     m, d = g.shape
+    for j in range(d):
+        t[j] = 0.0
     gs = np.empty((m, d))
     hs = np.empty(m)
     for r in range(m):
@@ -89,6 +99,11 @@ def phase1(g: np.ndarray, h: np.ndarray, sure_in: float, sure_out: float) -> int
         if enter < 0:
             obj = -cost[ncol]
             if obj <= sure_in:
+                for r in range(m):
+                    if basis[r] < d:
+                        t[basis[r]] += tab[r, ncol]
+                    elif basis[r] < 2 * d:
+                        t[basis[r] - d] -= tab[r, ncol]
                 return FEASIBLE
             if obj > sure_out:
                 return INFEASIBLE

@@ -403,13 +403,13 @@ class _MixedCellSearch:
         W = np.ascontiguousarray(np.concatenate(self.w).astype(float))
         off = np.zeros(n + 1, dtype=np.int64)
         off[1:] = np.cumsum([len(p) for p in self.pts])
-        edges, eoff, lps = ck.lower_edges(P, W, off)
+        edges, eoff, normals, lps = ck.lower_edges(P, W, off)
         self.lps += int(lps)
         self.edges = [[(int(a - off[i]), int(b - off[i])) for a, b in edges[eoff[i]:eoff[i + 1]]]
                       for i in range(n)]
         if any(not e for e in self.edges):
             return [], self.lps
-        found, lps = ck.search(P, W, off, edges, eoff)
+        found, lps = ck.search(P, W, off, edges, eoff, normals)
         self.lps += int(lps)
         self.ambiguous = False
         for row in found:
