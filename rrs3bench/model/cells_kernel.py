@@ -20,6 +20,8 @@ from .lp_kernel import FEASIBLE, INFEASIBLE, njit, phase1_point
 
 #: LP feasibility tolerance (the same as mixedvolume._LP_TOL)
 LP_TOL = 1e-7
+#: the relation table is a (edges x edges) int8 matrix: at most this many edges (64 MB)
+MAX_TABLE = 8000
 
 
 @njit(cache=True)
@@ -164,10 +166,11 @@ def lower_edges(P, W, off):
     for s in range(ns):
         lo, hi = off[s], off[s + 1]
         for a in range(lo, hi):
+            start = zero                # then the normal of a's last edge (a warm start)
             for b in range(a + 1, hi):
                 for i in range(n):
                     v[i] = P[b, i] - P[a, i]
-                if not _eliminate(zero, eye, n, v, W[a] - W[b], a0, b0):
+                if not _eliminate(start, eye, n, v, W[a] - W[b], a0, b0):
                     continue
                 nr = _edge_rows(P, W, lo, hi, a, b, R, Rh, 0, noadj)
                 if nr > 0:
@@ -182,6 +185,8 @@ def lower_edges(P, W, off):
                             for j in range(n - 1):
                                 x += b0[i, j] * tpt[j]
                         normals[k, i] = x
+                    if res == FEASIBLE:
+                        start = normals[k]
                     k += 1
         eoff[s + 1] = k
     return edges[:k].copy(), eoff, normals[:k].copy(), lps
@@ -217,11 +222,13 @@ def search(P, W, off, edges, eoff, normals):
     candidate cells (cells, n): per support the global index of its edge; and the LPs.
 
     Compatible: the relation table rel[e, f] (edges e and f of two supports fit one inner
-    normal), filled as the search asks for it (-1: not known yet), one LP per entry."""
+    normal), filled as the search asks for it (-1: not known yet), one LP per entry; with more
+    than MAX_TABLE edges in all there is no table (its bytes), every pair is compatible."""
     ns = len(off) - 1
     n = P.shape[1]
     ne = len(edges)
-    rel = np.full((ne, ne), -1, np.int8)
+    use_rel = ne <= MAX_TABLE
+    rel = np.full((ne, ne) if use_rel else (0, 0), -1, np.int8)
     esup = np.empty(ne, np.int64)
     for s in range(ns):
         esup[eoff[s]:eoff[s + 1]] = s
@@ -316,7 +323,7 @@ def search(P, W, off, edges, eoff, normals):
             c = 0
             for f in range(eoff[t], eoff[t + 1]):
                 ok = cmask[L, f]
-                if ok:
+                if ok and use_rel:
                     if rel[e, f] < 0:
                         lps += 1
                         r = _related(P, W, off, edges, normals, esup, adj, e, f, R2, Rh2,
