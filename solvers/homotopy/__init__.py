@@ -22,7 +22,14 @@ from typing import Any
 
 import numpy as np
 
-from rrs3bench.solve.solver import Option, PathStats, RawSolution, SolveOutput, Solver
+from rrs3bench.solve.solver import (
+    PATH_KEYS,
+    Option,
+    PathStats,
+    RawSolution,
+    SolveOutput,
+    Solver,
+)
 
 START_CHOICES = ("default", "auto", "structured", "linear-product", "total-degree",
                  "multihomogeneous", "polyhedral", "user")
@@ -138,9 +145,21 @@ class HomotopySolver(Solver):
                 out = self._solve(scaled_system(system, scaling), case, options, seed, start)
                 for sol in out.solutions:
                     sol.w = scaling.unscale(sol.w)
-                out.message = f"{out.message}; {scaling.describe()}"
+                # the scaling that brings the small roots into view makes the large ones look
+                # infinite (pb601es: |x| ~ 20 is |y| ~ 1e6): the equations scaled alone as
+                # well, for its roots large in y only (near 0 tiny coefficients pass non-roots)
+                plain = self._solve(scaled_system(system, scaling.equations_only(system)),
+                                    case, options, seed, start)
+                plain.solutions = [sol for sol in plain.solutions
+                                   if np.max(np.abs(scaling.scale(sol.w))) > LARGE_SCALED]
+                added = _add_new_roots(out, plain)
+                out.message = (f"{out.message}; {scaling.describe()}; the equations scaled "
+                               f"alone too: {added} more root(s)")
                 out.info["scaling"] = {"equation_log2": scaling.equation.tolist(),
-                                       "variable_log2": scaling.variable.tolist()}
+                                       "variable_log2": scaling.variable.tolist(),
+                                       "equations_alone": {"paths": plain.info.get("paths"),
+                                                    "message": plain.message,
+                                                    "roots_added": added}}
                 return _say_failures(out)
         return _say_failures(self._solve(system, case, options, seed, start))
 
@@ -268,6 +287,35 @@ def _compiled_one(case, seed: int) -> tuple[SolveOutput | None, str | None]:
     return SolveOutput([RawSolution(wj, 1, {"path": j, "refined": "double Newton"})
                         for j, wj in enumerate(w)], stats,
                        seed=int(seed), info=info, message=note), None
+
+
+#: |y| of a root of a scaled system above which its tracking may take it for one at infinity:
+#: such roots come from the equations scaled alone (HomotopySolver.solve)
+LARGE_SCALED = 1e3
+
+
+def _add_new_roots(out: SolveOutput, other: SolveOutput, tol: float = 1e-6) -> int:
+    """Add to `out` the roots of `other` that differ from each of out's in some coordinate by
+    more than tol relative to that coordinate (roots of an ill-scaled system may differ only
+    in coordinates near 1e-6), and other's path counts to out's; how many roots were added."""
+    mine = [np.asarray(sol.w) for sol in out.solutions]
+    added = 0
+
+    def same(w: np.ndarray, v: np.ndarray) -> bool:
+        floor = 1e-14 * (1.0 + np.max(np.abs(v)))
+        return bool(np.all(np.abs(w - v) <= tol * np.maximum(np.abs(w), np.abs(v)) + floor))
+
+    for sol in other.solutions:
+        w = np.asarray(sol.w)
+        if not any(same(w, v) for v in mine):
+            out.solutions.append(sol)
+            mine.append(w)
+            added += 1
+    if out.paths is not None and other.paths is not None:
+        for key in PATH_KEYS:
+            a, b = getattr(out.paths, key), getattr(other.paths, key)
+            setattr(out.paths, key, None if a is None or b is None else a + b)
+    return added
 
 
 def _say_failures(out: SolveOutput) -> SolveOutput:

@@ -33,6 +33,17 @@ class Scaling:
     def unscale(self, y: np.ndarray) -> np.ndarray:
         return np.asarray(y) * np.exp2(self.variable)
 
+    def scale(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(x) / np.exp2(self.variable)
+
+    def equations_only(self, system) -> Scaling:
+        """Each equation by 2^(−mean log2 |c| of its terms), the variables as given: the large
+        roots' view (a root at |x| ~ 20 is at |y| ~ 1e6 after the full scaling)."""
+        eq, _, logc = _terms(system.polys)
+        e = np.array([np.rint(-logc[eq == i].mean()) if np.any(eq == i) else 0.0
+                      for i in range(len(self.equation))])
+        return Scaling(e, np.zeros_like(self.variable), self.spread_before, self.spread_before)
+
     def describe(self) -> str:
         return (f"coefficients scaled (spread 1e{self.spread_before:.0f} -> "
                 f"1e{self.spread_after:.0f}; variables by 2^{self.variable.astype(int).tolist()})")
