@@ -112,7 +112,39 @@ def _feasible_point(R, Rh, nrows, alpha0, basis, d, t):
                 return INFEASIBLE
         return FEASIBLE
     scale = 1.0 + hmax / (1.0 + gmax)
+    if d == 1:
+        return _interval(g, h, 10.0 * LP_TOL * scale, t)
     return phase1_point(g, h, 1e-3 * LP_TOL * scale, 10.0 * LP_TOL * scale, t)
+
+
+@njit(cache=True)
+def _interval(g, h, sure_out, t):
+    """phase1_point in one dimension: {t : g t <= h} is an interval [lo, hi] (rows scaled to
+    unit norm); INFEASIBLE only when lo - hi > sure_out, which bounds phase I's least sum of
+    violations from below (so never where phase1 would keep the branch)."""
+    lo, hi = -np.inf, np.inf
+    for r in range(len(h)):
+        x = g[r, 0]
+        if abs(x) <= 1e-12:
+            if h[r] < -sure_out:
+                return INFEASIBLE
+            continue
+        q = h[r] / abs(x)
+        if x > 0:
+            hi = min(hi, q)
+        else:
+            lo = max(lo, -q)
+    if lo - hi > sure_out:
+        return INFEASIBLE
+    if np.isfinite(lo) and np.isfinite(hi):
+        t[0] = 0.5 * (lo + hi)
+    elif np.isfinite(lo):
+        t[0] = lo
+    elif np.isfinite(hi):
+        t[0] = hi
+    else:
+        t[0] = 0.0
+    return FEASIBLE
 
 
 @njit(cache=True)
