@@ -1,11 +1,13 @@
 """Feasibility of small dense systems of linear inequalities {t : g t <= h} (t free), for the
-mixed-cell search of mixedvolume.py, which asks thousands of them with a few unknowns and a few
-dozen rows each: a phase-I simplex on a dense tableau, compiled with numba (scipy's linprog
-spends most of such a call outside HiGHS, in its own set-up).
+mixed-cell search (cells_kernel.py, called from mixedvolume.py), which asks up to millions of
+them with a few unknowns and a few dozen rows each: a phase-I simplex on a dense tableau,
+compiled with numba (scipy's linprog spends most of such a call outside HiGHS, in its own
+set-up).
 
 The answer is one of FEASIBLE, INFEASIBLE or UNSURE: the phase-I optimum (the least sum of
 violations, rows scaled to unit norm) at most `sure_in` says feasible, above `sure_out`
-infeasible; in between, or when the pivoting does not finish, the caller asks HiGHS.
+infeasible; in between, or when the pivoting does not finish, unsure (the search keeps the
+branch; mixedvolume._quick_feasible's callers ask HiGHS).
 """
 
 from __future__ import annotations
