@@ -230,6 +230,25 @@ def test_ctrl_c_stops_every_solver_running_side_by_side(tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
+def test_a_killed_command_leaves_no_worker(tmp_path):
+    """SIGKILL (no Ctrl-C handler, no atexit) in the middle of a hanging solve: the zygote sees
+    the command's end and kills the worker (within seconds; the solve would last 300 s)."""
+    proc = _start(["solve", "t3", "--solver", "test-hang"], tmp_path)
+    t_end = time.monotonic() + 120
+    workers: list[int] = []
+    while time.monotonic() < t_end and not workers:
+        workers = _workers(proc.pid)
+        time.sleep(0.1)
+    assert workers, "the command never started its worker"
+    time.sleep(0.5)
+    proc.kill()
+    proc.wait(EXIT_LIMIT)
+    t_end = time.monotonic() + EXIT_LIMIT
+    while time.monotonic() < t_end and any(_alive(w) for w in workers):
+        time.sleep(0.1)
+    assert not any(_alive(w) for w in workers)
+
+
 def test_solvers_side_by_side_give_the_runs_of_one_after_the_other():
     """The same seeded runs whether the solvers of a case run at once or in turn."""
     case = load_case("default")

@@ -6,7 +6,8 @@ One per toolkit process, started on the first worker and ended with the process.
 worker is what `python -m rrs3bench.solve.worker` would be: its own session (killpg reaches
 what it starts), fds 1 and 2 on the parent's files, the parent's environment and folder at the
 request, the socket the parent passed. The zygote reaps its children and reports each exit
-status, so a worker killed by a signal is named as before. If the zygote cannot start, workers
+status, so a worker killed by a signal is named as before; when the command ends, even killed,
+the zygote kills the workers left and exits. If the zygote cannot start, workers
 are plain subprocesses again (isolate.Worker).
 
 Protocol (a SOCK_SEQPACKET pair, JSON records): the parent sends {"id", "solver", "out",
@@ -20,6 +21,7 @@ import atexit
 import json
 import os
 import select
+import signal
 import socket
 import subprocess
 import sys
@@ -60,8 +62,13 @@ def serve(fd: int) -> None:
             data, fds, _, _ = socket.recv_fds(ctl, RECORD, 1)
         except OSError:
             data, fds = b"", []
-        if not data:
-            return                      # the parent is gone: so is the zygote
+        if not data:                    # the command is gone (ended, or killed): so are
+            for pid in children:        # its workers, even one in the middle of a solve
+                try:
+                    os.killpg(pid, signal.SIGKILL)
+                except OSError:
+                    pass
+            return
         req = json.loads(data)
         try:
             pid = _fork_worker(req, fds[0], ctl)
@@ -215,6 +222,7 @@ class Zygote:
             return None if self.alive else 0
 
     def close(self) -> None:
+        """End the zygote: it sees the socket close, kills any worker left, and exits."""
         with self._cond:
             self.alive = False
             self._cond.notify_all()
@@ -223,10 +231,10 @@ class Zygote:
         except OSError:
             pass
         try:
+            self.proc.wait(2)
+        except subprocess.TimeoutExpired:
             self.proc.kill()
             self.proc.wait(5)
-        except (OSError, subprocess.TimeoutExpired):
-            pass
 
 
 _ZYGOTE: Zygote | None = None
