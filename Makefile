@@ -39,11 +39,12 @@ bench: setup
 
 # PHCpack's demo systems, homotopy then phcpy one at a time (times comparable): per-system
 # counts and times, totals, medians, the homotopy/phcpy ratio of the same run.
-# CORPUS=DIR for another folder (tools/import_phcpack_demo.py GIT_DIR --all -o DIR).
+# CORPUS=DIR for another folder (tools/import_phcpack_demo.py GIT_DIR --all -o DIR);
+# START=auto for the homotopy's start of the fewest paths (polyhedral where fewer).
 CORPUS ?=
 bench-corpus: setup
 	$(PY) -m rrs3bench bench --random 0 --no-parameter --solver phcpy --corpus \
-		$(if $(CORPUS),--corpus-dir $(CORPUS))
+		$(if $(CORPUS),--corpus-dir $(CORPUS)) $(if $(START),--start $(START))
 
 # Campaign throughput per solver against a numpy.roots floor, phcpy's 1 -> 2 worker speed-up,
 # peak RSS at 1,000 and 10,000 points (BENCH_POINTS, BENCH_HOMOTOPY_POINTS, ... to scale).

@@ -205,7 +205,7 @@ def _families(args: argparse.Namespace) -> None:
 
 
 def _corpus(args: argparse.Namespace) -> None:
-    """PHCpack's demo systems: the homotopy (start auto: multi-homogeneous) next to phcpy, and
+    """PHCpack's demo systems: the homotopy (its default start, or --start) next to phcpy, and
     the totals."""
     from pathlib import Path
 
@@ -220,8 +220,8 @@ def _corpus(args: argparse.Namespace) -> None:
     res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0),
                       jobs=1)     # one at a time: the times are compared
     print()
-    print("PHCpack demo corpus (homotopy: start auto, the multi-homogeneous start of the fewest "
-          "paths, compiled; phcpy: blackbox)")
+    start = getattr(args, "start", None) or "default (multi-homogeneous, the fewest paths)"
+    print(f"PHCpack demo corpus (homotopy: start {start}, compiled; phcpy: blackbox)")
     print(f"{'case':<11}{'D':>6}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}"
           f"{'time s':>9}{'published':>10}  start")
     tot_h = tot_p = 0.0
