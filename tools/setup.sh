@@ -52,5 +52,6 @@ for mod in ("numpy", "sympy", "flint", "phcpy", "bertini", "plotly", "rrs3bench"
 print("setup: ok")
 PY
 
-# numba's kernels (campaign certificates, homotopy): compiled once here, cached in __pycache__
-"$VENV/bin/python" -m rrs3bench.campaign.warm
+# numba's kernels (campaign certificates, mixed cells, the homotopy's tracking): compiled once
+# here, cached in __pycache__
+"$VENV/bin/python" -m rrs3bench.solve.compile_kernels

@@ -5,7 +5,7 @@ first use and cached on disk by numba, in __pycache__.
 
 Imported by the campaign forkserver (forkserver.py), so that the workers fork with them loaded;
 there it never raises (a failure only means the workers load them themselves). `make setup`
-runs it as `python -m rrs3bench.campaign.warm` so that the first campaign — and the test
+runs it (through rrs3bench.solve.compile_kernels) so that the first campaign — and the test
 suite — does not spend its first seconds compiling (about 15 s for the certificates)."""
 
 from __future__ import annotations
