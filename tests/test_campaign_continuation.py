@@ -77,6 +77,7 @@ def _by_point(store: Path, kind: str, label: str | None = None) -> dict[int, dic
     return {r["point"]: r for r in rows if label is None or r["label"] == label}
 
 
+@pytest.mark.slow
 def test_continuation_on_a_grid_matches_the_single_case_path(client, tmp_path):
     camp, store = _run(client, tmp_path, GRID)
     assert mode_of("homotopy", {}, False) == "batch"

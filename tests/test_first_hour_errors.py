@@ -271,6 +271,7 @@ def test_campaign_summary_names_the_invalid_points(tmp_path):
 CIRC = "2\nx^2 + y^2 - 1;\nx - y;\n"
 
 
+@pytest.mark.slow
 def test_report_of_a_phc_file_and_a_folder_named_dot(tmp_path):
     work = tmp_path / "mycases"
     work.mkdir()

@@ -22,19 +22,33 @@ def _tol(case_scale: float) -> float:
     return 1e-6 * case_scale
 
 
+#: the homotopy's other starts on a mechanism (the slow tier)
+OTHER_STARTS = [SolverSpec("lp", "homotopy", {"start": "linear-product"}),
+                SolverSpec("td", "homotopy", {"start": "total-degree"})]
+
+
 @pytest.fixture(scope="module")
 def shipped_runs(shipped):
     names = list(shipped)
-    specs = HOM + [SolverSpec("lp", "homotopy", {"start": "linear-product"}),
-                   SolverSpec("td", "homotopy", {"start": "total-degree"})]
-    res = solve_cases([shipped[n] for n in names], specs, seed=1)
+    res = solve_cases([shipped[n] for n in names], HOM, seed=1)
+    return dict(zip(names, res, strict=True))
+
+
+@pytest.fixture(scope="module")
+def shipped_runs_other_starts(shipped):
+    names = list(shipped)
+    res = solve_cases([shipped[n] for n in names], OTHER_STARTS, seed=1)
     return dict(zip(names, res, strict=True))
 
 
 @pytest.mark.parametrize("name,real", [("default", 6), ("t2", 16), ("t3", 16)])
-@pytest.mark.parametrize("label", ["homotopy", "lp", "td"])
-def test_shipped_all_16(shipped, shipped_runs, phcpy_shipped, name, real, label):
-    run = shipped_runs[name].run(label)
+@pytest.mark.parametrize("label", ["homotopy",
+                                   pytest.param("lp", marks=pytest.mark.slow),
+                                   pytest.param("td", marks=pytest.mark.slow)])
+def test_shipped_all_16(request, shipped, phcpy_shipped, name, real, label):
+    runs = request.getfixturevalue("shipped_runs" if label == "homotopy"
+                                   else "shipped_runs_other_starts")
+    run = runs[name].run(label)
     assert run.status == "ok", run.message
     assert len(run.solutions) == 16 and run.duplicates == 0
     assert len(run.real) == real

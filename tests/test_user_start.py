@@ -63,6 +63,7 @@ def _perturbed_noon(rng: np.random.Generator) -> list[str]:
     return out
 
 
+@pytest.mark.slow
 def test_solve_write_perturb_and_start_from_it(tmp_path):
     """noon-3 solved by phcpy and the homotopy, written with --phc; a noon-3 with other
     coefficients (the same supports: 21 solutions for generic coefficients, as noon-3 has)
