@@ -73,11 +73,23 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         # projective tracking: a path whose |X0|/|X| falls geometrically as 1 − t shrinks
         # along the real segment heads to infinity; the Cauchy loops (most of a solve's time
         # for such paths, which rarely close) are not needed to say so
-        gone = _heading_to_infinity(hom, a.x[eg], endgame_radius, opts, to_affine)
+        gone, last, at = _heading_to_infinity(hom, a.x[eg], endgame_radius, opts, to_affine)
         if gone.any():
-            used_eg[eg[gone]] = True
-            code[eg[gone]] = PathCode.AT_INFINITY
-            for k in eg[gone]:
+            # a large finite root looks the same over these radii (|X0|/|X| levels off at
+            # h* ~ 1e-4 only closer to t = 1; discret3s): a path that tracks on to t = 1 and
+            # ends on a regular root not found by another path is one
+            cand = eg[gone]
+            known = to_affine(xend[live[direct]])[0]
+            root, xr = _settles_at_a_new_root(hom, last[gone], at[gone], opts, cond_max,
+                                              to_affine, known)
+            xend[cand[root]] = xr[root]
+            code[cand[root]] = PathCode.SUCCESS
+            winding[cand[root]] = 1
+            used_eg[cand] = True
+            for k in cand[root]:
+                reason[k] = "heading to infinity by |X0|/|X|, but settles on a regular root"
+            code[cand[~root]] = PathCode.AT_INFINITY
+            for k in cand[~root]:
                 reason[k] = "|X0|/|X| falls geometrically as t → 1: heading to infinity"
             eg = eg[~gone]
     if endgame and eg.size:
@@ -180,6 +192,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     else:
         xa = xend
         h0 = 1.0 / (1.0 + np.max(np.abs(xend), axis=1))
+    unclosed: list[int] = []
     for k in eg:
         if not np.all(np.isfinite(xend[k])):
             code[k] = PathCode.FAILED
@@ -195,6 +208,7 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
                 far = h0[k] if to_affine is None else min(h0[k], h0_tracked[k])
                 reason[k] = (f"endgame did not close; |X0|/|X| = {far:.1e} at the end, "
                              f"counted at infinity")
+                unclosed.append(k)
             else:
                 code[k] = PathCode.FAILED
         elif res[k] > 1e-6 * (1 + np.max(np.abs(xend[k]))):
@@ -214,6 +228,25 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             code[k] = PathCode.SINGULAR
         else:
             code[k] = PathCode.SUCCESS
+    if unclosed and to_affine is not None:
+        # |X0|/|X| below infinity_guess is also a root at |x| ~ 1e4 (a path whose loops do
+        # not close at condition 1e9 on the chart): tracked on to t = 1, a new regular root
+        idx = np.array(unclosed)
+        root, xr = _settles_at_a_new_root(hom, a.x[idx], np.full(idx.size, endgame_radius),
+                                          opts, cond_max, to_affine,
+                                          xa[code == PathCode.SUCCESS])
+        if root.any():
+            k = idx[root]
+            xend[k] = xr[root]
+            code[k] = PathCode.SUCCESS
+            winding[k] = 1
+            for j in k:
+                reason[j] = "endgame did not close, but the path tracks on to a regular root"
+            hk, hxk = hom.evaluate_h(xend[k], one[k])
+            with np.errstate(all="ignore"):
+                res[k] = np.max(np.abs(hk), axis=1)
+                condition[k] = _cond(hxk)
+            xa[k] = to_affine(xend[k])[0]
     for k in range(p):
         if code[k] == PathCode.FAILED and not reason[k]:
             reason[k] = "did not reach t = 1"
@@ -233,19 +266,21 @@ def _cond(a: np.ndarray) -> np.ndarray:
 def _heading_to_infinity(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOptions,
                          to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
                          shrink: float = 0.25, steps: int = 9, ratio: float = 0.92,
-                         drift: float = 0.05) -> np.ndarray:
+                         drift: float = 0.05) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Paths at t = 1 − r0 (points x) that head to infinity, told without Cauchy loops.
     Near t = 1 a path's |X0|/|X| behaves like h* + a·(1 − t)^s (s > 0): h* = 0 at infinity,
     where h shrinks by the same factor shrink^s at every radius; h* > 0 at a finite endpoint,
     where the factor climbs towards 1. Tracked in along the real segment to
     1 − r0·shrink^k (k = 1 … steps), a path counts at infinity once h fell by at least
-    `ratio` at three radii in a row with factors that did not climb by more than `drift`."""
+    `ratio` at three radii in a row with factors that did not climb by more than `drift`.
+    Returns that mask, each path's last point and its 1 − t there."""
     one = np.ones(x.shape[0], complex)
     with np.errstate(all="ignore"):
         hs = [to_affine(x)[1]]
     live = np.isfinite(hs[0])
     gone = np.zeros(x.shape[0], bool)
     cur = np.array(x, dtype=complex)
+    at = np.full(x.shape[0], r0)        # each path's 1 − t at cur
     r = r0
     for k in range(steps):
         idx = np.flatnonzero(live & ~gone)
@@ -254,6 +289,7 @@ def _heading_to_infinity(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOpt
         h_new = np.full(x.shape[0], np.nan)
         res = track(hom, cur[idx], (1 - r) * one[idx], (1 - shrink * r) * one[idx], opts)
         cur[idx] = res.x
+        at[idx] = shrink * r
         with np.errstate(all="ignore"):
             h_new[idx] = to_affine(res.x)[1]
         live[idx] = res.ok & ~res.diverged & np.isfinite(h_new[idx])
@@ -266,4 +302,37 @@ def _heading_to_infinity(hom: Homotopy, x: np.ndarray, r0: float, opts: TrackOpt
                 steady = np.all(q < ratio, axis=0) & (q[2] <= q[1] + drift) & (
                     q[1] <= q[0] + drift)
             gone |= live & steady
-    return gone
+    return gone, cur, at
+
+
+def _settles_at_a_new_root(hom: Homotopy, x: np.ndarray, r: np.ndarray, opts: TrackOptions,
+                           cond_max: float,
+                           to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]],
+                           known: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which of the points x (at t = 1 − r) track on to t = 1 and end, after Newton, on a
+    regular root (settled, solving the target, condition below cond_max for its size, not at
+    infinity) distinct from the affine roots `known` and from each other; the end points."""
+    one = np.ones(x.shape[0], complex)
+    tr = track(hom, x, 1 - r.astype(complex), one, opts)
+    fin = newton(hom, tr.x, one, 4, 1e-10)
+    with np.errstate(all="ignore"):
+        hv, hx = hom.evaluate_h(fin.x, one)
+        cond = _cond(hx)
+        aff, h0 = to_affine(fin.x)
+        size = 1.0 + np.max(np.abs(fin.x), axis=1)
+        # condition 1e8-1e9 on the chart: Newton's contraction test sees noise, so the last
+        # update and the residual decide
+        settled = fin.converged | (fin.last <= 1e-8 * size)
+        solves = np.max(np.abs(hv), axis=1) <= 1e-10 * size
+    # the chart's condition grows with the root's size (~1e10 at |x| ~ 8000 for a root of
+    # condition 1e8 in the case's coordinates): cond_max scaled by 1/h0
+    ok = tr.ok & ~tr.diverged & settled & solves & (cond * h0 < cond_max) & (h0 > 1e-6) & \
+        np.all(np.isfinite(aff), axis=1)
+    seen = [np.asarray(v) for v in known]
+    for k in np.flatnonzero(ok):
+        scale = 1.0 + np.max(np.abs(aff[k]))
+        if any(np.max(np.abs(aff[k] - v)) <= 1e-8 * scale for v in seen):
+            ok[k] = False
+        else:
+            seen.append(aff[k])
+    return ok, fin.x
