@@ -5,11 +5,10 @@ import numpy as np
 from scipy.optimize import linprog
 
 from rrs3bench.model.lp_kernel import FEASIBLE, INFEASIBLE, UNSURE, phase1
-from rrs3bench.model.mixedvolume import _quick_feasible
 
 
-def _highs(g, h, a_eq=None, b_eq=None) -> bool:
-    res = linprog(np.zeros(g.shape[1]), A_ub=g, b_ub=h, A_eq=a_eq, b_eq=b_eq,
+def _highs(g, h) -> bool:
+    res = linprog(np.zeros(g.shape[1]), A_ub=g, b_ub=h,
                   bounds=(None, None), method="highs")
     return res.status == 0
 
@@ -30,21 +29,6 @@ def test_phase1_agrees_with_highs_on_random_systems():
         assert (r == FEASIBLE) == _highs(g, h)
         seen[r] += 1
     assert seen[FEASIBLE] > 100 and seen[INFEASIBLE] > 50
-
-
-def test_equalities_eliminated_as_highs_says():
-    rng = np.random.default_rng(3)
-    for _ in range(200):
-        d = int(rng.integers(3, 8))
-        g = rng.normal(size=(3 * d, d))
-        h = rng.normal(size=3 * d)
-        a_eq = rng.integers(-2, 3, size=(2, d)).astype(float)
-        if np.linalg.matrix_rank(a_eq) < 2:
-            continue
-        b_eq = rng.normal(size=2)
-        q = _quick_feasible(g, h, a_eq, b_eq, d)
-        if q is not None:
-            assert q == _highs(g, h, a_eq, b_eq)
 
 
 def test_trivial_rows():

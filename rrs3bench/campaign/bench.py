@@ -30,8 +30,6 @@ from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parent.parent.parent
-
 
 def roots_floor(reps: int = 3000) -> list[float]:
     """Seconds of one numpy.roots call on a degree-16 polynomial, in 5 batches (averages)."""
@@ -104,14 +102,14 @@ def _watch(proc: subprocess.Popen, every: float = 0.1) -> tuple[int, int]:
 def measure(text: str, workers: int) -> dict:
     """`rrs3bench campaign run` of one campaign in a fresh process, as a user runs it: its wall
     clock, FKPs and peak RSS (main process, largest worker)."""
+    from ..solve.zygote import worker_environ
     from .spec import load_campaign
 
     tmp = Path(tempfile.mkdtemp(prefix="rrs3bench-bench-"))
     try:
         (tmp / "c.toml").write_text(text)
         n = load_campaign(tmp / "c.toml").n_points
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [str(ROOT)] + [p for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p]))
+        env = worker_environ()
         cmd = campaign_command() + ["campaign", "run", str(tmp / "c.toml"), "--store",
                                     str(tmp / "store"), "--workers", str(workers),
                                     "--no-progress"]

@@ -18,7 +18,7 @@ import numpy as np
 
 from .lp_kernel import FEASIBLE, INFEASIBLE, njit, phase1_point
 
-#: LP feasibility tolerance (the same as mixedvolume._LP_TOL)
+#: LP feasibility tolerance used to keep a branch (loose: each cell found is checked again)
 LP_TOL = 1e-7
 #: the relation table is a (edges x edges) int8 matrix: at most this many edges (64 MB)
 MAX_TABLE = 8000

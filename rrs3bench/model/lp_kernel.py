@@ -7,7 +7,7 @@ set-up).
 The answer is one of FEASIBLE, INFEASIBLE or UNSURE: the phase-I optimum (the least sum of
 violations, rows scaled to unit norm) at most `sure_in` says feasible, above `sure_out`
 infeasible; in between, or when the pivoting does not finish, unsure (the search keeps the
-branch; mixedvolume._quick_feasible's callers ask HiGHS).
+branch).
 """
 
 from __future__ import annotations

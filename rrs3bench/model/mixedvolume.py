@@ -79,8 +79,6 @@ import numpy as np
 DEFAULT_SEED = 0
 #: a slack closer to zero than this (relative) makes the lifting non-generic: redraw it
 _AMBIGUOUS = 1e-9
-#: LP feasibility tolerance used to keep a branch (loose: the final check decides)
-_LP_TOL = 1e-7
 #: redraws of a non-generic lifting, and raises of the artificial origins' lifting, at most
 _MAX_TRIES = 8
 
@@ -460,36 +458,3 @@ def _int_det(e: np.ndarray) -> int:
                 m[i][j] = (m[i][j] * m[k][k] - m[i][k] * m[k][j]) // prev
         prev = m[k][k]
     return sign * m[n - 1][n - 1] if n else 1
-
-
-def _quick_feasible(a_ub: np.ndarray, b_ub: np.ndarray, a_eq: np.ndarray | None,
-                    b_eq: np.ndarray | None, d: int) -> bool | None:
-    """The compiled phase-I test (lp_kernel.py) on {t : a_ub t <= b_ub, a_eq t = b_eq}, the
-    equalities eliminated first (t = t0 + N z over their null space); None when it is not sure
-    (then HiGHS decides). A wrong "infeasible" would lose cells, so it is said only with a
-    margin of 10 times the LP tolerance on the rows scaled to unit norm."""
-    from .lp_kernel import FEASIBLE, INFEASIBLE, phase1
-
-    h = np.asarray(b_ub, dtype=float).reshape(-1)
-    g = np.asarray(a_ub, dtype=float).reshape(len(h), d)
-    if a_eq is not None and len(a_eq):
-        u, sv, vt = np.linalg.svd(np.asarray(a_eq, dtype=float))
-        rank = int((sv > 1e-10 * max(sv[0], 1.0)).sum())
-        t0 = vt[:rank].T @ ((u[:, :rank].T @ b_eq) / sv[:rank])
-        if np.abs(a_eq @ t0 - b_eq).max() > _LP_TOL * (1.0 + np.abs(b_eq).max()):
-            return None                         # inconsistent or ill-conditioned equalities
-        null = vt[rank:].T
-        h = h - g @ t0
-        g = g @ null
-        if g.shape[1] == 0:
-            return bool((h >= -_LP_TOL).all()) if (h >= -_LP_TOL).all() or (
-                h < -10 * _LP_TOL).any() else None
-    scale = 1.0 + np.abs(h).max(initial=0.0) / (1.0 + np.linalg.norm(g, axis=1).max(
-        initial=0.0))
-    r = phase1(np.ascontiguousarray(g), np.ascontiguousarray(h), 1e-3 * _LP_TOL * scale,
-               10 * _LP_TOL * scale)
-    if r == FEASIBLE:
-        return True
-    if r == INFEASIBLE:
-        return False
-    return None

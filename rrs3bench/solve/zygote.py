@@ -199,7 +199,7 @@ class Zygote:
         with self._lock:
             self._next += 1
             rid = self._next
-            req = dict(id=rid, solver=solver_name, out=out, err=err, env=dict(os.environ),
+            req = dict(id=rid, solver=solver_name, out=out, err=err, env=worker_environ(),
                        cwd=os.getcwd())
             try:
                 socket.send_fds(self.ctl, [json.dumps(req).encode()], [fd])

@@ -58,6 +58,8 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     direct = b.ok & (fin.converged | settled) & (cond < cond_max)
     winding = np.zeros(p, int)
     used_eg = np.zeros(p, bool)
+    # paths counted at infinity that may end on a large finite root: (path, point, 1 − t)
+    maybe_finite: list[tuple[int, np.ndarray, float]] = []
     near_inf = np.zeros(live.size, bool)
     if to_affine is not None and live.size:
         _, h0 = to_affine(xend[live])
@@ -75,22 +77,11 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         # for such paths, which rarely close) are not needed to say so
         gone, last, at = _heading_to_infinity(hom, a.x[eg], endgame_radius, opts, to_affine)
         if gone.any():
-            # a large finite root looks the same over these radii (|X0|/|X| levels off at
-            # h* ~ 1e-4 only closer to t = 1; discret3s): a path that tracks on to t = 1 and
-            # ends on a regular root not found by another path is one
-            cand = eg[gone]
-            known = to_affine(xend[live[direct]])[0]
-            root, xr = _settles_at_a_new_root(hom, last[gone], at[gone], opts, cond_max,
-                                              to_affine, known)
-            xend[cand[root]] = xr[root]
-            code[cand[root]] = PathCode.SUCCESS
-            winding[cand[root]] = 1
-            used_eg[cand] = True
-            for k in cand[root]:
-                reason[k] = "heading to infinity by |X0|/|X|, but settles on a regular root"
-            code[cand[~root]] = PathCode.AT_INFINITY
-            for k in cand[~root]:
+            used_eg[eg[gone]] = True
+            code[eg[gone]] = PathCode.AT_INFINITY
+            for k in eg[gone]:
                 reason[k] = "|X0|/|X| falls geometrically as t → 1: heading to infinity"
+            maybe_finite += list(zip(eg[gone], last[gone], at[gone], strict=True))
             eg = eg[~gone]
     if endgame and eg.size:
         used_eg[eg] = True
@@ -192,7 +183,6 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
     else:
         xa = xend
         h0 = 1.0 / (1.0 + np.max(np.abs(xend), axis=1))
-    unclosed: list[int] = []
     for k in eg:
         if not np.all(np.isfinite(xend[k])):
             code[k] = PathCode.FAILED
@@ -205,10 +195,10 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             if h0[k] < infinity_guess or (to_affine is not None
                                           and h0_tracked[k] < infinity_guess):
                 code[k] = PathCode.AT_INFINITY
-                far = h0[k] if to_affine is None else min(h0[k], h0_tracked[k])
-                reason[k] = (f"endgame did not close; |X0|/|X| = {far:.1e} at the end, "
+                h_far = h0[k] if to_affine is None else min(h0[k], h0_tracked[k])
+                reason[k] = (f"endgame did not close; |X0|/|X| = {h_far:.1e} at the end, "
                              f"counted at infinity")
-                unclosed.append(k)
+                maybe_finite.append((k, a.x[k], endgame_radius))
             else:
                 code[k] = PathCode.FAILED
         elif res[k] > 1e-6 * (1 + np.max(np.abs(xend[k]))):
@@ -228,20 +218,23 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             code[k] = PathCode.SINGULAR
         else:
             code[k] = PathCode.SUCCESS
-    if unclosed and to_affine is not None:
-        # |X0|/|X| below infinity_guess is also a root at |x| ~ 1e4 (a path whose loops do
-        # not close at condition 1e9 on the chart): tracked on to t = 1, a new regular root
-        idx = np.array(unclosed)
-        root, xr = _settles_at_a_new_root(hom, a.x[idx], np.full(idx.size, endgame_radius),
-                                          opts, cond_max, to_affine,
-                                          xa[code == PathCode.SUCCESS])
+    if maybe_finite and to_affine is not None:
+        # a large finite root (|x| ~ 1e4: |X0|/|X| ~ 1e-4, the chart's condition ~1e10) looks
+        # like a root at infinity to both tests above (discret3s): |X0|/|X| levels off only
+        # closer to t = 1, and the endgame's loops need not close. Such a path, tracked on to
+        # t = 1 and ending on a regular root not found by another path, is that root.
+        idx = np.array([k for k, _, _ in maybe_finite])
+        root, xr = _settles_at_a_new_root(
+            hom, np.array([x for _, x, _ in maybe_finite]),
+            np.array([r for _, _, r in maybe_finite]), opts,
+            cond_max, to_affine, xa[code == PathCode.SUCCESS])
         if root.any():
             k = idx[root]
             xend[k] = xr[root]
             code[k] = PathCode.SUCCESS
             winding[k] = 1
             for j in k:
-                reason[j] = "endgame did not close, but the path tracks on to a regular root"
+                reason[j] = f"{reason[j]}; but the path tracks on to a regular root at t = 1"
             hk, hxk = hom.evaluate_h(xend[k], one[k])
             with np.errstate(all="ignore"):
                 res[k] = np.max(np.abs(hk), axis=1)
