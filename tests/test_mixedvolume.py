@@ -17,6 +17,7 @@ import sympy as sp
 from rrs3bench.model.case import CASES_DIR, load_case
 from rrs3bench.model.formats import phc_polynomials
 from rrs3bench.model.mixedvolume import (
+    CellSearchBudget,
     mixed_subdivision,
     mixed_volume,
     root_counts,
@@ -305,3 +306,27 @@ def test_cell_start_solutions_solve_the_binomial_systems() -> None:
             tb = coef[i][b] * np.prod(y ** sub.supports[i][b], axis=1)
             assert (np.abs(ta + tb) <= 1e-10 * np.abs(ta)).all()
     assert total == 70
+
+
+# ----------------------------------------------------------------------------- work budget
+
+def test_lp_budget_stops_the_search_deterministically() -> None:
+    """cyclic-5 (mixed volume 70, Bjorck & Froberg) needs hundreds of LPs: a small budget
+    stops the search with CellSearchBudget; no budget, or one of exactly the LPs it needs,
+    gives 70; one LP less stops it (the count is kept by the compiled search, no clock)."""
+    sups = supports_of(build_system(load_case("cyclic-5")))
+    with pytest.raises(CellSearchBudget, match="unfinished") as info:
+        mixed_subdivision(sups, max_lps=50)
+    assert info.value.lps > 50 and isinstance(info.value, RuntimeError)
+    full = mixed_subdivision(sups)
+    assert full.mixed_volume == 70 and full.lps > 50
+    assert mixed_subdivision(sups, max_lps=full.lps).mixed_volume == 70
+    with pytest.raises(CellSearchBudget):
+        mixed_subdivision(sups, max_lps=full.lps - 1)
+    stable = stable_subdivision(sups)
+    assert stable.stable_mixed_volume == 70
+    with pytest.raises(CellSearchBudget, match=r"\d+ LPs"):
+        stable_subdivision(sups, max_lps=stable.lps - 1)
+    with pytest.raises(CellSearchBudget):
+        root_counts(build_system(load_case("cyclic-5")), max_lps=10)
+    assert mixed_volume(sups, max_lps=full.lps) == 70

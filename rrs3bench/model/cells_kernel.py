@@ -171,10 +171,12 @@ def _edge_rows(P, W, lo, hi, a, b, R, Rh, start, adj):
 
 
 @njit(cache=True)
-def lower_edges(P, W, off):
+def lower_edges(P, W, off, max_lps):
     """The lower edges of every lifted support: (edges (E, 2) global point rows, eoff (n+1,)
     with support s owning edges eoff[s]:eoff[s+1], per edge an inner normal alpha that fits
-    it (E, n) (up to the LP tolerance), the number of LPs)."""
+    it (E, n) (up to the LP tolerance), the number of LPs, stopped). max_lps >= 0: stop
+    (stopped True, the edges incomplete) as soon as more than max_lps LPs were solved; < 0:
+    no limit."""
     ns = len(off) - 1
     n = P.shape[1]
     total = 0
@@ -207,6 +209,8 @@ def lower_edges(P, W, off):
                 nr = _edge_rows(P, W, lo, hi, a, b, R, Rh, 0, noadj)
                 if nr > 0:
                     lps += 1
+                    if max_lps >= 0 and lps > max_lps:
+                        return edges[:k].copy(), eoff, normals[:k].copy(), lps, True
                 res = _feasible_point(R, Rh, nr, a0, b0, n - 1, tpt)
                 if res != INFEASIBLE:
                     edges[k, 0] = a
@@ -221,7 +225,7 @@ def lower_edges(P, W, off):
                         start = normals[k]
                     k += 1
         eoff[s + 1] = k
-    return edges[:k].copy(), eoff, normals[:k].copy(), lps
+    return edges[:k].copy(), eoff, normals[:k].copy(), lps, False
 
 
 @njit(cache=True)
@@ -248,10 +252,12 @@ def _related(P, W, off, edges, normals, esup, adj, e, f, R, Rh, work_a, work_b):
 
 
 @njit(cache=True)
-def search(P, W, off, edges, eoff, normals):
+def search(P, W, off, edges, eoff, normals, max_lps):
     """Depth-first search over one edge per support, the next support the one with the fewest
     edges compatible with the chosen ones, a branch kept while its LP is feasible. Returns the
-    candidate cells (cells, n): per support the global index of its edge; and the LPs.
+    candidate cells (cells, n): per support the global index of its edge; the LPs; and
+    stopped: True when max_lps >= 0 and more than max_lps LPs were solved, the search left
+    unfinished (the cells found so far returned); max_lps < 0: no limit.
 
     Compatible: the relation table rel[e, f] (edges e and f of two supports fit one inner
     normal), filled as the search asks for it (-1: not known yet), one LP per entry; with more
@@ -300,7 +306,7 @@ def search(P, W, off, edges, eoff, normals):
         if best < 0 or c < best:
             best, bs = c, s
     if best <= 0:
-        return cells[:0].copy(), lps
+        return cells[:0].copy(), lps, False
     sup[0] = bs
     used[bs] = True
     for e in range(eoff[bs], eoff[bs + 1]):
@@ -308,6 +314,8 @@ def search(P, W, off, edges, eoff, normals):
         ncand[0] += 1
     L = 0
     while L >= 0:
+        if max_lps >= 0 and lps > max_lps:
+            return cells[:ncells].copy(), lps, True
         if ptr[L] >= ncand[L]:
             used[sup[L]] = False
             L -= 1
@@ -358,6 +366,8 @@ def search(P, W, off, edges, eoff, normals):
                 if ok and use_rel:
                     if rel[e, f] < 0:
                         lps += 1
+                        if max_lps >= 0 and lps > max_lps:
+                            return cells[:ncells].copy(), lps, True
                         r = _related(P, W, off, edges, normals, esup, adj, e, f, R2, Rh2,
                                      work_a, work_b)
                         rel[e, f] = rel[f, e] = 1 if r else 0
@@ -378,4 +388,4 @@ def search(P, W, off, edges, eoff, normals):
             if cmask[L, f]:
                 cand[L, ncand[L]] = f
                 ncand[L] += 1
-    return cells[:ncells].copy(), lps
+    return cells[:ncells].copy(), lps, False

@@ -83,6 +83,17 @@ _AMBIGUOUS = 1e-9
 _MAX_TRIES = 8
 
 
+class CellSearchBudget(RuntimeError):
+    """The mixed-cell search spent more LP solves than its budget (`max_lps`) allowed and
+    stopped unfinished: no count is known. `lps` is the number spent (all tries together)."""
+
+    def __init__(self, lps: int, max_lps: int) -> None:
+        super().__init__(f"mixed-cell search stopped unfinished: {lps} LPs spent, more than "
+                         f"the budget of {max_lps}")
+        self.lps = lps
+        self.max_lps = max_lps
+
+
 @dataclass(frozen=True)
 class MixedCell:
     """One fine mixed cell C_1 + ... + C_n of a regular mixed subdivision.
@@ -129,7 +140,7 @@ class MixedSubdivision:
     cells:      every mixed cell (`MixedCell`), original, stable and unstable alike.
     seed:       the seed whose lifting was used (the requested one, or a later one when a
                 lifting had to be redrawn); the same seed gives the same cells.
-    lps, seconds: the number of linear programs solved and the wall time.
+    lps, seconds: the number of linear programs solved (all tries together) and the wall time.
     """
 
     supports: tuple[np.ndarray, ...]
@@ -223,23 +234,26 @@ def _unique_rows(a: np.ndarray) -> np.ndarray:
 
 # ----------------------------------------------------------------------------- public API
 
-def mixed_volume(system: Any, seed: int = DEFAULT_SEED) -> int:
-    """The mixed volume of the system's supports (`supports_of`)."""
-    return mixed_subdivision(supports_of(system), seed=seed).mixed_volume
+def mixed_volume(system: Any, seed: int = DEFAULT_SEED, max_lps: int | None = None) -> int:
+    """The mixed volume of the system's supports (`supports_of`); max_lps as in
+    `mixed_subdivision`."""
+    return mixed_subdivision(supports_of(system), seed=seed, max_lps=max_lps).mixed_volume
 
 
-def root_counts(system: Any, seed: int = DEFAULT_SEED, check: bool = False) -> RootCounts:
+def root_counts(system: Any, seed: int = DEFAULT_SEED, check: bool = False,
+                max_lps: int | None = None) -> RootCounts:
     """Mixed volume and stable mixed volume, from one stable subdivision (`stable_subdivision`).
 
     check=True also computes the plain subdivision (seed) and a second stable one (seed + 1, a
     different lifting) and raises RuntimeError unless all three give the same numbers: the
     cells are verified one by one, but a cell missed by the search would lower the count, and
-    two liftings missing cells of the same total volume is not a coincidence to expect."""
+    two liftings missing cells of the same total volume is not a coincidence to expect.
+    max_lps: the LP budget of each subdivision (`mixed_subdivision`; CellSearchBudget)."""
     sups = supports_of(system)
-    sub = stable_subdivision(sups, seed=seed)
+    sub = stable_subdivision(sups, seed=seed, max_lps=max_lps)
     if check:
-        plain = mixed_subdivision(sups, seed=seed).mixed_volume
-        other = stable_subdivision(sups, seed=seed + 1)
+        plain = mixed_subdivision(sups, seed=seed, max_lps=max_lps).mixed_volume
+        other = stable_subdivision(sups, seed=seed + 1, max_lps=max_lps)
         got = {(sub.mixed_volume, sub.stable_mixed_volume),
                (other.mixed_volume, other.stable_mixed_volume),
                (plain, sub.stable_mixed_volume)}
@@ -251,31 +265,53 @@ def root_counts(system: Any, seed: int = DEFAULT_SEED, check: bool = False) -> R
     return RootCounts(sub.mixed_volume, sub.stable_mixed_volume, sub.seed, sub, check)
 
 
-def stable_mixed_volume(system: Any, seed: int = DEFAULT_SEED) -> int:
+def stable_mixed_volume(system: Any, seed: int = DEFAULT_SEED,
+                        max_lps: int | None = None) -> int:
     """The stable mixed volume of the system's supports (`root_counts`)."""
-    return root_counts(system, seed).stable_mixed_volume
+    return root_counts(system, seed, max_lps=max_lps).stable_mixed_volume
 
 
-def mixed_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED) -> MixedSubdivision:
+def mixed_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED,
+                      max_lps: int | None = None) -> MixedSubdivision:
     """The mixed cells of the supports as given, for a random lifting drawn from `seed` (the
-    next seeds if a lifting turns out non-generic)."""
+    next seeds if a lifting turns out non-generic).
+
+    max_lps: a work budget. When the search, all tries (redraws) together, has solved more
+    than max_lps LPs it stops and CellSearchBudget is raised; None: no limit. The count is
+    kept inside the compiled search, so the stop is deterministic (no clock)."""
     sups = [np.asarray(s, dtype=np.int64) for s in supports]
     _check_square(sups)
     t0 = time.perf_counter()
+    spent = 0
     for k in range(_MAX_TRIES):
         s = seed + k
         lifts = _draw_lifting(sups, s)
-        found = _MixedCellSearch(sups, lifts).run()
+        search = _MixedCellSearch(sups, lifts)
+        found = search.run(_left(max_lps, spent))
+        spent += search.lps
+        _check_budget(spent, max_lps, search)
         if found is not None:
-            cells, lps = found
+            cells, _ = found
             return MixedSubdivision(tuple(sups), tuple(lifts), (False,) * len(sups), None,
-                                    tuple(cells), s, lps, time.perf_counter() - t0)
+                                    tuple(cells), s, spent, time.perf_counter() - t0)
     raise RuntimeError(f"no generic lifting in {_MAX_TRIES} seeds from {seed}")
 
 
-def stable_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED) -> MixedSubdivision:
+def _left(max_lps: int | None, spent: int) -> int:
+    """The budget of the next try for the compiled search (-1: no limit)."""
+    return -1 if max_lps is None else max(max_lps - spent, 0)
+
+
+def _check_budget(spent: int, max_lps: int | None, search: _MixedCellSearch) -> None:
+    if max_lps is not None and (search.stopped or spent > max_lps):
+        raise CellSearchBudget(spent, max_lps)
+
+
+def stable_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED,
+                       max_lps: int | None = None) -> MixedSubdivision:
     """The mixed cells of the supports with the origin added where missing, lifted high, each
-    cell classified as original, stable or unstable (module docstring)."""
+    cell classified as original, stable or unstable (module docstring). max_lps: the LP
+    budget of all tries together (redraws and raises of M), as in `mixed_subdivision`."""
     sups = [np.asarray(s, dtype=np.int64) for s in supports]
     _check_square(sups)
     if any((s < 0).any() for s in sups):
@@ -289,6 +325,7 @@ def stable_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED) -> Mix
     big = 100.0 * (n + 1) * max(deg, 1)
     tries = 0
     k = 0
+    spent = 0
     while tries < 2 * _MAX_TRIES:
         tries += 1
         s = seed + k
@@ -296,17 +333,20 @@ def stable_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED) -> Mix
         for w, art in zip(lifts, artificial, strict=True):
             if art:
                 w[-1] += big
-        found = _MixedCellSearch(aug, lifts).run()
+        search = _MixedCellSearch(aug, lifts)
+        found = search.run(_left(max_lps, spent))
+        spent += search.lps
+        _check_budget(spent, max_lps, search)
         if found is None:        # non-generic lifting: the next seed
             k += 1
             continue
-        cells, lps = found
+        cells, _ = found
         classified = [_classify(c, aug, artificial) for c in cells]
         if any(c is None for c in classified):     # M too small: raise it, same seed
             big *= 100.0
             continue
         return MixedSubdivision(tuple(aug), tuple(lifts), tuple(artificial), big,
-                                tuple(classified), s, lps, time.perf_counter() - t0)
+                                tuple(classified), s, spent, time.perf_counter() - t0)
     raise RuntimeError(f"no generic lifting with the origins lifted high enough from seed {seed}")
 
 
@@ -391,9 +431,12 @@ class _MixedCellSearch:
         self.w = lifts
         self.n = len(sups)
         self.lps = 0
+        self.stopped = False
         self.cells: list[MixedCell] = []
 
-    def run(self) -> tuple[list[MixedCell], int] | None:
+    def run(self, max_lps: int = -1) -> tuple[list[MixedCell], int] | None:
+        """The cells and the LPs; None for a non-generic lifting. max_lps >= 0: stop once more
+        than max_lps LPs were solved (then self.stopped, and the result is not to be used)."""
         from . import cells_kernel as ck
 
         n = self.n
@@ -401,14 +444,21 @@ class _MixedCellSearch:
         W = np.ascontiguousarray(np.concatenate(self.w).astype(float))
         off = np.zeros(n + 1, dtype=np.int64)
         off[1:] = np.cumsum([len(p) for p in self.pts])
-        edges, eoff, normals, lps = ck.lower_edges(P, W, off)
+        edges, eoff, normals, lps, stopped = ck.lower_edges(P, W, off, max_lps)
         self.lps += int(lps)
+        if stopped:
+            self.stopped = True
+            return None
         self.edges = [[(int(a - off[i]), int(b - off[i])) for a, b in edges[eoff[i]:eoff[i + 1]]]
                       for i in range(n)]
         if any(not e for e in self.edges):
             return [], self.lps
-        found, lps = ck.search(P, W, off, edges, eoff, normals)
+        left = -1 if max_lps < 0 else max(max_lps - self.lps, 0)
+        found, lps, stopped = ck.search(P, W, off, edges, eoff, normals, left)
         self.lps += int(lps)
+        if stopped:
+            self.stopped = True
+            return None
         self.ambiguous = False
         for row in found:
             self._cell({i: int(row[i] - eoff[i]) for i in range(n)})
