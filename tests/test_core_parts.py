@@ -104,3 +104,23 @@ def test_bench_sweep_reaches_the_homotopy_through_its_own_hook(capsys):
     out = capsys.readouterr().out
     assert "parameter homotopy (in process): 3 cases x 2 steps" in out
     assert re.search(r"16 distinct solutions in 6 of 6 moves", out)
+
+
+@pytest.mark.slow
+def test_bench_corpus_lists_what_the_homotopy_missed_of_phcpy(capsys, tmp_path):
+    """The corpus bench on two demo systems: both solvers, their counts, and the missed column
+    (phcpy's regular solutions the homotopy did not find: none on these two)."""
+    import shutil
+
+    from rrs3bench.model.case import CASES_DIR
+
+    for name in ("mickey", "lorentz"):
+        shutil.copy(CASES_DIR / "phcpack-demo" / f"{name}.toml", tmp_path)
+    assert main(["bench", "--random", "0", "--no-parameter", "--solver", "phcpy", "--corpus",
+                 "--corpus-dir", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    rows = {ln.split()[0]: ln.split() for ln in out.splitlines()
+            if ln.split() and ln.split()[0] in ("mickey", "lorentz")}
+    assert rows["mickey"][3] == rows["mickey"][5] == "4"      # mickey: 4 solutions
+    assert rows["lorentz"][8] == rows["mickey"][8] == "0"     # missed
+    assert "none on any system where both ran" in out

@@ -7,14 +7,13 @@ from __future__ import annotations
 
 import importlib.util
 
-import numpy as np
 import pytest
 
+from rrs3bench.check.regular_missed import regular_missed
 from rrs3bench.model.case import CASES_DIR, load_case
 from rrs3bench.solve.runner import SolverSpec, solve_cases
 
 DEMO = CASES_DIR / "phcpack-demo"
-REGULAR_COND = 1e8
 needs_phcpy = pytest.mark.skipif(importlib.util.find_spec("phcpy") is None,
                                  reason="phcpy is not importable")
 
@@ -28,16 +27,7 @@ def _missed(names: list[str]) -> dict[str, list]:
         h, p = rf.run("homotopy"), rf.run("phcpy")
         assert p.status == "ok", (case.name, p.message)
         assert h.status == "ok", (case.name, h.message)
-        ours = [np.asarray(s.w) for s in h.solutions]
-        miss = []
-        for s in p.solutions:
-            if s.condition is None or s.condition >= REGULAR_COND:
-                continue
-            x = np.asarray(s.w)
-            scale = 1.0 + np.abs(x).max()
-            d = min((np.abs(y - x).max() for y in ours), default=np.inf)
-            if d > 1e-6 * scale:
-                miss.append((x, d))
+        miss = regular_missed(h, p)
         out[case.name] = (miss, h.message)
     return out
 

@@ -209,6 +209,7 @@ def _corpus(args: argparse.Namespace) -> None:
     the totals."""
     from pathlib import Path
 
+    from ..check.regular_missed import regular_missed
     from ..model.case import CASES_DIR, load_case
     from ..solve.runner import SolverSpec, solve_cases
 
@@ -223,7 +224,8 @@ def _corpus(args: argparse.Namespace) -> None:
     start = getattr(args, "start", None) or "default (multi-homogeneous, the fewest paths)"
     print(f"PHCpack demo corpus (homotopy: start {start}, compiled; phcpy: blackbox)")
     print(f"{'case':<11}{'D':>6}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}"
-          f"{'time s':>9}{'published':>10}  start")
+          f"{'time s':>9}{'published':>10}{'missed':>7}  start")
+    missed_in: list[str] = []
     tot_h = tot_p = 0.0
     times_h: list[float] = []
     times_p: list[float] = []
@@ -243,8 +245,13 @@ def _corpus(args: argparse.Namespace) -> None:
             times_h.append(ht)
         if pt == pt:
             times_p.append(pt)
+        missed = "-"
+        if h.status == RunStatus.OK and p.status == RunStatus.OK:
+            missed = str(len(regular_missed(h, p)))
+            if missed != "0":
+                missed_in.append(f"{case.name} ({missed})")
         print(f"{case.name:<11}{deg:>6}{paths or '-':>7}{hc:>10}{ht:>9.2f}{pc:>8}{pt:>9.2f}"
-              f"{sols:>10}  {start}")
+              f"{sols:>10}{missed:>7}  {start}")
     ratio = tot_h / tot_p if tot_p else float("nan")
     print(f"{'total':<11}{'':>6}{'':>7}{'':>10}{tot_h:>9.2f}{'':>8}{tot_p:>9.2f}"
           f"   homotopy/phcpy = {ratio:.2f}")
@@ -252,3 +259,6 @@ def _corpus(args: argparse.Namespace) -> None:
     med_p = statistics.median(times_p) if times_p else float("nan")
     print(f"{'median':<11}{'':>6}{'':>7}{'':>10}{med_h:>9.2f}{'':>8}{med_p:>9.2f}"
           f"   homotopy/phcpy = {med_h / med_p if med_p else float('nan'):.2f}")
+    print("missed: phcpy's regular solutions (condition < 1e8, judged by the core) that the "
+          "homotopy did not find; " + (", ".join(missed_in) if missed_in
+                                       else "none on any system where both ran"))
