@@ -182,12 +182,14 @@ def start_levels(hom: TermHomotopy, j: int, y0: np.ndarray, small: float = START
     return np.minimum(s0, -1.0)
 
 
-def subdivision(system, seed: int):
+def subdivision(system, seed: int, max_lps: int | None = None):
     """The mixed cells of the system's supports with the origin added (the polyhedral start's
-    lifting, from `seed`); its mixed_volume is the number of paths."""
+    lifting, from `seed`); its mixed_volume is the number of paths. max_lps: the search's
+    budget (rrs3bench.model.mixedvolume.CellSearchBudget when spent)."""
     from rrs3bench.model.mixedvolume import mixed_subdivision, supports_of
 
-    return mixed_subdivision(augmented_supports(supports_of(system)), seed=int(seed))
+    return mixed_subdivision(augmented_supports(supports_of(system)), seed=int(seed),
+                             max_lps=max_lps)
 
 
 def solve_start(supports: list[np.ndarray], rng: np.random.Generator, opts: TrackOptions,
@@ -320,7 +322,9 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
     # failed paths once more with careful steps (an ill-conditioned root the fast steps
     # approached from the wrong side; the endgame's estimate then does not solve F)
     # (only a few: many failed paths are a positive-dimensional component's, e.g. fourbar's)
+    # (not those seen heading to a singular end: rcyc8emb1's 48 took 20 000 steps each)
     again = np.flatnonzero((res.code == PathCode.FAILED) & usable)
+    again = again[~_seen_singular(res, again)]
     few = max(3, len(x0) // 10)
     retracked = int(again.size) if again.size <= few else 0
     careful = replace(CAREFUL, max_steps=max(opts.max_steps, CAREFUL.max_steps))
@@ -329,11 +333,20 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
                                      to_affine=to_affine))
     # still failed (an endgame circle round two close roots near t = 1): all paths again with
     # another gamma and chart (a failed start need not lead to the missing root then); a root
-    # no path had found fills a failed path's slot
-    for _ in range(2):
+    # no path had found fills a failed path's slot. Not for paths whose end is seen to be
+    # singular (loops closing with winding > 1, or the Jacobian there near rank-deficient:
+    # rcyc8emb1's 44, 2 x 953 paths for no new root), and a second round only after the
+    # first found a root.
+    found = 0
+    for rnd in range(2):
         again = np.flatnonzero((res.code == PathCode.FAILED) & usable)
         if not again.size or again.size > few:
             break
+        if not (~_seen_singular(res, again)).any():
+            break
+        if rnd and not found:
+            break
+        found = 0
         g2 = random_gamma(rng)
         hom2, x2 = parameter_homotopy(polys, st, g2, rng, compiled)
         live = np.flatnonzero(usable)
@@ -349,10 +362,24 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
             if got.size and np.min(np.abs(res.x[got] - xk).max(axis=1)) < 1e-6 * scale:
                 continue
             k = slots.pop(0)
+            found += 1
             res.replace(np.array([k]), _one(r2, j))
             res.reason[k] = (f"found by path {int(live[j])} with another gamma "
                              f"({g2.real:.3f}{g2.imag:+.3f}i)")
     return res, x0, gamma, retracked
+
+
+#: a failed path whose end point's Jacobian is this ill-conditioned heads to no regular root
+#: (rco < 1e-8, the measure by which phcpy's solutions are called regular)
+SINGULAR_END_COND = 1e8
+
+
+def _seen_singular(res, idx: np.ndarray) -> np.ndarray:
+    """Of the failed paths idx: those whose endgame saw a singular end (winding > 1) or whose
+    last point has a near rank-deficient Jacobian; another gamma would not make them regular
+    (a path that broke down, condition not finite, is not seen singular)."""
+    cond = res.condition[idx]
+    return (res.winding[idx] > 1) | (np.isfinite(cond) & (cond >= SINGULAR_END_COND))
 
 
 def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radius: float,
