@@ -4,12 +4,14 @@ Mechanism cases (default start `structured`): the FKP as three biquadratic half-
 (formulation.py), 16 paths by a coefficient-parameter homotopy from a generic complex instance
 (parameter.py; that instance is solved once per process by the 16-path linear-product start).
 `linear-product` tracks from that start directly; `total-degree` tracks the nine closure
-equations (64 paths) in projective coordinates. Generic systems: the multi-homogeneous start
-(multihomogeneous.py) when a partition of the variables needs fewer paths than the total degree,
-else total degree, projective (start `default`); `auto` also weighs the polyhedral start
-(polyhedral_homotopy.py: mixed volume of the supports with the origin added, toric homotopies
-from the mixed cells of a random lifting, then a coefficient-parameter homotopy) and takes it
-when it needs strictly fewer paths; `polyhedral` forces it. A case that names its own start
+equations (64 paths) in projective coordinates. Generic systems (start `default`): the start
+of the fewest paths, the multi-homogeneous one (multihomogeneous.py: the best partition of the
+variables, total degree when one group) or the polyhedral one (polyhedral_homotopy.py: mixed
+volume of the supports with the origin added, toric homotopies from the mixed cells of a random
+lifting, then a coefficient-parameter homotopy), polyhedral only when strictly fewer; the
+mixed-cell search has a budget of LPs there, and when it is spent the multi-homogeneous start
+is tracked. `auto` is the same choice with no budget; `multihomogeneous` and `polyhedral` force
+one. A case that names its own start
 system (`[start]`) is solved from it (start `user`, user_start.py: γ(1 − t)G + tF from the
 given solutions of G) unless another start is asked for.
 All paths advance together (tracker.py); endgame.py handles singular and infinite endpoints.
@@ -42,11 +44,11 @@ class HomotopySolver(Solver):
                "FKP, total degree for any system; gamma trick, RK4, Newton, Cauchy endgame")
     options = {
         "start": Option("default", "start system: default (structured for mechanisms; "
-                                   "otherwise multihomogeneous: the partition with the "
-                                   "fewest paths, one group — total degree, compiled — when "
-                                   "none has fewer; user when the case names a start "
-                                   "system), auto (as default, but polyhedral when "
-                                   "the mixed volume needs fewer paths), "
+                                   "otherwise the fewest paths: multihomogeneous, or "
+                                   "polyhedral when its mixed volume is smaller, the "
+                                   "mixed-cell search within a budget of LPs; user when "
+                                   "the case names a start system), auto (as default, the "
+                                   "cell search without a budget), "
                                    "polyhedral (any system: mixed volume of the supports "
                                    "with the origin added; toric homotopies, then a "
                                    "coefficient-parameter homotopy; compiled), "
@@ -135,8 +137,8 @@ class HomotopySolver(Solver):
                              "file, docs/cases.md)")
         if own is not None and start in ("default", "auto"):
             start = "user"
-        if start == "default":      # auto without the polyhedral start
-            start = "multihomogeneous" if not case.is_mechanism else "structured"
+        if start in ("default", "auto") and case.is_mechanism:
+            start = "structured"
         scaling = None
         if not case.is_mechanism and start != "user":
             from .scaling import choose_scaling, scaled_system
@@ -167,24 +169,9 @@ class HomotopySolver(Solver):
         from .tracker import TrackOptions
 
         groups = None
-        sub, why = None, ""
-        if not case.is_mechanism and start in ("auto", "polyhedral"):
-            from .polyhedral_homotopy import subdivision
-            sub = subdivision(system, seed)
-        if not case.is_mechanism and start in ("auto", "multihomogeneous"):
-            from .multihomogeneous import choose_partition
-            groups, bz = choose_partition(system, options.get("partition", ""))
-            if start == "auto":
-                # the fewest paths: polyhedral only when strictly fewer than the best
-                # partition's (a tie keeps the multi-homogeneous start; its one-group case is
-                # the total-degree count tracked by the same compiled kernels)
-                if sub.mixed_volume < bz:
-                    start = "polyhedral"
-                    why = f"; chosen by auto: multi-homogeneous {bz}"
-                else:
-                    start = "multihomogeneous"
-        if start == "auto":
-            start = "structured"
+        sub, why, choice = None, "", {}
+        if start in ("default", "auto"):
+            start, groups, sub, why, choice = _choose_start(system, options, seed, start)
         generic = ("total-degree", "multihomogeneous", "polyhedral", "user")
         if start not in generic and not case.is_mechanism:
             raise ValueError(f"start {start!r} needs a mechanism case")
@@ -211,13 +198,17 @@ class HomotopySolver(Solver):
                 return solve_user(system, case, rng, opts, radius, seed)
             if start == "multihomogeneous":
                 from .multihomogeneous import solve_multihomogeneous
-                return solve_multihomogeneous(system, rng, opts, radius, seed, groups)
+                out = solve_multihomogeneous(system, rng, opts, radius, seed, groups, why)
+                out.info.update(choice)
+                return out
             if start == "polyhedral":
                 from .polyhedral_homotopy import solve_polyhedral
                 if sub is None:
                     from .polyhedral_homotopy import subdivision
                     sub = subdivision(system, seed)
-                return solve_polyhedral(system, rng, opts, radius, seed, sub=sub, why=why)
+                out = solve_polyhedral(system, rng, opts, radius, seed, sub=sub, why=why)
+                out.info.update(choice)
+                return out
             declined = None
             if start == "structured" and self._default_tracking(options):
                 out, declined = _compiled_one(case, seed)
@@ -230,6 +221,43 @@ class HomotopySolver(Solver):
         finally:
             if was:
                 gc.enable()
+
+
+#: the default start's budget for the mixed-cell search, in LP solves (about 5 µs each): a
+#: base, and per path of the best partition's start (a path costs ~1–10 ms to track)
+CELL_BUDGET_BASE = 50_000
+CELL_BUDGET_PER_PATH = 400
+
+
+def _choose_start(system, options: dict[str, Any], seed: int, start: str
+                  ) -> tuple[str, Any, Any, str, dict[str, Any]]:
+    """Start default or auto of a generic system: the multi-homogeneous start (best partition;
+    its one-group case is the total degree) or the polyhedral one, whichever tracks fewer
+    paths (a tie keeps the multi-homogeneous start). auto searches the mixed cells to the end;
+    default gives the search a budget (CELL_BUDGET_*) and keeps the multi-homogeneous start
+    when it is spent (katsura10's cells take minutes). Returns (start, groups, subdivision,
+    why: appended to the run's message, the choice for the run's info)."""
+    from rrs3bench.model.mixedvolume import CellSearchBudget
+
+    from .multihomogeneous import choose_partition
+    from .polyhedral_homotopy import subdivision
+
+    groups, bz = choose_partition(system, options.get("partition", ""))
+    budget = None if start == "auto" else CELL_BUDGET_BASE + CELL_BUDGET_PER_PATH * bz
+    choice: dict[str, Any] = {"multihomogeneous_paths": int(bz), "cell_budget_lps": budget}
+    try:
+        sub = subdivision(system, seed, budget)
+    except CellSearchBudget as e:
+        choice |= {"polyhedral_paths": None, "cell_lps": int(e.lps), "chosen_by": start}
+        return "multihomogeneous", groups, None, (
+            f"; chosen by {start}: the mixed-cell search stopped unfinished after {e.lps} "
+            f"LPs, its budget for {bz} paths"), choice
+    choice |= {"polyhedral_paths": int(sub.mixed_volume), "cell_lps": int(sub.lps),
+               "chosen_by": start}
+    if sub.mixed_volume < bz:
+        return "polyhedral", groups, sub, f"; chosen by {start}: multi-homogeneous {bz}", choice
+    return "multihomogeneous", groups, sub, (
+        f"; chosen by {start}: polyhedral {sub.mixed_volume}"), choice
 
 
 def _compiled_one(case, seed: int) -> tuple[SolveOutput | None, str | None]:

@@ -213,9 +213,10 @@ def choose_partition(system, spec: str = "") -> tuple[list[list[int]], int]:
 
 
 def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float, seed: int,
-                           groups: Sequence[Sequence[int]] | None = None):
+                           groups: Sequence[Sequence[int]] | None = None, why: str = ""):
     """Track the multi-homogeneous homotopy (partition: given, or the best one by
-    rrs3bench.model.bezout) and return the solver's SolveOutput."""
+    rrs3bench.model.bezout) and return the solver's SolveOutput; `why` is appended to the
+    start's part of its message."""
     from rrs3bench.solve.solver import SolveOutput
 
     from .path_result import path_stats, raw_solutions
@@ -236,4 +237,4 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
             if len(groups) == 1 else
             f"start {len(groups)}-homogeneous {{{part}}}: {len(x0)} paths "
             f"(total degree {system.total_degree})")
-    return SolveOutput(sols, stats, seed=int(seed), info=info, message=what)
+    return SolveOutput(sols, stats, seed=int(seed), info=info, message=what + why)
