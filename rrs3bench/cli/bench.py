@@ -221,7 +221,8 @@ def _corpus(args: argparse.Namespace) -> None:
     res = solve_cases(cases, specs, seed=args.seed, timeout=max(args.timeout, 300.0),
                       jobs=1)     # one at a time: the times are compared
     print()
-    start = getattr(args, "start", None) or "default (multi-homogeneous, the fewest paths)"
+    start = getattr(args, "start", None) or ("default (the fewest paths: multi-homogeneous or "
+                                             "polyhedral)")
     print(f"PHCpack demo corpus (homotopy: start {start}, compiled; phcpy: blackbox)")
     print(f"{'case':<11}{'D':>6}{'paths':>7}{'homotopy':>10}{'time s':>9}{'phcpy':>8}"
           f"{'time s':>9}{'published':>10}{'missed':>7}  start")
