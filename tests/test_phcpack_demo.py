@@ -4,7 +4,7 @@ homotopy (total-degree and multi-homogeneous starts) within 1e-6 relative, and t
 solutions is the published one or differs for a flagged, identified reason. The published
 solutions and counts are PHCpack's, not ours.
 
-The homotopy (start auto: the multi-homogeneous start of the fewest paths) runs on all 19
+The homotopy (default start: the fewest paths, multi-homogeneous or polyhedral) runs on all 19
 systems, phcpy and the total-degree start on the cheap ones (one worker per solver); Bertini on
 the smallest. The full table is `rrs3bench report cases/phcpack-demo`
 (reports/phcpack-demo/index.md).
@@ -79,7 +79,7 @@ def _check_published(case, result) -> None:
 
 def test_published_solutions_found_on_two_small_systems():
     """The fast tier's share of the corpus: mickey and lorentz, by phcpy and by the homotopy's
-    auto and total-degree starts (the slow tier runs all 19)."""
+    default and total-degree starts (the slow tier runs all 19)."""
     cases = [load_case(DEMO / f"{n}.toml") for n in ("mickey", "lorentz")]
     res = solve_cases(cases, [SolverSpec("homotopy", "homotopy"), SolverSpec("phcpy", "phcpy"),
                               SolverSpec("homotopy-td", "homotopy", {"start": "total-degree"})],
@@ -104,15 +104,20 @@ def test_zero_coordinates_flagged(demo_runs):
 
 
 @pytest.mark.slow
-def test_auto_start_names_its_paths(demo_runs):
-    """start auto picks the multi-homogeneous start where it needs fewer paths than the
-    total degree (rbpl: 160 of 486, the published bz) and says so in the run's message."""
+def test_default_start_names_its_paths(demo_runs):
+    """The default start is the one of the fewest paths and says so in the run's message:
+    rbpl's best partition needs 160 of 486 (the published bz), as many as its mixed volume
+    with the origin added (a tie keeps the multi-homogeneous start); cyclic5: no partition
+    beats the total degree 120, the polyhedral start tracks 70 (its published count)."""
     case, result = demo_runs["rbpl"]
     run = result.run("homotopy")
     assert run.info["start"] == "multihomogeneous" and run.paths["tracked"] == 160
     assert "160 paths" in run.message and "total degree 486" in run.message
-    run = demo_runs["cyclic5"][1].run("homotopy")       # no partition beats 120
-    assert run.paths["tracked"] == 120 and "total degree" in run.message
+    assert "chosen by default: polyhedral 160" in run.message
+    assert run.info["start_choice"]["polyhedral_paths"] == 160
+    run = demo_runs["cyclic5"][1].run("homotopy")
+    assert run.info["start"] == "polyhedral" and run.paths["tracked"] == 70
+    assert "chosen by default: multi-homogeneous 120" in run.message
 
 
 @pytest.mark.slow

@@ -199,7 +199,8 @@ class HomotopySolver(Solver):
             if start == "multihomogeneous":
                 from .multihomogeneous import solve_multihomogeneous
                 out = solve_multihomogeneous(system, rng, opts, radius, seed, groups, why)
-                out.info.update(choice)
+                if choice:
+                    out.info["start_choice"] = choice
                 return out
             if start == "polyhedral":
                 from .polyhedral_homotopy import solve_polyhedral
@@ -207,7 +208,8 @@ class HomotopySolver(Solver):
                     from .polyhedral_homotopy import subdivision
                     sub = subdivision(system, seed)
                 out = solve_polyhedral(system, rng, opts, radius, seed, sub=sub, why=why)
-                out.info.update(choice)
+                if choice:
+                    out.info["start_choice"] = choice
                 return out
             declined = None
             if start == "structured" and self._default_tracking(options):
