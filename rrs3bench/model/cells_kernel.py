@@ -1,5 +1,6 @@
 """The compiled mixed-cell search of mixedvolume.py (numba): lower edges, relation table and the
-depth-first search, every test a feasibility LP answered by lp_kernel.phase1. No convex hulls.
+depth-first search (dynamic enumeration with one-point tests, see `search`), every test a
+feasibility LP answered by lp_kernel.phase1. No convex hulls.
 
 Supports are given concatenated: points P (rows, n) and liftings W, support s owning the rows
 off[s]:off[s+1]. An inner normal alpha lies in an affine subspace alpha = alpha0 + B t
@@ -22,6 +23,9 @@ from .lp_kernel import FEASIBLE, INFEASIBLE, njit, phase1_point
 LP_TOL = 1e-7
 #: the relation table is a (edges x edges) int8 matrix: at most this many edges (64 MB)
 MAX_TABLE = 8000
+#: a support with more feasible edges than this at the parent node is only filtered by the
+#: relation table at a node (its edges' own LPs only when it is chosen to branch on)
+LOOK_MAX = 40
 
 
 @njit(cache=True)
@@ -88,6 +92,7 @@ def _feasible_point(R, Rh, nrows, alpha0, basis, d, t):
     h = np.empty(nrows)
     hmax = 0.0
     gmax = 0.0
+    hmin = 0.0
     for r in range(nrows):
         s = Rh[r]
         for i in range(n):
@@ -95,6 +100,11 @@ def _feasible_point(R, Rh, nrows, alpha0, basis, d, t):
         h[r] = s
         if abs(s) > hmax:
             hmax = abs(s)
+        if s < hmin:
+            hmin = s
+    if hmin >= -1e-3 * LP_TOL * (1.0 + hmax):
+        return FEASIBLE                 # t = 0 satisfies every row (up to phase I's sure_in)
+    for r in range(nrows):
         nr = 0.0
         for k in range(d):
             x = 0.0
@@ -166,6 +176,23 @@ def _edge_rows(P, W, lo, hi, a, b, R, Rh, start, adj):
         for i in range(n):
             R[k, i] = P[a, i] - P[c, i]
         Rh[k] = W[c] - W[a]
+        k += 1
+    return k
+
+
+@njit(cache=True)
+def _point_rows(P, W, lo, hi, p, R, Rh, start, adj):
+    """Append the inequalities "point p minimises the lifted values of the support lo:hi"
+    (only its neighbours along lower edges bound its normal cone) at row start; returns the
+    new row count."""
+    n = P.shape[1]
+    k = start
+    for c in range(lo, hi):
+        if c == p or not adj[p, c]:
+            continue
+        for i in range(n):
+            R[k, i] = P[p, i] - P[c, i]
+        Rh[k] = W[c] - W[p]
         k += 1
     return k
 
@@ -252,16 +279,37 @@ def _related(P, W, off, edges, normals, esup, adj, e, f, R, Rh, work_a, work_b):
 
 
 @njit(cache=True)
-def search(P, W, off, edges, eoff, normals, max_lps):
-    """Depth-first search over one edge per support, the next support the one with the fewest
-    edges compatible with the chosen ones, a branch kept while its LP is feasible. Returns the
-    candidate cells (cells, n): per support the global index of its edge; the LPs; and
-    stopped: True when max_lps >= 0 and more than max_lps LPs were solved, the search left
-    unfinished (the cells found so far returned); max_lps < 0: no limit.
+def _to_point(alpha0, basis, d, p):
+    """Move alpha0 (in place) to the projection of p onto {alpha0 + basis[:, :d] t}."""
+    n = len(alpha0)
+    for k in range(d):
+        s = 0.0
+        for i in range(n):
+            s += basis[i, k] * (p[i] - alpha0[i])
+        for i in range(n):
+            alpha0[i] += basis[i, k] * s
 
-    Compatible: the relation table rel[e, f] (edges e and f of two supports fit one inner
-    normal), filled as the search asks for it (-1: not known yet), one LP per entry; with more
-    than MAX_TABLE edges in all there is no table (its bytes), every pair is compatible."""
+
+@njit(cache=True)
+def search(P, W, off, edges, eoff, normals, max_lps):
+    """Depth-first search over one edge per support (dynamic enumeration): at every node, every
+    edge of every unchosen support that was feasible at the parent node (and is related to the
+    edge just chosen) is tested against the node (an LP); a node where some support has no
+    feasible edge left is dead, otherwise its children are the feasible edges of the support
+    with the fewest. A child's LP was solved at its parent: its point is the child's origin (a
+    warm start for the child's own tests). Returns the candidate cells (cells, n): per support
+    the global index of its edge; the LPs; and stopped: True when max_lps >= 0 and more than
+    max_lps LPs were solved, the search left unfinished (the cells found so far returned);
+    max_lps < 0: no limit.
+
+    An edge infeasible at a node is infeasible at every node below it (their inner normals
+    are a subset), so the feasible sets only shrink going down. Before an edge's LP, the
+    one-point test (MixedVol's): both its ends must be able to minimise the support's lifted
+    values at some inner normal of the node (an LP per point and node, inherited the same way;
+    a point not tested at a node counts as unknown below it). Related: the relation table
+    rel[e, f] (edges e and f of two supports fit one inner normal), filled as the search asks
+    for it (-1: not known yet), one LP per entry, a cheap first filter shared by all nodes;
+    with more than MAX_TABLE edges in all there is no table (its bytes)."""
     ns = len(off) - 1
     n = P.shape[1]
     ne = len(edges)
@@ -285,8 +333,17 @@ def search(P, W, off, edges, eoff, normals, max_lps):
     alpha0 = np.zeros((ns + 1, n))
     basis = np.zeros((ns + 1, n, n))
     basis[0] = np.eye(n)
-    cmask = np.zeros((ns + 1, ne), np.bool_)
-    cmask[0, :] = True
+    fmask = np.zeros((ns + 1, ne), np.bool_)     # fmask[D, g]: g feasible at the node of depth D
+    fmask[0, :] = True
+    fok = np.zeros((ns + 1, ne), np.bool_)       # fpt[D, g] holds a point of node D + g
+    fpt = np.zeros((ns + 1, ne, n))
+    fcnt = np.zeros((ns + 1, ns), np.int64)      # feasible edges per support at depth D
+    ftest = np.zeros((ns + 1, ne), np.bool_)     # fmask[D, g] comes from node D's own LPs
+    for s in range(ns):
+        fcnt[0, s] = eoff[s + 1] - eoff[s]
+    for e in range(ne):
+        fok[0, e] = True
+        fpt[0, e] = normals[e]
     R = np.empty((P.shape[0], n))
     Rh = np.empty(P.shape[0])
     cnt = np.zeros(ns + 1, np.int64)
@@ -296,13 +353,21 @@ def search(P, W, off, edges, eoff, normals, max_lps):
     cand = np.zeros((ns, ne), np.int64)
     ncand = np.zeros(ns, np.int64)
     ptr = np.zeros(ns, np.int64)
+    order = np.zeros(ns, np.int64)
+    pmask = np.zeros((ns + 1, P.shape[0]), np.bool_)    # pmask[D, p]: p's cone meets node D
+    pmask[0, :] = True
+    pstamp = np.full((ns + 1, P.shape[0]), -1, np.int64)  # the node pmask[D, p] belongs to
+    node = 0
+    nid = np.zeros(ns + 1, np.int64)      # nid[D]: the id of the current node of depth D
     v = np.empty(n)
     tpt = np.empty(n)
+    a1 = np.empty(n)
+    b1 = np.empty((n, n))
 
     # level 0: the support with the fewest edges
     best, bs = -1, -1
     for s in range(ns):
-        c = eoff[s + 1] - eoff[s]
+        c = fcnt[0, s]
         if best < 0 or c < best:
             best, bs = c, s
     if best <= 0:
@@ -320,31 +385,20 @@ def search(P, W, off, edges, eoff, normals, max_lps):
             used[sup[L]] = False
             L -= 1
             continue
-        e = cand[L, ptr[L]]
+        f = cand[L, ptr[L]]
         ptr[L] += 1
         s = sup[L]
-        a, b = edges[e, 0], edges[e, 1]
+        a, b = edges[f, 0], edges[f, 1]
         for i in range(n):
             v[i] = P[b, i] - P[a, i]
-        d = n - L
-        if not _eliminate(alpha0[L], basis[L], d, v, W[a] - W[b], alpha0[L + 1],
-                          basis[L + 1]):
+        D = L + 1
+        if not _eliminate(alpha0[L], basis[L], n - L, v, W[a] - W[b], alpha0[D], basis[D]):
             continue
-        nr = _edge_rows(P, W, off[s], off[s + 1], a, b, R, Rh, cnt[L], adj)
-        lps += 1
-        res = _feasible_point(R, Rh, nr, alpha0[L + 1], basis[L + 1], d - 1, tpt)
-        if res == INFEASIBLE:
-            continue
-        if res == FEASIBLE:
-            # the point found is the next level's origin: its children start from its
-            # projections, which violate few of the rows already chosen (a warm start)
-            for i in range(n):
-                x = 0.0
-                for k in range(d - 1):
-                    x += basis[L + 1, i, k] * tpt[k]
-                alpha0[L + 1, i] += x
-        chosen[s] = e
-        if L + 1 == ns:
+        cnt[D] = _edge_rows(P, W, off[s], off[s + 1], a, b, R, Rh, cnt[L], adj)
+        if fok[L, f]:
+            _to_point(alpha0[D], basis[D], n - D, fpt[L, f])
+        chosen[s] = f
+        if D == ns:
             if ncells == cap:
                 bigger = np.empty((2 * cap, ns), np.int64)
                 bigger[:cap] = cells
@@ -354,38 +408,118 @@ def search(P, W, off, edges, eoff, normals, max_lps):
                 cells[ncells, q] = chosen[q]
             ncells += 1
             continue
-        cnt[L + 1] = nr
-        # the candidates of every unchosen support compatible with e; the next support
-        best, bs = -1, -1
+        # the unchosen supports, fewest feasible edges at the parent first (a dead node is
+        # found sooner)
+        node += 1
+        nid[D] = node
+        m = 0
         for t in range(ns):
-            if used[t]:
-                continue
+            if not used[t]:
+                q = m
+                while q > 0 and fcnt[L, order[q - 1]] > fcnt[L, t]:
+                    order[q] = order[q - 1]
+                    q -= 1
+                order[q] = t
+                m += 1
+        best, bs = -1, -1
+        for q in range(m):
+            t = order[q]
             c = 0
-            for f in range(eoff[t], eoff[t + 1]):
-                ok = cmask[L, f]
-                if ok and use_rel:
-                    if rel[e, f] < 0:
+            look = D == 1 or fcnt[L, t] <= LOOK_MAX     # else only the relation table, now
+            for g in range(eoff[t], eoff[t + 1]):
+                ok = fmask[L, g]
+                fok[D, g] = False
+                ftest[D, g] = look
+                if ok and use_rel and D > 1:
+                    if rel[f, g] < 0:
                         lps += 1
-                        if max_lps >= 0 and lps > max_lps:
-                            return cells[:ncells].copy(), lps, True
-                        r = _related(P, W, off, edges, normals, esup, adj, e, f, R2, Rh2,
+                        r = _related(P, W, off, edges, normals, esup, adj, f, g, R2, Rh2,
                                      work_a, work_b)
-                        rel[e, f] = rel[f, e] = 1 if r else 0
-                    ok = rel[e, f] == 1
-                cmask[L + 1, f] = ok
+                        rel[f, g] = rel[g, f] = 1 if r else 0
+                    ok = rel[f, g] == 1
+                if ok and D == 1 and use_rel and rel[f, g] >= 0:
+                    ok = rel[f, g] == 1             # known already: no LP (and no point)
+                elif ok and look:
+                    cc, dd = edges[g, 0], edges[g, 1]
+                    if D > 1:
+                        # one-point tests first: both ends' vertex cones must meet the node
+                        for p in (cc, dd):
+                            if pstamp[D, p] != node:
+                                pstamp[D, p] = node
+                                # known at the parent only if tested there (else: unknown)
+                                pok = L < 2 or pstamp[L, p] != nid[L] or pmask[L, p]
+                                if pok:
+                                    nr = _point_rows(P, W, off[t], off[t + 1], p, R, Rh,
+                                                     cnt[D], adj)
+                                    lps += 1
+                                    pok = _feasible_point(R, Rh, nr, alpha0[D], basis[D],
+                                                          n - D, tpt) != INFEASIBLE
+                                pmask[D, p] = pok
+                        ok = pmask[D, cc] and pmask[D, dd]
+                if ok and look and not (D == 1 and use_rel and rel[f, g] >= 0):
+                    for i in range(n):
+                        v[i] = P[dd, i] - P[cc, i]
+                    if _eliminate(alpha0[D], basis[D], n - D, v, W[cc] - W[dd], a1, b1):
+                        nr = _edge_rows(P, W, off[t], off[t + 1], cc, dd, R, Rh, cnt[D], adj)
+                        lps += 1
+                        res = _feasible_point(R, Rh, nr, a1, b1, n - D - 1, tpt)
+                        if res == INFEASIBLE:
+                            ok = False
+                        elif res == FEASIBLE:
+                            fok[D, g] = True
+                            for i in range(n):
+                                x = a1[i]
+                                for k in range(n - D - 1):
+                                    x += b1[i, k] * tpt[k]
+                                fpt[D, g, i] = x
+                    else:
+                        ok = False      # its direction is in the span of the chosen edges'
+                if D == 1 and use_rel and rel[f, g] < 0:
+                    rel[f, g] = rel[g, f] = 1 if ok else 0
+                fmask[D, g] = ok
                 if ok:
                     c += 1
+            fcnt[D, t] = c
             if best < 0 or c < best:
                 best, bs = c, t
+            if c == 0:
+                break
+        if best > 0 and fcnt[L, bs] > LOOK_MAX and D > 1:
+            # a large support, only filtered so far: its edges' own LPs now (the children)
+            c = 0
+            for g in range(eoff[bs], eoff[bs + 1]):
+                if not fmask[D, g]:
+                    continue
+                cc, dd = edges[g, 0], edges[g, 1]
+                ok = False
+                for i in range(n):
+                    v[i] = P[dd, i] - P[cc, i]
+                if _eliminate(alpha0[D], basis[D], n - D, v, W[cc] - W[dd], a1, b1):
+                    nr = _edge_rows(P, W, off[bs], off[bs + 1], cc, dd, R, Rh, cnt[D], adj)
+                    lps += 1
+                    res = _feasible_point(R, Rh, nr, a1, b1, n - D - 1, tpt)
+                    ok = res != INFEASIBLE
+                    if res == FEASIBLE:
+                        fok[D, g] = True
+                        for i in range(n):
+                            x = a1[i]
+                            for k in range(n - D - 1):
+                                x += b1[i, k] * tpt[k]
+                            fpt[D, g, i] = x
+                fmask[D, g] = ok
+                if ok:
+                    c += 1
+            fcnt[D, bs] = c
+            best = c
         if best <= 0:
             continue
-        L += 1
+        L = D
         sup[L] = bs
         used[bs] = True
         ncand[L] = 0
         ptr[L] = 0
-        for f in range(eoff[bs], eoff[bs + 1]):
-            if cmask[L, f]:
-                cand[L, ncand[L]] = f
+        for g in range(eoff[bs], eoff[bs + 1]):
+            if fmask[L, g]:
+                cand[L, ncand[L]] = g
                 ncand[L] += 1
     return cells[:ncells].copy(), lps, False

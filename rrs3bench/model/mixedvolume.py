@@ -27,12 +27,17 @@ Gao-Li's MixedVol and of DEMiCs, written here from the papers), compiled with nu
   makes a and b minimise the lifted values (one LP per pair); only the points joined to both
   a and b by lower edges bound the edge's normal cone (its facets are the lower 2-faces
   through it), so only they give LP rows;
-- a partial choice of k edges puts alpha in an affine subspace of dimension n - k (each edge's
-  equation eliminated by a Householder reflection); it is extended only while "an inner normal
-  fits every chosen edge" is feasible;
-- a *relation table* says which pairs of edges of two supports fit one inner normal (an LP per
-  pair), filled as the search asks: the candidates of every unchosen support are those
-  related to every chosen edge, and the next support is the one with the fewest left.
+- a partial choice of k edges (a node) puts alpha in an affine subspace of dimension n - k
+  (each edge's equation eliminated by a Householder reflection) and in the chosen edges' normal
+  cones;
+- dynamic enumeration (as in DEMiCs): at every node each edge of every unchosen support that
+  was feasible at the parent node is tested against the node (an LP), after two cheap filters:
+  the *relation table* (which pairs of edges of two supports fit one inner normal, an LP per
+  pair, filled as the search asks) and the *one-point test* (as in MixedVol: both ends' vertex
+  cones must meet the node, an LP per point). A node where some support has no feasible edge
+  left is dead; otherwise its children are the feasible edges of the support with the fewest,
+  and their LPs, solved at the node, give each child its starting point. An edge or a point
+  infeasible at a node stays infeasible below it, so the tests only shrink going down.
 
 An LP says "infeasible" only with a margin and an unsure answer keeps the branch, so the search
 can only propose too many cells, never too few.
@@ -460,6 +465,8 @@ class _MixedCellSearch:
             self.stopped = True
             return None
         self.ambiguous = False
+        if len(found):      # a canonical order (by the edges per support), whatever the search
+            found = found[np.lexsort(found.T[::-1])]
         for row in found:
             self._cell({i: int(row[i] - eoff[i]) for i in range(n)})
             if self.ambiguous:
