@@ -336,7 +336,7 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
     # no path had found fills a failed path's slot. Not for paths whose end is seen to be
     # singular (loops closing with winding > 1, or the Jacobian there near rank-deficient:
     # rcyc8emb1's 44, 2 x 953 paths for no new root), and a second round only after the
-    # first found a root.
+    # first found a new regular root.
     found = 0
     for rnd in range(2):
         again = np.flatnonzero((res.code == PathCode.FAILED) & usable)
@@ -362,7 +362,7 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
             if got.size and np.min(np.abs(res.x[got] - xk).max(axis=1)) < 1e-6 * scale:
                 continue
             k = slots.pop(0)
-            found += 1
+            found += int(r2.code[j] == PathCode.SUCCESS)
             res.replace(np.array([k]), _one(r2, j))
             res.reason[k] = (f"found by path {int(live[j])} with another gamma "
                              f"({g2.real:.3f}{g2.imag:+.3f}i)")
@@ -375,11 +375,15 @@ SINGULAR_END_COND = 1e8
 
 
 def _seen_singular(res, idx: np.ndarray) -> np.ndarray:
-    """Of the failed paths idx: those whose endgame saw a singular end (winding > 1) or whose
-    last point has a near rank-deficient Jacobian; another gamma would not make them regular
-    (a path that broke down, condition not finite, is not seen singular)."""
-    cond = res.condition[idx]
-    return (res.winding[idx] > 1) | (np.isfinite(cond) & (cond >= SINGULAR_END_COND))
+    """Of the failed paths idx: those whose end point solves the target (run_paths' test of an
+    endgame estimate) and is singular there (winding > 1, or a near rank-deficient Jacobian);
+    another try would not make them regular. An estimate that does not solve the target (the
+    average of two roots round which a loop closed: sendra, sparse5) says nothing, nor does a
+    path that broke down (condition not finite)."""
+    x, cond = res.x[idx], res.condition[idx]
+    with np.errstate(invalid="ignore"):
+        solves = res.residual[idx] <= 1e-6 * (1.0 + np.max(np.abs(x), axis=1))
+    return solves & ((res.winding[idx] > 1) | (np.isfinite(cond) & (cond >= SINGULAR_END_COND)))
 
 
 def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radius: float,

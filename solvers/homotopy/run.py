@@ -207,7 +207,8 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             far = h0[k] < infinity_guess or (to_affine is not None
                                              and h0_tracked[k] < infinity_guess)
             code[k] = PathCode.AT_INFINITY if far else PathCode.FAILED
-            reason[k] = (reason[k] or "") + f"; endgame estimate has residual {res[k]:.1e}"
+            reason[k] = "; ".join(filter(None, [reason[k], f"endgame estimate has residual "
+                                                             f"{res[k]:.1e}"]))
         elif to_affine is not None and ((winding[k] > 1 and h0[k] < 10 * infinity_singular)
                                         or (condition[k] > cond_max
                                             and h0[k] < infinity_singular)):
