@@ -209,7 +209,8 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
     [subset]
     SUBSET
     """
-    subsets = {"test-hang": "test-hang = {every = 3}", "test-abort": "test-abort = {first = 2}"}
+    # one hang (each costs the whole timeout), two aborts (split down to the culprit)
+    subsets = {"test-hang": "test-hang = {first = 1}", "test-abort": "test-abort = {first = 2}"}
     for bad in ("test-hang", "test-abort"):
         text = base.replace("BAD", bad).replace("SUBSET", subsets[bad]).replace(
             "IN_PROCESS", 'in_process = ["test-abort"]' if bad == "test-abort" else "")
@@ -219,7 +220,7 @@ def test_hang_and_killed_worker_stay_inside_their_fkps(client, tmp_path):
         by = {(r[0], r[1]): r for r in rows}
         assert all(by[(p, "sf")][2] == "ok" for p in range(6))
         if bad == "test-hang":
-            assert [by[(p, bad)][2] for p in (0, 3)] == ["timeout", "timeout"], rows
+            assert by[(0, bad)][2] == "timeout", rows
             assert (1, bad) not in by
         else:
             for p in (0, 1):       # KilledWorker, split down to the culprit FKP
