@@ -111,7 +111,11 @@ class HomotopySolver(Solver):
     def warm_up(self) -> None:
         """numba's kernels (loaded, or compiled once), the generic start instance and one
         solve of the default case (rrs3bench.solve.warm_instance: the judge's and the
-        closure's first calls), once per process: the worker's start-up, not any one solve's."""
+        closure's first calls), then one of a small generic system (the mixed cells and the
+        multi-homogeneous and polyhedral kernels, ~0.35 s that a first generic solve paid),
+        once per process: the worker's start-up, not any one solve's."""
+        from rrs3bench.model.case import case_from_data
+        from rrs3bench.model.problem import build_system
         from rrs3bench.solve.warm_instance import warm_instance
 
         from .generic import generic_instance
@@ -121,6 +125,9 @@ class HomotopySolver(Solver):
         track_parameter(m, m, x[:1], 1.0 + 0j)   # loads the tracking kernels (numba's cache)
         system, case = warm_instance()
         HomotopySolver.solve(self, system, case, {}, 1)     # this class's, not an override's
+        case = case_from_data(WARM_GENERIC, "warm_up")
+        for start in ("default", "polyhedral"):
+            HomotopySolver.solve(self, build_system(case), case, {"start": start}, 1)
 
     @classmethod
     def _default_tracking(cls, options: dict[str, Any]) -> bool:
@@ -224,6 +231,10 @@ class HomotopySolver(Solver):
             if was:
                 gc.enable()
 
+
+#: a generic system solved by warm_up at both generic starts: two circles, 2 solutions
+WARM_GENERIC = {"name": "warm-generic", "system": {
+    "variables": ["x", "y"], "equations": ["x^2 + y^2 - 4", "x^2 - 2*x + y^2 - 1"]}}
 
 #: the default start's budget for the mixed-cell search, in LP solves (about 5 µs each): a
 #: base, and per path of the best partition's start (a path costs ~1–10 ms to track)
