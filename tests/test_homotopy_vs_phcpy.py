@@ -34,7 +34,9 @@ def _missed(names: list[str]) -> dict[str, list]:
 
 @needs_phcpy
 def test_small_demo_systems_regular_solutions_as_phcpy():
-    got = _missed(["mickey", "rediff3", "conform1", "lorentz", "solotarev"])
+    # sendra: at the polyhedral start one path ends on an endgame estimate that does not solve
+    # the target; only the retries (careful steps, another gamma) find its root
+    got = _missed(["mickey", "rediff3", "conform1", "lorentz", "solotarev", "sendra"])
     for name, (miss, msg) in got.items():
         assert not miss, f"{name}: {len(miss)} of phcpy's regular solutions missed ({msg})"
 

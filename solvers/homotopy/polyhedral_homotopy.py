@@ -340,20 +340,20 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
     found = 0
     for rnd in range(2):
         again = np.flatnonzero((res.code == PathCode.FAILED) & usable)
-        if not again.size or again.size > few:
-            break
-        if not (~_seen_singular(res, again)).any():
-            break
-        if rnd and not found:
+        seen = _seen_singular(res, again)
+        if not (~seen).any() or np.sum(~seen) > few or (rnd and not found):
             break
         found = 0
         g2 = random_gamma(rng)
         hom2, x2 = parameter_homotopy(polys, st, g2, rng, compiled)
         live = np.flatnonzero(usable)
         retracked += int(live.size)
-        r2 = run_paths(hom2, x2[live], opts, endgame_radius=radius, to_affine=to_affine)
-        slots = list(again)
-        for j in r2.finite():
+        # only its regular roots are wanted: no endgame (most of a run's time goes to the
+        # singular and infinite ends, which the first run has classified already)
+        r2 = run_paths(hom2, x2[live], opts, endgame_radius=radius, to_affine=to_affine,
+                       endgame=False)
+        slots = list(again[~seen]) + list(again[seen])     # the unexplained ones first
+        for j in np.flatnonzero(r2.code == PathCode.SUCCESS):
             if not slots:
                 break
             xk = r2.x[j]
@@ -362,7 +362,7 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
             if got.size and np.min(np.abs(res.x[got] - xk).max(axis=1)) < 1e-6 * scale:
                 continue
             k = slots.pop(0)
-            found += int(r2.code[j] == PathCode.SUCCESS)
+            found += 1
             res.replace(np.array([k]), _one(r2, j))
             res.reason[k] = (f"found by path {int(live[j])} with another gamma "
                              f"({g2.real:.3f}{g2.imag:+.3f}i)")
@@ -375,14 +375,16 @@ SINGULAR_END_COND = 1e8
 
 
 def _seen_singular(res, idx: np.ndarray) -> np.ndarray:
-    """Of the failed paths idx: those whose end point solves the target (run_paths' test of an
+    """Of the failed paths idx: those whose end point solves the target (as run_paths tests an
     endgame estimate) and is singular there (winding > 1, or a near rank-deficient Jacobian);
     another try would not make them regular. An estimate that does not solve the target (the
     average of two roots round which a loop closed: sendra, sparse5) says nothing, nor does a
     path that broke down (condition not finite)."""
-    x, cond = res.x[idx], res.condition[idx]
+    # the residual is H's at the point on the chart (coordinates of order 1), not at the
+    # affine x (butemb3's two unfinished paths: |x| ~ 1e7, residual 1.3)
+    cond = res.condition[idx]
     with np.errstate(invalid="ignore"):
-        solves = res.residual[idx] <= 1e-6 * (1.0 + np.max(np.abs(x), axis=1))
+        solves = res.residual[idx] <= 1e-6
     return solves & ((res.winding[idx] > 1) | (np.isfinite(cond) & (cond >= SINGULAR_END_COND)))
 
 

@@ -219,11 +219,12 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
             code[k] = PathCode.SINGULAR
         else:
             code[k] = PathCode.SUCCESS
-    if maybe_finite and to_affine is not None:
+    if maybe_finite and to_affine is not None and endgame:
         # a large finite root (|x| ~ 1e4: |X0|/|X| ~ 1e-4, the chart's condition ~1e10) looks
         # like a root at infinity to both tests above (discret3s): |X0|/|X| levels off only
         # closer to t = 1, and the endgame's loops need not close. Such a path, tracked on to
-        # t = 1 and ending on a regular root not found by another path, is that root.
+        # t = 1 and ending on a regular root not found by another path, is that root. (Not
+        # without the endgame: a quick pass wanting only the regular roots it reaches.)
         idx = np.array([k for k, _, _ in maybe_finite])
         root, xr = _settles_at_a_new_root(
             hom, np.array([x for _, x, _ in maybe_finite]),
