@@ -212,6 +212,14 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         elif to_affine is not None and ((winding[k] > 1 and h0[k] < 10 * infinity_singular)
                                         or (condition[k] > cond_max
                                             and h0[k] < infinity_singular)):
+            if winding[k] == 1 and accuracy[k] <= 1e-14 and res[k] <= 1e-13:
+                # Newton at t = 1 settled to rounding level away from X0 = 0: a finite root
+                # so large (i1: |x| ~ 1e5-3e7) that the chart calls it ill-conditioned; a
+                # root at infinity would draw Newton to X0 = 0 itself
+                code[k] = PathCode.SINGULAR
+                reason[k] = (f"a large root: Newton settles at |X0|/|X| = {h0[k]:.1e} "
+                             f"(condition on the chart {condition[k]:.1e})")
+                continue
             # singular and this far out on the chart: a path still on its way to infinity
             code[k] = PathCode.AT_INFINITY
             reason[k] = f"singular end with |X0|/|X| = {h0[k]:.1e}, counted at infinity"
