@@ -143,12 +143,19 @@ def index_markdown(folder: Path, entries: list[tuple[Case, list[Run] | None, dic
         rows.append(row)
         fl = flags(case, runs or [])
         note = (case.published or {}).get("note")
-        far = mv is not None and "bz" in ours and ours["bz"] >= 2 * mv
+        # a homotopy run that tracked the multi-homogeneous start's paths, at least twice the
+        # mixed volume (its default start takes the polyhedral one when that has fewer, unless
+        # the mixed-cell search spent its budget)
+        far_runs = [r for r in runs or [] if r.solver == "homotopy" and r.status == "ok"
+                    and (r.info or {}).get("start") == "multihomogeneous" and mv is not None
+                    and ((r.paths or {}).get("tracked") or 0) >= 2 * mv]
+        far = bool(far_runs)
         if note or fl or far or ("bz" in pub and "bz" in ours and ours["bz"] < pub["bz"]):
             lines = [f"- **{case.name}**:"]
-            if far:
-                lines.append(f"  - the multi-homogeneous start tracks {ours['bz']} paths, "
-                             f"{ours['bz'] / mv:.1f}× the mixed volume {mv} (a polyhedral "
+            for r in far_runs:
+                tracked = r.paths["tracked"]
+                lines.append(f"  - {r.label} tracked the multi-homogeneous start's {tracked} "
+                             f"paths, {tracked / mv:.1f}× the mixed volume {mv} (a polyhedral "
                              f"start would track {mv})")
             if note:
                 lines.append(f"  - source: {note}")
