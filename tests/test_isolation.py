@@ -18,11 +18,11 @@ from rrs3bench.solve.runner import SolverSpec, solve_cases
 def test_hang_raise_abort_and_phcpy_in_one_invocation(tmp_path):
     out = tmp_path / "r.json"
     p = cli("solve", "default", "--solver", "test-hang", "--solver", "test-raise",
-            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "12", "--json", str(out))
+            "--solver", "test-abort", "--solver", "phcpy", "--timeout", "8", "--json", str(out))
     assert p.returncode == 1, p.stderr      # error and timeout runs: exit 1
     runs = {r["label"]: r for r in json.loads(out.read_text())["runs"]}
     assert runs["test-hang"]["status"] == "timeout"
-    assert "timed out after 12 s" in runs["test-hang"]["message"]
+    assert "timed out after 8 s" in runs["test-hang"]["message"]
     assert runs["test-raise"]["status"] == "error"
     assert "RuntimeError: test-raise was asked to fail" in runs["test-raise"]["message"]
     assert runs["test-abort"]["status"] == "error"

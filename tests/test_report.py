@@ -173,6 +173,7 @@ def test_generic_case_report(tmp_path):
     assert "(21, of which" in text
 
 
+@pytest.mark.slow
 def test_command_line_report_and_regenerate(tmp_path, capsys):
     a = tmp_path / "a" / "t2.md"
     (tmp_path / "a").mkdir()
