@@ -156,10 +156,19 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _default_sigint() -> None:
+    # An ignored SIGINT is inherited through exec, and Python then installs no handler for
+    # it: a command started from a test process that ignores it (an earlier test's library
+    # may leave it so) would never see the Ctrl-C these tests send. A terminal's command has
+    # the default disposition; so does this one.
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(args: list[str], cwd: Path) -> subprocess.Popen:
     env = dict(os.environ, PYTHONPATH=str(ROOT))
     return subprocess.Popen([sys.executable, "-m", "rrs3bench", *args], cwd=cwd, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=_default_sigint)
 
 
 #: how long an interrupted command may take to exit: far below the hanging solve's timeout
