@@ -160,7 +160,8 @@ def _interval(g, h, sure_out, t):
 @njit(cache=True)
 def _edge_rows(P, W, lo, hi, a, b, R, Rh, start, adj):
     """Append the inequalities of edge (a, b) (global rows) of the support lo:hi at row start;
-    returns the new row count. With adj (points x points, True on the lower edges) only the
+    returns the new row count (a == b: those of the point a, "a minimises the lifted
+    values"). With adj (points x points, True on the lower edges) only the
     points c with lower edges to both a and b: the facets of the normal cone of an edge are the
     lower 2-faces through it, and a point of such a face off the edge's line is joined to both
     ends by edges of that face (all its pairs are lower pairs in the sense of lower_edges).
@@ -176,23 +177,6 @@ def _edge_rows(P, W, lo, hi, a, b, R, Rh, start, adj):
         for i in range(n):
             R[k, i] = P[a, i] - P[c, i]
         Rh[k] = W[c] - W[a]
-        k += 1
-    return k
-
-
-@njit(cache=True)
-def _point_rows(P, W, lo, hi, p, R, Rh, start, adj):
-    """Append the inequalities "point p minimises the lifted values of the support lo:hi"
-    (only its neighbours along lower edges bound its normal cone) at row start; returns the
-    new row count."""
-    n = P.shape[1]
-    k = start
-    for c in range(lo, hi):
-        if c == p or not adj[p, c]:
-            continue
-        for i in range(n):
-            R[k, i] = P[p, i] - P[c, i]
-        Rh[k] = W[c] - W[p]
         k += 1
     return k
 
@@ -449,7 +433,7 @@ def search(P, W, off, edges, eoff, normals, max_lps):
                                 # known at the parent only if tested there (else: unknown)
                                 pok = L < 2 or pstamp[L, p] != nid[L] or pmask[L, p]
                                 if pok:
-                                    nr = _point_rows(P, W, off[t], off[t + 1], p, R, Rh,
+                                    nr = _edge_rows(P, W, off[t], off[t + 1], p, p, R, Rh,
                                                      cnt[D], adj)
                                     lps += 1
                                     pok = _feasible_point(R, Rh, nr, alpha0[D], basis[D],

@@ -146,19 +146,23 @@ class HomotopySolver(Solver):
             start = "user"
         if start in ("default", "auto") and case.is_mechanism:
             start = "structured"
+        # the start is chosen once: scaling changes coefficients, not supports or degrees
+        chosen = (_choose_start(system, options, seed, start)
+                  if start in ("default", "auto") else None)
         scaling = None
         if not case.is_mechanism and start != "user":
             from .scaling import choose_scaling, scaled_system
             scaling = choose_scaling(system)
             if scaling is not None:
-                out = self._solve(scaled_system(system, scaling), case, options, seed, start)
+                out = self._solve(scaled_system(system, scaling), case, options, seed, start,
+                                  chosen)
                 for sol in out.solutions:
                     sol.w = scaling.unscale(sol.w)
                 # the scaling that brings the small roots into view makes the large ones look
                 # infinite (pb601es: |x| ~ 20 is |y| ~ 1e6): the equations scaled alone as
                 # well, for its roots large in y only (near 0 tiny coefficients pass non-roots)
                 plain = self._solve(scaled_system(system, scaling.equations_only(system)),
-                                    case, options, seed, start)
+                                    case, options, seed, start, chosen)
                 plain.solutions = [sol for sol in plain.solutions
                                    if np.max(np.abs(scaling.scale(sol.w))) > LARGE_SCALED]
                 added = _add_new_roots(out, plain)
@@ -170,15 +174,16 @@ class HomotopySolver(Solver):
                                                     "message": plain.message,
                                                     "roots_added": added}}
                 return _say_failures(out)
-        return _say_failures(self._solve(system, case, options, seed, start))
+        return _say_failures(self._solve(system, case, options, seed, start, chosen))
 
-    def _solve(self, system, case, options, seed, start) -> SolveOutput:
+    def _solve(self, system, case, options, seed, start, chosen=None) -> SolveOutput:
+        """One homotopy run at `start`; `chosen`: _choose_start's answer for default/auto."""
         from .tracker import TrackOptions
 
         groups = None
         sub, why, choice = None, "", {}
-        if start in ("default", "auto"):
-            start, groups, sub, why, choice = _choose_start(system, options, seed, start)
+        if chosen is not None:
+            start, groups, sub, why, choice = chosen
         generic = ("total-degree", "multihomogeneous", "polyhedral", "user")
         if start not in generic and not case.is_mechanism:
             raise ValueError(f"start {start!r} needs a mechanism case")
