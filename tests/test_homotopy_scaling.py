@@ -67,4 +67,6 @@ def test_small_and_large_roots_both_found():
             for r in np.array(roots):
                 err = (np.abs(got - r) / np.abs(r)).max(axis=1)
                 assert err.min() < 1e-8, (eqs, start, r)
-            assert "the equations scaled alone too" in out.message
+            # the second pass runs unless the first one ended every path on a finite root
+            assert ("the equations scaled alone too" in out.message
+                    or "every path ended on a finite root" in out.message), out.message

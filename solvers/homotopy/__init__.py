@@ -158,9 +158,19 @@ class HomotopySolver(Solver):
                                   chosen)
                 for sol in out.solutions:
                     sol.w = scaling.unscale(sol.w)
+                out.info["scaling"] = {"equation_log2": scaling.equation.tolist(),
+                                       "variable_log2": scaling.variable.tolist()}
                 # the scaling that brings the small roots into view makes the large ones look
                 # infinite (pb601es: |x| ~ 20 is |y| ~ 1e6): the equations scaled alone as
                 # well, for its roots large in y only (near 0 tiny coefficients pass non-roots)
+                # -- unless every path of the scaled system ended on a finite root (none
+                # at infinity or failed: no root is left to be large; cyclic-7 with scaled
+                # variables: 924 of 924, and 27 s saved)
+                ps = out.paths
+                if ps is not None and not (ps.at_infinity or ps.failed):
+                    out.message = (f"{out.message}; {scaling.describe()}; every path ended on "
+                                   f"a finite root (the equations not scaled alone)")
+                    return _say_failures(out)
                 plain = self._solve(scaled_system(system, scaling.equations_only(system)),
                                     case, options, seed, start, chosen)
                 plain.solutions = [sol for sol in plain.solutions
@@ -168,11 +178,9 @@ class HomotopySolver(Solver):
                 added = _add_new_roots(out, plain)
                 out.message = (f"{out.message}; {scaling.describe()}; the equations scaled "
                                f"alone too: {added} more root(s)")
-                out.info["scaling"] = {"equation_log2": scaling.equation.tolist(),
-                                       "variable_log2": scaling.variable.tolist(),
-                                       "equations_alone": {"paths": plain.info.get("paths"),
-                                                    "message": plain.message,
-                                                    "roots_added": added}}
+                out.info["scaling"]["equations_alone"] = {"paths": plain.info.get("paths"),
+                                                          "message": plain.message,
+                                                          "roots_added": added}
                 return _say_failures(out)
         return _say_failures(self._solve(system, case, options, seed, start, chosen))
 

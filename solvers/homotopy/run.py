@@ -5,6 +5,7 @@ the Cauchy endgame, classify every path."""
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import replace
 
 import numpy as np
 
@@ -13,6 +14,11 @@ from .endgame import cauchy
 from .homotopy import Homotopy
 from .path_result import PathCode, PathResults
 from .tracker import TrackOptions, TrackResult, track
+
+#: |X0|/|X| below this at t = 1 - r (projective tracking): the path jumped onto the solutions
+#: at infinity of the homotopy. For t < 1 the gamma trick keeps every path finite, and a path
+#: bound for infinity at t = 1 is still at |X0|/|X| ~ r^s there (eco10's jumped path: 5e-23)
+JUMPED_H = 1e-12
 
 
 def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
@@ -35,6 +41,9 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         z = np.zeros(p, int)
         a = TrackResult(np.array(starts, dtype=complex), np.ones(p, bool), np.zeros(p, bool),
                         z, z.copy(), [None] * p)
+    jumped = np.zeros(p, bool)
+    if to_affine is not None and endgame_radius > 0:
+        jumped = _track_jumped_again(hom, starts, a, endgame_radius, opts, to_affine)
     acc, rej = a.accepted.copy(), a.rejected.copy()
     for k in range(p):
         reason[k] = a.reason[k]
@@ -250,10 +259,44 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
                 res[k] = np.max(np.abs(hk), axis=1)
                 condition[k] = _cond(hxk)
             xa[k] = to_affine(xend[k])[0]
+    # a path left on the solutions at infinity says nothing about the target's roots there
+    condition[jumped] = np.inf
+    res[jumped] = np.nan
     for k in range(p):
         if code[k] == PathCode.FAILED and not reason[k]:
             reason[k] = "did not reach t = 1"
     return PathResults(xa, code, reason, acc, rej, accuracy, res, condition, winding, used_eg)
+
+
+def _track_jumped_again(hom: Homotopy, starts: np.ndarray, a: TrackResult, r: float,
+                        opts: TrackOptions,
+                        to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
+                        ) -> np.ndarray:
+    """Paths of `a` (tracked to t = 1 - r) that reached the solutions at infinity on the way
+    (|X0|/|X| < JUMPED_H): tracked again from their starts with steps a hundred times more
+    careful, `a` updated in place; those still there are marked failed. Returns that mask."""
+    with np.errstate(all="ignore"):
+        jumped = a.ok & ~a.diverged & (to_affine(a.x)[1] < JUMPED_H)
+    idx = np.flatnonzero(jumped)
+    if not idx.size:
+        return jumped
+    careful = replace(opts, step_target=opts.step_target / 100,
+                      step_max_error=opts.step_max_error / 10, h_max=min(opts.h_max, 0.05),
+                      max_steps=max(10 * opts.max_steps, 20000))
+    one = np.ones(idx.size, complex)
+    b = track(hom, starts[idx], 0 * one, (1 - r) * one, careful)
+    with np.errstate(all="ignore"):
+        still = b.ok & ~b.diverged & (to_affine(b.x)[1] < JUMPED_H)
+    a.x[idx] = b.x
+    a.ok[idx] = b.ok & ~still
+    a.diverged[idx] = b.diverged
+    a.accepted[idx] += b.accepted
+    a.rejected[idx] += b.rejected
+    for j, k in enumerate(idx):
+        a.reason[k] = ("jumped onto the solutions at infinity before t = 1 - r, again with "
+                       "careful steps" if still[j] else b.reason[j])
+    jumped[idx] = still
+    return jumped
 
 
 def _cond(a: np.ndarray) -> np.ndarray:
