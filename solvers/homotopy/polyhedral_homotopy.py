@@ -372,6 +372,8 @@ def track_to_target(polys, st, rng: np.random.Generator, opts: TrackOptions,
 #: a failed path whose end point's Jacobian is this ill-conditioned heads to no regular root
 #: (rco < 1e-8, the measure by which phcpy's solutions are called regular)
 SINGULAR_END_COND = 1e8
+#: a failed path's end beyond this |x| is not judged singular (see _seen_singular)
+SEEN_FAR = 1e8
 
 
 def _seen_singular(res, idx: np.ndarray) -> np.ndarray:
@@ -379,13 +381,17 @@ def _seen_singular(res, idx: np.ndarray) -> np.ndarray:
     endgame estimate) and is singular there (winding > 1, or a near rank-deficient Jacobian);
     another try would not make them regular. An estimate that does not solve the target (the
     average of two roots round which a loop closed: sendra, sparse5) says nothing, nor does a
-    path that broke down (condition not finite)."""
+    path that broke down (condition not finite), nor an end far out (|x| > SEEN_FAR: eco10's
+    path stopped at |x| ~ 2e12 on the solutions at infinity, which solve every system of the
+    homotopy)."""
     # the residual is H's at the point on the chart (coordinates of order 1), not at the
     # affine x (butemb3's two unfinished paths: |x| ~ 1e7, residual 1.3)
     cond = res.condition[idx]
     with np.errstate(invalid="ignore"):
         solves = res.residual[idx] <= 1e-6
-    return solves & ((res.winding[idx] > 1) | (np.isfinite(cond) & (cond >= SINGULAR_END_COND)))
+        near = np.max(np.abs(res.x[idx]), axis=1, initial=0.0) <= SEEN_FAR
+    return solves & near & ((res.winding[idx] > 1)
+                            | (np.isfinite(cond) & (cond >= SINGULAR_END_COND)))
 
 
 def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radius: float,
