@@ -39,6 +39,27 @@ Gao-Li's MixedVol and of DEMiCs, written here from the papers), compiled with nu
   and their LPs, solved at the node, give each child its starting point. An edge or a point
   infeasible at a node stays infeasible below it, so the tests only shrink going down.
 
+Repeated supports (semi-mixed)
+------------------------------
+Where several equations share one support the search above explodes (each copy has its own
+lifting, and the cells of the copies multiply). `semimixed_subdivision` groups equal supports,
+S_1..S_r with multiplicities k_1..k_r (sum n), one lifting per distinct support; a fine mixed cell
+of type (k_1..k_r) picks a lower k_j-simplex (k_j + 1 points a_{j,0} < ... < a_{j,k_j}) of every
+S_j, all minimising <p, alpha> + w_j(p) at one inner normal alpha, the n differences
+a_{j,l} - a_{j,0} independent, and MV = the sum over the cells of |det| of those differences
+(Huber-Sturmfels; Gao-Li's MixedVol and DEMiCs work so). The search (cells_semimixed_kernel.py)
+grows one face a point at a time: a support is started by a lower edge and extended by a larger
+point; a node's rows are, per started support, the points joined by lower edges to every point
+of its face; dynamic enumeration, the relation table and the one-point test as above, and a
+node dies when a support has fewer candidates than its face still misses. One support only
+(r = 1, the cells are the simplices of a regular triangulation): from the first simplex found,
+the others by pivoting across facets (a ratio test per facet, no LP; the dual graph of a
+triangulation is connected), every pivot and simplex checked, an ambiguous one sending the
+search back to the tree. The stable mixed volume and the checks are as for the fully mixed
+cells, gamma from the cell's n equations. `mixed_volume`, `root_counts` and
+`stable_mixed_volume` use it when some supports repeat; `mixed_subdivision` and
+`stable_subdivision` (one edge per support, the polyhedral homotopy's cells) do not.
+
 An LP says "infeasible" only with a margin and an unsure answer keeps the branch, so the search
 can only propose too many cells, never too few.
 
@@ -179,6 +200,78 @@ class MixedSubdivision:
 
 
 @dataclass(frozen=True)
+class SemiMixedCell:
+    """One fine mixed cell of type (k_1..k_r) of a semi-mixed subdivision (equal supports
+    grouped, `SemiMixedSubdivision`): the sum of one lower k_j-simplex of each distinct support.
+
+    faces:   for distinct support j, the k_j + 1 row indices (ascending) into
+             `SemiMixedSubdivision.supports[j]` of its simplex.
+    normal:  inner normal alpha: over support j the lifted value <p, alpha> + lifting[j][p] is
+             smallest, and equal, on the rows of faces[j].
+    volume:  |det| of the n x n integer matrix of the differences supports[j][f] -
+             supports[j][faces[j][0]] (f in faces[j][1:], the supports one after another).
+    artificial, stable, gamma_num, gamma_den, zeros: as in `MixedCell`.
+    """
+
+    faces: tuple[tuple[int, ...], ...]
+    normal: np.ndarray = field(repr=False)
+    volume: int
+    artificial: bool = False
+    stable: bool = True
+    gamma_num: tuple[int, ...] = ()
+    gamma_den: int = 1
+    zeros: tuple[int, ...] = ()
+
+    def difference_matrix(self, supports: Sequence[np.ndarray]) -> np.ndarray:
+        """The n x n integer matrix of the cell's difference vectors (see volume)."""
+        return np.array([supports[j][q] - supports[j][f[0]] for j, f in enumerate(self.faces)
+                         for q in f[1:]], dtype=np.int64).reshape(-1, supports[0].shape[1])
+
+
+@dataclass(frozen=True)
+class SemiMixedSubdivision:
+    """The fine mixed cells of type (k_1..k_r) induced by one seeded lifting per distinct
+    support (`semimixed_subdivision`); the mixed volume of the n supports is the sum of their
+    volumes, the stable one as for `MixedSubdivision`.
+
+    supports:     the distinct supports S_1..S_r (int64, (m_j, n)), in the order of their first
+                  equation; where an artificial origin was added it is the last row.
+    multiplicity: k_j, the number of equations with support S_j (sum n).
+    groups:       per equation, the index j of its support.
+    lifting, artificial, origin_lift, seed, lps, seconds: as in `MixedSubdivision`, per
+                  distinct support.
+    cells:        every cell (`SemiMixedCell`), original, stable and unstable alike.
+    """
+
+    supports: tuple[np.ndarray, ...]
+    multiplicity: tuple[int, ...]
+    groups: tuple[int, ...]
+    lifting: tuple[np.ndarray, ...]
+    artificial: tuple[bool, ...]
+    origin_lift: float | None
+    cells: tuple[SemiMixedCell, ...]
+    seed: int
+    lps: int = 0
+    seconds: float = 0.0
+
+    @property
+    def n(self) -> int:
+        return len(self.groups)
+
+    @property
+    def mixed_volume(self) -> int:
+        return sum(c.volume for c in self.cells if not c.artificial)
+
+    @property
+    def stable_mixed_volume(self) -> int:
+        return sum(c.volume for c in self.cells if c.stable)
+
+    @property
+    def total_volume(self) -> int:
+        return sum(c.volume for c in self.cells)
+
+
+@dataclass(frozen=True)
 class RootCounts:
     """Mixed volume (bound on the isolated roots in (C*)^n) and stable mixed volume (bound on
     the isolated roots in C^n, with multiplicity), with the subdivision they came from."""
@@ -186,7 +279,7 @@ class RootCounts:
     mixed_volume: int
     stable_mixed_volume: int
     seed: int
-    subdivision: MixedSubdivision = field(repr=False)
+    subdivision: MixedSubdivision | SemiMixedSubdivision = field(repr=False)
     checked: bool = False      # recomputed with a second lifting and the plain subdivision
 
     def as_dict(self) -> dict[str, Any]:
@@ -241,13 +334,33 @@ def _unique_rows(a: np.ndarray) -> np.ndarray:
 
 def mixed_volume(system: Any, seed: int = DEFAULT_SEED, max_lps: int | None = None) -> int:
     """The mixed volume of the system's supports (`supports_of`); max_lps as in
-    `mixed_subdivision`."""
-    return mixed_subdivision(supports_of(system), seed=seed, max_lps=max_lps).mixed_volume
+    `mixed_subdivision`. Where some supports repeat, from the semi-mixed cells
+    (`semimixed_subdivision`)."""
+    return _plain(supports_of(system), seed, max_lps).mixed_volume
+
+
+def _plain(sups: list[np.ndarray], seed: int, max_lps: int | None
+           ) -> MixedSubdivision | SemiMixedSubdivision:
+    if _repeated(sups):
+        return semimixed_subdivision(sups, seed=seed, max_lps=max_lps)
+    return mixed_subdivision(sups, seed=seed, max_lps=max_lps)
+
+
+def _stable(sups: list[np.ndarray], seed: int, max_lps: int | None
+            ) -> MixedSubdivision | SemiMixedSubdivision:
+    if _repeated(sups):
+        return semimixed_subdivision(sups, seed=seed, max_lps=max_lps, stable=True)
+    return stable_subdivision(sups, seed=seed, max_lps=max_lps)
+
+
+def _repeated(sups: list[np.ndarray]) -> bool:
+    return len(support_groups(sups)[0]) < len(sups)
 
 
 def root_counts(system: Any, seed: int = DEFAULT_SEED, check: bool = False,
                 max_lps: int | None = None) -> RootCounts:
-    """Mixed volume and stable mixed volume, from one stable subdivision (`stable_subdivision`).
+    """Mixed volume and stable mixed volume, from one stable subdivision (`stable_subdivision`;
+    where some supports repeat, the semi-mixed one: `semimixed_subdivision(stable=True)`).
 
     check=True also computes the plain subdivision (seed) and a second stable one (seed + 1, a
     different lifting) and raises RuntimeError unless all three give the same numbers: the
@@ -255,10 +368,10 @@ def root_counts(system: Any, seed: int = DEFAULT_SEED, check: bool = False,
     two liftings missing cells of the same total volume is not a coincidence to expect.
     max_lps: the LP budget of each subdivision (`mixed_subdivision`; CellSearchBudget)."""
     sups = supports_of(system)
-    sub = stable_subdivision(sups, seed=seed, max_lps=max_lps)
+    sub = _stable(sups, seed, max_lps)
     if check:
-        plain = mixed_subdivision(sups, seed=seed, max_lps=max_lps).mixed_volume
-        other = stable_subdivision(sups, seed=seed + 1, max_lps=max_lps)
+        plain = _plain(sups, seed, max_lps).mixed_volume
+        other = _stable(sups, seed + 1, max_lps)
         got = {(sub.mixed_volume, sub.stable_mixed_volume),
                (other.mixed_volume, other.stable_mixed_volume),
                (plain, sub.stable_mixed_volume)}
@@ -307,7 +420,7 @@ def _left(max_lps: int | None, spent: int) -> int:
     return -1 if max_lps is None else max(max_lps - spent, 0)
 
 
-def _check_budget(spent: int, max_lps: int | None, search: _MixedCellSearch) -> None:
+def _check_budget(spent: int, max_lps: int | None, search: Any) -> None:
     if max_lps is not None and (search.stopped or spent > max_lps):
         raise CellSearchBudget(spent, max_lps)
 
@@ -355,6 +468,82 @@ def stable_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED,
     raise RuntimeError(f"no generic lifting with the origins lifted high enough from seed {seed}")
 
 
+def support_groups(supports: Sequence[Any]) -> tuple[list[np.ndarray], list[int], list[int]]:
+    """Equal supports (as sets of points) grouped: (the distinct supports, in the order of their
+    first equation, duplicate points dropped; their multiplicities; per equation the index of
+    its support)."""
+    index: dict[tuple[tuple[int, ...], ...], int] = {}
+    distinct: list[np.ndarray] = []
+    mult: list[int] = []
+    groups: list[int] = []
+    for s in supports:
+        a = np.asarray(s, dtype=np.int64)
+        key = tuple(sorted({tuple(int(x) for x in row) for row in a}))
+        if key not in index:
+            index[key] = len(distinct)
+            distinct.append(_unique_rows(a))
+            mult.append(0)
+        mult[index[key]] += 1
+        groups.append(index[key])
+    return distinct, mult, groups
+
+
+def semimixed_subdivision(supports: Sequence[Any], seed: int = DEFAULT_SEED,
+                          max_lps: int | None = None, stable: bool = False
+                          ) -> SemiMixedSubdivision:
+    """The fine mixed cells of type (k_1..k_r) of the supports, equal ones grouped
+    (`support_groups`), one random lifting per distinct support drawn from `seed` (the next
+    seeds if a lifting turns out non-generic). Its mixed volume is that of the n supports as
+    given, as `mixed_subdivision`'s, with far fewer cells to find when supports repeat.
+
+    stable=True: the origin added to every distinct support that lacks it, lifted high, each
+    cell classified as original, stable or unstable (as `stable_subdivision`). max_lps: the LP
+    budget of all tries together (CellSearchBudget), as in `mixed_subdivision`; with one
+    distinct support a pivot across a facet counts as one LP (in the budget and in `lps`)."""
+    sups = [np.asarray(s, dtype=np.int64) for s in supports]
+    _check_square(sups)
+    distinct, mult, groups = support_groups(sups)
+    n = len(sups)
+    if stable:
+        if any((s < 0).any() for s in distinct):
+            raise ValueError("the stable mixed volume needs non-negative exponents")
+        artificial = [not (s == 0).all(axis=1).any() for s in distinct]
+    else:
+        artificial = [False] * len(distinct)
+    aug = [np.vstack([s, np.zeros((1, n), dtype=np.int64)]) if art else s
+           for s, art in zip(distinct, artificial, strict=True)]
+    deg = max((int(s.sum(axis=1).max()) for s in distinct if len(s)), default=1)
+    big = 100.0 * (n + 1) * max(deg, 1)
+    t0 = time.perf_counter()
+    tries = k = spent = 0
+    while tries < (2 * _MAX_TRIES if stable else _MAX_TRIES):
+        tries += 1
+        s = seed + k
+        lifts = _draw_lifting(aug, s)
+        for w, art in zip(lifts, artificial, strict=True):
+            if art:
+                w[-1] += big
+        search = _SemiMixedSearch(aug, mult, lifts)
+        found = search.run(_left(max_lps, spent))
+        spent += search.lps
+        _check_budget(spent, max_lps, search)
+        if found is None:        # non-generic lifting: the next seed
+            k += 1
+            continue
+        cells = found
+        if stable:
+            classified = [_classify_semi(c, aug, artificial) for c in cells]
+            if any(c is None for c in classified):     # M too small: raise it, same seed
+                big *= 100.0
+                continue
+            cells = classified
+        return SemiMixedSubdivision(tuple(aug), tuple(mult), tuple(groups), tuple(lifts),
+                                    tuple(artificial), big if stable else None, tuple(cells),
+                                    s, spent, time.perf_counter() - t0)
+    raise RuntimeError(f"no generic lifting{' with the origins lifted high enough' * stable} "
+                       f"from seed {seed}")
+
+
 def _check_square(sups: list[np.ndarray]) -> None:
     n = len(sups)
     for s in sups:
@@ -373,16 +562,44 @@ def _draw_lifting(sups: list[np.ndarray], seed: int) -> list[np.ndarray]:
 def _classify(cell: MixedCell, sups: list[np.ndarray], artificial: list[bool]) -> MixedCell | None:
     """The cell with its coarse normal gamma and stability, or None when some slack's M-part
     is negative (the artificial origins are not lifted high enough for this cell to persist)."""
-    n = len(sups)
+    got = _coarse(cell.edges, sups, artificial)
+    if got is None:
+        return None
+    uses, stable, num, den, zeros = got
+    return MixedCell(cell.edges, cell.normal, cell.volume, uses, stable, num, den, zeros)
+
+
+def _classify_semi(cell: SemiMixedCell, sups: list[np.ndarray], artificial: list[bool]
+                   ) -> SemiMixedCell | None:
+    """`_classify` for a semi-mixed cell (faces of k_j + 1 points of the distinct supports)."""
+    got = _coarse(cell.faces, sups, artificial)
+    if got is None:
+        return None
+    uses, stable, num, den, zeros = got
+    return SemiMixedCell(cell.faces, cell.normal, cell.volume, uses, stable, num, den, zeros)
+
+
+def _coarse(faces: Sequence[Sequence[int]], sups: list[np.ndarray], artificial: list[bool]
+            ) -> tuple[bool, bool, tuple[int, ...], int, tuple[int, ...]] | None:
+    """(uses an artificial origin, stable, gamma_num, gamma_den, zeros) of the cell whose
+    support i contributes the points faces[i] (an edge, or a simplex of a semi-mixed cell):
+    gamma solves <q - f_0, gamma> = z(f_0) - z(q) for the points q of each face after its
+    first f_0; None when some slack's M-part <c - f_0, gamma> + z(c) - z(f_0) is negative."""
+    n = sups[0].shape[1]
 
     def z(i: int, p: int) -> int:
         return 1 if artificial[i] and p == len(sups[i]) - 1 else 0
 
-    uses = any(z(i, a) or z(i, b) for i, (a, b) in enumerate(cell.edges))
-    e = cell.edge_matrix(sups)
-    r = np.array([z(i, a) - z(i, b) for i, (a, b) in enumerate(cell.edges)], dtype=np.int64)
+    uses = any(z(i, p) for i, f in enumerate(faces) for p in f)
+    if not uses:        # gamma = 0, and every M-part z(c) - z(f_0) = z(c) >= 0
+        return False, True, (0,) * n, 1, ()
+    e = np.array([sups[i][q] - sups[i][f[0]] for i, f in enumerate(faces) for q in f[1:]],
+                 dtype=np.int64).reshape(-1, n)
+    r = np.array([z(i, f[0]) - z(i, q) for i, f in enumerate(faces) for q in f[1:]],
+                 dtype=np.int64)
     num, den = _solve_integer(e, r)          # gamma = num / den, den > 0
-    for i, (a, _b) in enumerate(cell.edges):
+    for i, f in enumerate(faces):
+        a = f[0]
         # den * (M-part of the slack of every point c): <c - a, num> + den * (z(c) - z(a))
         zc = np.zeros(len(sups[i]), dtype=object)
         if artificial[i]:
@@ -394,7 +611,7 @@ def _classify(cell: MixedCell, sups: list[np.ndarray], artificial: list[bool]) -
             return None
     stable = all(g >= 0 for g in num) if uses else True
     zeros = tuple(j for j in range(n) if num[j] > 0)
-    return MixedCell(cell.edges, cell.normal, cell.volume, uses, stable, tuple(num), den, zeros)
+    return uses, stable, tuple(num), den, zeros
 
 
 def _solve_integer(e: np.ndarray, r: np.ndarray) -> tuple[list[int], int]:
@@ -496,6 +713,111 @@ class _MixedCellSearch:
             self.ambiguous = True                           # a tie: the lifting is not generic
             return
         self.cells.append(MixedCell(edges, alpha, abs(det)))
+
+
+class _SemiMixedSearch:
+    """The fine mixed cells of type (k_1..k_r) of distinct lifted supports: the depth-first
+    search, or for one support the pivots (compiled: cells_semimixed_kernel.py; the lower edges
+    from cells_kernel.py)."""
+
+    def __init__(self, sups: list[np.ndarray], mult: list[int], lifts: list[np.ndarray]) -> None:
+        self.sups = sups
+        self.mult = mult
+        self.pts = [s.astype(float) for s in sups]
+        self.w = lifts
+        self.lps = 0
+        self.stopped = False
+
+    def run(self, max_lps: int = -1) -> list[SemiMixedCell] | None:
+        """The checked cells; None for a non-generic lifting or when stopped (self.stopped:
+        more than max_lps >= 0 LPs were solved, the result is not to be used)."""
+        from . import cells_kernel as ck
+        from . import cells_semimixed_kernel as sk
+
+        r = len(self.sups)
+        P = np.ascontiguousarray(np.vstack(self.pts))
+        W = np.ascontiguousarray(np.concatenate(self.w).astype(float))
+        off = np.zeros(r + 1, dtype=np.int64)
+        off[1:] = np.cumsum([len(p) for p in self.pts])
+        edges, eoff, normals, lps, stopped = ck.lower_edges(P, W, off, max_lps)
+        self.lps += int(lps)
+        if stopped:
+            self.stopped = True
+            return None
+        if any(eoff[j + 1] == eoff[j] for j in range(r)):
+            return []
+        kk = np.array(self.mult, dtype=np.int64)
+        found = None
+        if r == 1:      # one support: pivot from one simplex of the triangulation to the next
+            found = self._pivots(P, W, off, kk, edges, eoff, normals, max_lps)
+            if self.stopped:
+                return None
+        if found is None:
+            found, lps, stopped = sk.search(P, W, off, kk, edges, eoff, normals,
+                                            self._left(max_lps))
+            self.lps += int(lps)
+            if stopped:
+                self.stopped = True
+                return None
+        return self._cells(found, P, W, off, kk)
+
+    def _left(self, max_lps: int) -> int:
+        return -1 if max_lps < 0 else max(max_lps - self.lps, 0)
+
+    def _pivots(self, P: np.ndarray, W: np.ndarray, off: np.ndarray, kk: np.ndarray,
+                edges: np.ndarray, eoff: np.ndarray, normals: np.ndarray, max_lps: int
+                ) -> np.ndarray | None:
+        """One support: its simplices (rows of global points) by pivoting from the first one
+        the search finds (cells_semimixed_kernel.pivot_cells; a pivot counts as an LP for the
+        budget); None when a pivot or a simplex was ambiguous (then the full search)."""
+        from . import cells_semimixed_kernel as sk
+
+        first, lps, stopped = sk.search(P, W, off, kk, edges, eoff, normals,
+                                        self._left(max_lps), 1)
+        self.lps += int(lps)
+        if stopped:
+            self.stopped = True
+            return None
+        if not len(first):
+            return first                    # no simplex: a support of lower dimension
+        found, work, stopped, ambiguous = sk.pivot_cells(P, W, first[0], self._left(max_lps),
+                                                         _AMBIGUOUS)
+        self.lps += int(work)
+        if stopped:
+            self.stopped = True
+            return None
+        return None if ambiguous else found
+
+    def _cells(self, found: np.ndarray, P: np.ndarray, W: np.ndarray, off: np.ndarray,
+               kk: np.ndarray) -> list[SemiMixedCell] | None:
+        """Check the candidate cells from scratch (compiled: alpha from the cell's n equations,
+        every support's slack) and keep the cells; None when a slack is ambiguously close to
+        zero (a tie: the lifting is not generic)."""
+        from . import cells_semimixed_kernel as sk
+
+        if not len(found):
+            return []
+        found = np.unique(found, axis=0)      # a canonical order, whatever the search
+        Pi = np.ascontiguousarray(np.vstack(self.sups).astype(np.int64))
+        dets, exact, alphas, worst = sk.check_cells(Pi, P, W, off, kk, found)
+        foff = np.concatenate([[0], np.cumsum(kk + 1)])
+        cells = []
+        for c, row in enumerate(found):
+            faces = tuple(tuple(int(row[q] - off[j]) for q in range(foff[j], foff[j + 1]))
+                          for j in range(len(self.sups)))
+            det = int(dets[c])
+            if not exact[c]:
+                det = _int_det(self._differences(faces))
+            if det == 0 or worst[c] < -_AMBIGUOUS:
+                continue                    # not a cell (the LP tolerance let it in)
+            if worst[c] <= _AMBIGUOUS:
+                return None                 # a tie: the lifting is not generic
+            cells.append(SemiMixedCell(faces, alphas[c].copy(), abs(det)))
+        return cells
+
+    def _differences(self, faces: tuple[tuple[int, ...], ...]) -> np.ndarray:
+        return np.array([self.sups[j][q] - self.sups[j][f[0]] for j, f in enumerate(faces)
+                         for q in f[1:]], dtype=np.int64)
 
 
 def _int_det(e: np.ndarray) -> int:
