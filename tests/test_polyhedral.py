@@ -56,14 +56,21 @@ def test_kernels_match_numpy():
         assert np.array_equal(ok, ref.converged)
 
 
-def test_start_system_roots():
-    """Every cell's toric homotopy ends on a root of G; MV(A u 0)-many, distinct."""
+@pytest.mark.parametrize("phases", [False, True])
+def test_start_system_roots(phases):
+    """Every cell's toric homotopy ends on a root of G; MV(A u 0)-many, distinct. With the
+    target's polys, G's coefficients have the target's magnitudes and random phases."""
     from solvers.homotopy import polyhedral_homotopy as ph
     from solvers.homotopy.tracker import TrackOptions
 
     s = build_system(load_case("noon-3"))
-    st = ph.solve_start(supports_of(s), np.random.default_rng(2), TrackOptions())
+    st = ph.solve_start(supports_of(s), np.random.default_rng(2), TrackOptions(),
+                        polys=s.polys if phases else None)
     assert len(st.roots) == st.mixed_volume == 21 and st.failed == 0 and st.distinct
+    if phases:     # x1*(x2^2 + x3^2) - 1.1*x1 + 1: magnitudes 1, 1, 1.1, 1
+        for sup, c in zip(st.supports, st.coefficients, strict=True):
+            want = [1.1 if sum(row) == 1 else 1.0 for row in sup]
+            assert np.allclose(np.abs(c), want) and len(set(np.angle(c).round(6))) == len(c)
     for i, (sup, c) in enumerate(zip(st.supports, st.coefficients, strict=True)):
         val = np.exp(np.log(st.roots) @ sup.T.astype(float)) @ c
         assert np.max(np.abs(val)) < 1e-9 * np.max(np.abs(c)), i

@@ -192,10 +192,28 @@ def subdivision(system, seed: int, max_lps: int | None = None):
                              max_lps=max_lps)
 
 
+def target_magnitudes(polys, supports: list[np.ndarray]) -> list[np.ndarray]:
+    """|coefficient| in the target polys of each row of the augmented supports; an added
+    origin gets the geometric mean of its equation's magnitudes."""
+    out = []
+    for p, s in zip(polys, supports, strict=True):
+        mag = {tuple(int(v) for v in m): abs(complex(c)) for m, c in p.terms()}
+        known = [v for v in mag.values() if v > 0]
+        mean = float(np.exp(np.mean(np.log(known)))) if known else 1.0
+        out.append(np.array([mag.get(tuple(int(v) for v in row), 0.0) or mean for row in s]))
+    return out
+
+
 def solve_start(supports: list[np.ndarray], rng: np.random.Generator, opts: TrackOptions,
-                compiled: bool = True, sub=None) -> PolyhedralStart:
-    """G (random complex coefficients on the augmented supports) and all its roots in (C*)^n,
-    by the toric homotopy of every mixed cell of a random lifting (all cells' paths at once)."""
+                compiled: bool = True, sub=None, polys=None) -> PolyhedralStart:
+    """G and all its roots in (C*)^n, by the toric homotopy of every mixed cell of a random
+    lifting (all cells' paths at once). G's coefficients on the augmented supports: the
+    target's magnitudes (`polys`; `target_magnitudes`) with random phases, or, without
+    `polys`, random complex numbers. Random phases keep G generic (the real torus of phases is
+    Zariski-dense) while its roots keep the target's sizes (they follow log|c|, as the
+    tropical picture says), so that stage 2 moves them less far: with standard normal
+    coefficients the start roots of eco10 and butemb3 spread over 27 and 18 orders of
+    magnitude (docs/benchmarks.md)."""
     import time
 
     from rrs3bench.model.mixedvolume import mixed_subdivision
@@ -203,7 +221,11 @@ def solve_start(supports: list[np.ndarray], rng: np.random.Generator, opts: Trac
     from .corrector import newton
 
     aug = augmented_supports([np.asarray(s, dtype=np.int64) for s in supports])
-    coeffs = [rng.normal(size=len(s)) + 1j * rng.normal(size=len(s)) for s in aug]
+    if polys is not None:
+        coeffs = [m * np.exp(2j * np.pi * rng.random(len(m)))
+                  for m in target_magnitudes(polys, aug)]
+    else:
+        coeffs = [rng.normal(size=len(s)) + 1j * rng.normal(size=len(s)) for s in aug]
     lift_seed = int(rng.integers(1, 2**31 - 1))
     t0 = time.perf_counter()
     if sub is None:
@@ -251,9 +273,12 @@ def _duplicates(x: np.ndarray, tol: float = 1e-6) -> np.ndarray:
     bad = ~np.all(np.isfinite(x), axis=1)
     if len(x) < 2:
         return bad
-    xs = np.where(bad[:, None], 0, x)
-    scale = 1.0 + np.abs(xs).max(axis=1)
-    d = np.abs(xs[:, None] - xs[None]).max(-1) / np.maximum(scale[:, None], scale[None])
+    xs = np.where(bad[:, None], 1, x)
+    # coordinate by coordinate: the roots are in (C*)^n and may spread over many orders
+    # (cassou: two distinct roots equal to 1e-6 of their largest coordinate)
+    with np.errstate(all="ignore"):
+        d = (np.abs(xs[:, None] - xs[None]) / np.maximum(np.abs(xs[:, None]), np.abs(xs[None]))
+             ).max(-1)
     d[np.arange(len(x)), np.arange(len(x))] = np.inf
     d[bad] = np.inf
     d[:, bad] = np.inf
@@ -406,14 +431,15 @@ def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radiu
     from .path_result import path_stats, raw_solutions
 
     t0 = time.perf_counter()
-    st = solve_start(supports_of(system), rng, opts, compiled, sub)
+    st = solve_start(supports_of(system), rng, opts, compiled, sub, system.polys)
     t1 = time.perf_counter()
     res, x0, gamma, retracked = track_to_target(system.polys, st, rng, opts, radius, compiled)
     sols, stats = raw_solutions(res), path_stats(res)
     info = {"start": "polyhedral", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "mixed_volume_augmented": int(st.mixed_volume), "cells": st.cells,
-            "lifting_seed": st.lifting_seed, "start_system": "random complex coefficients on "
-            "the supports with the origin added (a constant term in every equation)",
+            "lifting_seed": st.lifting_seed, "start_system": "the target's coefficient "
+            "magnitudes with random phases on the supports with the origin added (a constant "
+            "term of the equation's mean magnitude in every equation)",
             "stage1_retracked": st.retracked, "stage1_failed": st.failed,
             "stage1_distinct": st.distinct, "stage2_retracked": retracked,
             "seconds_cells": round(st.seconds_cells, 3),
