@@ -4,11 +4,11 @@ endpoint. Counts come from hand elimination, not from the tracker."""
 
 from __future__ import annotations
 
-from types import SimpleNamespace
-
 import numpy as np
 import sympy as sp
 
+from rrs3bench.model.case import case_from_data
+from rrs3bench.model.problem import build_system
 from solvers.homotopy import _total_degree
 from solvers.homotopy.tracker import TrackOptions
 
@@ -18,7 +18,8 @@ OPTS = TrackOptions(step_target=1e-5, step_max_error=1e-3, corrector_tol=1e-9, h
 
 
 def _solve(eqs):
-    system = SimpleNamespace(polys=[sp.Poly(e, X, Y) for e in eqs])
+    system = build_system(case_from_data({"name": "screen", "system": {
+        "variables": ["x", "y"], "equations": [str(e) for e in eqs]}}, "inline"))
     return _total_degree(system, np.random.default_rng(3), OPTS, 0.05, 3)
 
 

@@ -37,3 +37,27 @@ def test_roots_near_8000_are_found_at_every_start(exact_roots, start):
     for r in exact_roots:
         err = np.max(np.abs(got - r) / (1 + np.abs(r)), axis=1)
         assert err.min() < 1e-9, (start, r)
+
+
+def test_newton_in_the_case_coordinates_rescues_a_large_root(exact_roots):
+    """Paths counted at infinity (as the chart's ill-conditioning makes them): one ending near
+    a large root no path found is made a success at that root; one near a root already found,
+    one far from any root and one beyond |x| = 1e8 stay at infinity."""
+    from solvers.homotopy.large_roots import rescue_large_roots
+    from solvers.homotopy.path_result import PathCode, PathResults
+
+    case = case_from_data({"name": "far-roots", "system": {
+        "variables": ["x", "y"], "equations": EQUATIONS}}, "inline")
+    system = build_system(case)
+    big = exact_roots[np.abs(exact_roots[:, 0]) > 1e3]
+    x = np.array([big[0], big[0] * (1 + 1e-7), big[1] * (1 + 1e-7), [3e3, 0.5], [1e9, 2.0]],
+                 dtype=complex)
+    p = len(x)
+    code = np.array([PathCode.SUCCESS] + [PathCode.AT_INFINITY] * (p - 1))
+    res = PathResults(x.copy(), code, [None] * p, np.zeros(p, int), np.zeros(p, int),
+                      np.zeros(p), np.zeros(p), np.zeros(p), np.ones(p, int), np.zeros(p, bool))
+    assert rescue_large_roots(system, res) == 1
+    assert list(res.code) == [PathCode.SUCCESS, PathCode.AT_INFINITY, PathCode.SUCCESS,
+                              PathCode.AT_INFINITY, PathCode.AT_INFINITY]
+    assert np.max(np.abs(res.x[2] - big[1]) / (1 + np.abs(big[1]))) < 1e-12
+    assert "Newton in the case's coordinates" in res.reason[2]

@@ -416,6 +416,7 @@ def _mechanism(case, start: str, rng, opts, radius: float, seed: int) -> SolveOu
 
 def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
     from .evaluator import MonomialSystem
+    from .large_roots import rescue_large_roots, rescue_note
     from .path_result import path_stats, raw_solutions
     from .run import run_paths
     from .start_systems import total_degree
@@ -428,10 +429,12 @@ def _total_degree(system, rng, opts, radius: float, seed: int) -> SolveOutput:
             return x[:, 1:] / x[:, :1], np.abs(x[:, 0]) / np.max(np.abs(x), axis=1)
 
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=to_affine)
+    rescued = rescue_large_roots(system, res)
     sols = raw_solutions(res)
     info = {"start": "total-degree", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "total_degree": int(len(x0)), "coordinates": "projective, random affine chart",
-            **res.summary()}
+            "large_roots_rescued": rescued, **res.summary()}
     return SolveOutput(sols, path_stats(res), seed=int(seed), info=info,
-                       message=f"start total-degree: {len(x0)} paths")
+                       message=f"start total-degree: {len(x0)} paths"
+                       + rescue_note(rescued))
 

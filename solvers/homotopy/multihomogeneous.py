@@ -219,6 +219,7 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
     start's part of its message."""
     from rrs3bench.solve.solver import SolveOutput
 
+    from .large_roots import rescue_large_roots, rescue_note
     from .path_result import path_stats, raw_solutions
     from .run import run_paths
 
@@ -226,15 +227,17 @@ def solve_multihomogeneous(system, rng: np.random.Generator, opts, radius: float
         groups, _ = choose_partition(system)
     hom, x0, gamma, layout = multihomogeneous(system.polys, groups, rng)
     res = run_paths(hom, x0, opts, endgame_radius=radius, to_affine=layout.to_affine)
+    rescued = rescue_large_roots(system, res)
     sols, stats = raw_solutions(res), path_stats(res)
     info = {"start": "multihomogeneous", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "partition": [[system.variables[k] for k in g] for g in groups],
             "bezout_number": int(len(x0)), "total_degree": int(system.total_degree),
             "coordinates": "multi-projective, one random affine chart per group",
-            **res.summary()}
+            "large_roots_rescued": rescued, **res.summary()}
     part = " | ".join(" ".join(system.variables[k] for k in g) for g in groups)
     what = (f"start total degree (one group, linear-product start): {len(x0)} paths"
             if len(groups) == 1 else
             f"start {len(groups)}-homogeneous {{{part}}}: {len(x0)} paths "
             f"(total degree {system.total_degree})")
-    return SolveOutput(sols, stats, seed=int(seed), info=info, message=what + why)
+    return SolveOutput(sols, stats, seed=int(seed), info=info,
+                       message=what + why + rescue_note(rescued))

@@ -428,12 +428,14 @@ def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radiu
     from rrs3bench.model.mixedvolume import supports_of
     from rrs3bench.solve.solver import SolveOutput
 
+    from .large_roots import rescue_large_roots, rescue_note
     from .path_result import path_stats, raw_solutions
 
     t0 = time.perf_counter()
     st = solve_start(supports_of(system), rng, opts, compiled, sub, system.polys)
     t1 = time.perf_counter()
     res, x0, gamma, retracked = track_to_target(system.polys, st, rng, opts, radius, compiled)
+    rescued = rescue_large_roots(system, res)
     sols, stats = raw_solutions(res), path_stats(res)
     info = {"start": "polyhedral", "seed": int(seed), "gamma": [gamma.real, gamma.imag],
             "mixed_volume_augmented": int(st.mixed_volume), "cells": st.cells,
@@ -445,11 +447,13 @@ def solve_polyhedral(system, rng: np.random.Generator, opts: TrackOptions, radiu
             "seconds_cells": round(st.seconds_cells, 3),
             "seconds_stage1": round(t1 - t0, 3),
             "coordinates": "stage 1 toric in (C*)^n, log t; stage 2 projective, random chart",
-            "total_degree": int(system.total_degree), **res.summary()}
+            "total_degree": int(system.total_degree), "large_roots_rescued": rescued,
+            **res.summary()}
     msg = (f"start polyhedral: {len(x0)} paths (mixed volume with the origin added, "
            f"{st.cells} cells; total degree {system.total_degree}{why})")
     if retracked:
         msg += f"; {retracked} paths tracked again (careful steps, another gamma)"
+    msg += rescue_note(rescued)
     if st.failed or not st.distinct:
         msg += (f"; stage 1: {st.failed} paths failed"
                 + ("" if st.distinct else ", roots of the start system not distinct"))
