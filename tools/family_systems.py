@@ -135,7 +135,8 @@ def cyclic_scaled(n: int, seed: int) -> tuple[list[str], list[str], str]:
                 c *= scale[j]
             terms.append(f"({c})*{_prod([x[j] for j in idx])}")
         eqs.append(" + ".join(terms) + f" + ({_coef(rng)})")
-    return x, eqs, f"cyclic-{n} with random coefficients and variables scaled by 10^-2..10^2, seed {seed}"
+    return x, eqs, (f"cyclic-{n} with random coefficients and variables scaled by "
+                    f"10^-2..10^2, seed {seed}")
 
 
 def _monomials(n: int, degree: int) -> list[tuple[int, ...]]:
@@ -145,7 +146,7 @@ def _monomials(n: int, degree: int) -> list[tuple[int, ...]]:
 
 
 def _mono(x: list[str], m: tuple[int, ...]) -> str:
-    parts = [v if e == 1 else f"{v}**{e}" for v, e in zip(x, m) if e]
+    parts = [v if e == 1 else f"{v}**{e}" for v, e in zip(x, m, strict=True) if e]
     return "*".join(parts) or "1"
 
 
@@ -170,7 +171,7 @@ def write_case(folder: Path, name: str, family: Family) -> Path:
     variables, equations, description = family()
     lines = [f'name = "{name}"', f'description = "{description}"',
              'source = "rrs3bench tools/family_systems.py (written from the formula)"', "",
-             "[system]", f"variables = [{', '.join(repr(v).replace(chr(39), chr(34)) for v in variables)}]",
+             "[system]", f"variables = [{', '.join(f'{chr(34)}{v}{chr(34)}' for v in variables)}]",
              "equations = ["]
     lines += [f'    "{e}",' for e in equations]
     lines += ["]", ""]
@@ -181,7 +182,8 @@ def write_case(folder: Path, name: str, family: Family) -> Path:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("names", nargs="*", help=f"systems to write (default: all of {', '.join(HELD_OUT)})")
+    ap.add_argument("names", nargs="*",
+                    help=f"systems to write (default: all of {', '.join(HELD_OUT)})")
     ap.add_argument("-o", "--out", required=True, help="folder to write NAME.toml into")
     a = ap.parse_args(argv)
     unknown = [n for n in a.names if n not in HELD_OUT]
