@@ -55,6 +55,7 @@ declare -A SMALLER=(
     ["rrs3bench bench --random 50"]="rrs3bench bench --random 2 --sweep 2"
     ["rrs3bench report cases/phcpack-demo *"]="rrs3bench report tests/data/phc --solver phcpy --solver homotopy -o $WORK/demo"   # the whole corpus: minutes
     ["rrs3bench bench --random 0 --no-parameter --families *"]="rrs3bench bench --random 0 --no-parameter --families --solver phcpy"   # homotopy's cyclic-6: ~40 s
+    ["rrs3bench bench --random 0 --no-parameter --solver phcpy --corpus --corpus-dir */heldout"]="$PY tools/family_systems.py -o $WORK/heldout katsura4 dense5q && rrs3bench bench --random 0 --no-parameter --solver phcpy --corpus --corpus-dir $WORK/heldout"   # two of the twelve
     ["rrs3bench campaign run campaigns/3rps-d-grid.toml *"]="rrs3bench campaign run $WORK/3rps-d-grid-4x4.toml --store $WORK/stores/3rps-d-grid --workers 2 --no-progress"   # 820 runs, phcpy's 20 of them ~1 min
 )
 declare -A USED=()
