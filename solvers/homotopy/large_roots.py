@@ -29,10 +29,10 @@ def rescue_large_roots(system, res: PathResults, tol: float = 1e-8) -> int:
     if not idx:
         return 0
     known = [res.x[k] for k in res.finite()]
+    xs, conds = _newton(system, res.x[idx])
     done = 0
-    for k in idx:
-        x, cond = _newton(system, res.x[k])
-        if x is None or not cond < 1.0 / RCO_REGULAR:
+    for k, x, cond in zip(idx, xs, conds, strict=True):
+        if not cond < 1.0 / RCO_REGULAR:
             continue
         scale = 1.0 + np.max(np.abs(x))
         if any(np.max(np.abs(x - y)) <= tol * scale for y in known):
@@ -49,23 +49,30 @@ def rescue_large_roots(system, res: PathResults, tol: float = 1e-8) -> int:
     return done
 
 
-def _newton(system, x0: np.ndarray, iters: int = 6) -> tuple[np.ndarray | None, float]:
-    """Newton's end and the Jacobian's κ₂ there, or (None, inf) when it does not settle."""
+def _newton(system, x0: np.ndarray, iters: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """Newton from each row of x0 (all at once): the ends, and the Jacobian's κ₂ at the ends
+    that settled (inf where Newton did not)."""
     x = np.array(x0, dtype=complex)
+    settled = np.zeros(len(x), bool)
     with np.errstate(all="ignore"):
         for _ in range(iters):
-            j = system.jacobian(x)
-            f = system.residual(x)
-            try:
-                dx = np.linalg.solve(j, -f)
-            except np.linalg.LinAlgError:
-                return None, np.inf
-            x = x + dx
-            if not np.all(np.isfinite(x)):
-                return None, np.inf
-            if np.max(np.abs(dx)) <= SETTLED * (1.0 + np.max(np.abs(x))):
-                return x, float(np.linalg.cond(system.jacobian(x)))
-    return None, np.inf
+            go = np.flatnonzero(~settled & np.all(np.isfinite(x), axis=1))
+            if not go.size:
+                break
+            j, f = system.jacobian(x[go]), system.residual(x[go])
+            ok = np.all(np.isfinite(j), axis=(1, 2)) & np.all(np.isfinite(f), axis=1)
+            ok[ok] = np.abs(np.linalg.det(j[ok])) > 0
+            dx = np.full(x[go].shape, np.nan, complex)
+            if ok.any():
+                dx[ok] = np.linalg.solve(j[ok], -f[ok][..., None])[..., 0]
+            x[go] = x[go] + dx
+            small = np.max(np.abs(dx), axis=1) <= SETTLED * (1.0 + np.max(np.abs(x[go]), axis=1))
+            settled[go[small]] = True
+        cond = np.full(len(x), np.inf)
+        done = np.flatnonzero(settled & np.all(np.isfinite(x), axis=1))
+        if done.size:
+            cond[done] = np.linalg.cond(system.jacobian(x[done]))
+    return x, cond
 
 
 def rescue_note(n: int) -> str:
