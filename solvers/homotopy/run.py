@@ -15,9 +15,10 @@ from .homotopy import Homotopy
 from .path_result import PathCode, PathResults
 from .tracker import TrackOptions, TrackResult, track
 
-#: |X0|/|X| below this at t = 1 - r (projective tracking): the path jumped onto the solutions
-#: at infinity of the homotopy. For t < 1 the gamma trick keeps every path finite, and a path
-#: bound for infinity at t = 1 is still at |X0|/|X| ~ r^s there (eco10's jumped path: 5e-23)
+#: |X0|/|X| below this at t = 1 - r (projective tracking): the path may have jumped onto the
+#: solutions at infinity of the homotopy (eco10's: 5e-23). For t < 1 the gamma trick keeps
+#: every path finite, and most paths bound for infinity at t = 1 are still at |X0|/|X| ~ r^s
+#: there with a small s (not all: eco-5's total-degree start)
 JUMPED_H = 1e-12
 
 
@@ -41,9 +42,8 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
         z = np.zeros(p, int)
         a = TrackResult(np.array(starts, dtype=complex), np.ones(p, bool), np.zeros(p, bool),
                         z, z.copy(), [None] * p)
-    jumped = np.zeros(p, bool)
     if to_affine is not None and endgame_radius > 0:
-        jumped = _track_jumped_again(hom, starts, a, endgame_radius, opts, to_affine)
+        _track_jumped_again(hom, starts, a, endgame_radius, opts, to_affine)
     acc, rej = a.accepted.copy(), a.rejected.copy()
     for k in range(p):
         reason[k] = a.reason[k]
@@ -259,9 +259,6 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
                 res[k] = np.max(np.abs(hk), axis=1)
                 condition[k] = _cond(hxk)
             xa[k] = to_affine(xend[k])[0]
-    # a path left on the solutions at infinity says nothing about the target's roots there
-    condition[jumped] = np.inf
-    res[jumped] = np.nan
     for k in range(p):
         if code[k] == PathCode.FAILED and not reason[k]:
             reason[k] = "did not reach t = 1"
@@ -271,32 +268,29 @@ def run_paths(hom: Homotopy, starts: np.ndarray, opts: TrackOptions, *,
 def _track_jumped_again(hom: Homotopy, starts: np.ndarray, a: TrackResult, r: float,
                         opts: TrackOptions,
                         to_affine: Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
-                        ) -> np.ndarray:
+                        ) -> None:
     """Paths of `a` (tracked to t = 1 - r) that reached the solutions at infinity on the way
     (|X0|/|X| < JUMPED_H): tracked again from their starts with steps a hundred times more
-    careful, `a` updated in place; those still there are marked failed. Returns that mask."""
+    careful, `a` updated in place. One still there goes on to be classified: it may be a path
+    to infinity of a high order (eco-5's total-degree start has some), or one that jumped
+    again (the polyhedral start retries it when it fails)."""
     with np.errstate(all="ignore"):
         jumped = a.ok & ~a.diverged & (to_affine(a.x)[1] < JUMPED_H)
     idx = np.flatnonzero(jumped)
     if not idx.size:
-        return jumped
+        return
     careful = replace(opts, step_target=opts.step_target / 100,
                       step_max_error=opts.step_max_error / 10, h_max=min(opts.h_max, 0.05),
                       max_steps=max(10 * opts.max_steps, 20000))
     one = np.ones(idx.size, complex)
     b = track(hom, starts[idx], 0 * one, (1 - r) * one, careful)
-    with np.errstate(all="ignore"):
-        still = b.ok & ~b.diverged & (to_affine(b.x)[1] < JUMPED_H)
     a.x[idx] = b.x
-    a.ok[idx] = b.ok & ~still
+    a.ok[idx] = b.ok
     a.diverged[idx] = b.diverged
     a.accepted[idx] += b.accepted
     a.rejected[idx] += b.rejected
     for j, k in enumerate(idx):
-        a.reason[k] = ("jumped onto the solutions at infinity before t = 1 - r, again with "
-                       "careful steps" if still[j] else b.reason[j])
-    jumped[idx] = still
-    return jumped
+        a.reason[k] = b.reason[j]
 
 
 def _cond(a: np.ndarray) -> np.ndarray:
