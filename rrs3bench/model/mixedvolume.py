@@ -154,8 +154,30 @@ class MixedCell:
                         dtype=np.int64)
 
 
+class _CellVolumes:
+    """The volumes of a subdivision's `cells` (fully or semi-mixed)."""
+
+    cells: tuple
+
+    @property
+    def mixed_volume(self) -> int:
+        """Sum of the volumes of the original cells (those without an artificial origin)."""
+        return sum(c.volume for c in self.cells if not c.artificial)
+
+    @property
+    def stable_mixed_volume(self) -> int:
+        """Mixed volume plus the volumes of the stable cells with an artificial origin (equal to
+        the mixed volume for a subdivision without artificial origins)."""
+        return sum(c.volume for c in self.cells if c.stable)
+
+    @property
+    def total_volume(self) -> int:
+        """Sum of every cell's volume: MV of the supports as given (with any added origins)."""
+        return sum(c.volume for c in self.cells)
+
+
 @dataclass(frozen=True)
-class MixedSubdivision:
+class MixedSubdivision(_CellVolumes):
     """The mixed cells of the regular fine mixed subdivision induced by a seeded lifting.
 
     supports:   per equation the exponent vectors (int64, shape (m_i, n)), in the order given;
@@ -182,21 +204,6 @@ class MixedSubdivision:
     def n(self) -> int:
         return len(self.supports)
 
-    @property
-    def mixed_volume(self) -> int:
-        """Sum of the volumes of the original cells (those without an artificial origin)."""
-        return sum(c.volume for c in self.cells if not c.artificial)
-
-    @property
-    def stable_mixed_volume(self) -> int:
-        """Mixed volume plus the volumes of the stable cells with an artificial origin (equal to
-        the mixed volume for a subdivision without artificial origins)."""
-        return sum(c.volume for c in self.cells if c.stable)
-
-    @property
-    def total_volume(self) -> int:
-        """Sum of every cell's volume: MV of the supports as given (with any added origins)."""
-        return sum(c.volume for c in self.cells)
 
 
 @dataclass(frozen=True)
@@ -229,7 +236,7 @@ class SemiMixedCell:
 
 
 @dataclass(frozen=True)
-class SemiMixedSubdivision:
+class SemiMixedSubdivision(_CellVolumes):
     """The fine mixed cells of type (k_1..k_r) induced by one seeded lifting per distinct
     support (`semimixed_subdivision`); the mixed volume of the n supports is the sum of their
     volumes, the stable one as for `MixedSubdivision`.
@@ -258,17 +265,6 @@ class SemiMixedSubdivision:
     def n(self) -> int:
         return len(self.groups)
 
-    @property
-    def mixed_volume(self) -> int:
-        return sum(c.volume for c in self.cells if not c.artificial)
-
-    @property
-    def stable_mixed_volume(self) -> int:
-        return sum(c.volume for c in self.cells if c.stable)
-
-    @property
-    def total_volume(self) -> int:
-        return sum(c.volume for c in self.cells)
 
 
 @dataclass(frozen=True)
